@@ -1,0 +1,31 @@
+cmake_minimum_required(VERSION 3.16)
+project(cacti VERSION 0.1.0 DESCRIPTION "Compressive high-speed video" LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(CACTI_BUILD_TESTS "Build the tests" ON)
+option(CACTI_BUILD_SAMPLES "Build the sample programs" ON)
+option(CACTI_BUILD_PERF "Build the benchmark programs" ON)
+set(CACTI_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefined")
+
+set(CACTI_WARNINGS -Wall -Wextra)
+if(CACTI_SANITIZE)
+  add_compile_options(-fsanitize=${CACTI_SANITIZE} -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${CACTI_SANITIZE})
+endif()
+
+if(CACTI_BUILD_TESTS)
+  enable_testing()
+endif()
+
+add_subdirectory(modules/cacti)
+if(CACTI_BUILD_SAMPLES)
+  add_subdirectory(samples)
+endif()
+if(CACTI_BUILD_TESTS)
+  add_subdirectory(test)
+endif()

@@ -1,0 +1,52 @@
+# cv::cacti, an opencv_contrib-style module.
+#
+# Two modes:
+#  - inside an OpenCV source build (OPENCV_EXTRA_MODULES_PATH=<this repo>/modules), the usual
+#    ocv_define_module, with OpenCV's own test and perf frameworks;
+#  - standalone (the default here), a plain library against an installed OpenCV (Debian's 4.6),
+#    tested with GoogleTest directly, since Debian ships no opencv_ts.
+
+set(CACTI_DEPS opencv_core opencv_imgproc opencv_imgcodecs opencv_quality)
+
+if(DEFINED OPENCV_INITIAL_PASS)
+  set(the_description "Coded aperture compressive temporal imaging (compressive high-speed video)")
+  ocv_define_module(cacti ${CACTI_DEPS} WRAP python)
+  return()
+endif()
+
+find_package(OpenCV 4.5 REQUIRED COMPONENTS core imgproc imgcodecs quality)
+
+file(GLOB cacti_sources CONFIGURE_DEPENDS src/*.cpp)
+file(GLOB cacti_headers CONFIGURE_DEPENDS include/opencv2/*.hpp include/opencv2/cacti/*.hpp)
+add_library(opencv_cacti SHARED ${cacti_sources} ${cacti_headers})
+target_include_directories(opencv_cacti
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include/opencv4>
+  PRIVATE src)
+target_link_libraries(opencv_cacti PUBLIC ${CACTI_DEPS})
+# CVAPI_EXPORTS makes CV_EXPORTS mean "visible"; everything else stays hidden.
+target_compile_definitions(opencv_cacti PRIVATE CVAPI_EXPORTS)
+set_target_properties(opencv_cacti PROPERTIES
+  CXX_VISIBILITY_PRESET hidden
+  VISIBILITY_INLINES_HIDDEN ON
+  VERSION ${PROJECT_VERSION}
+  SOVERSION ${PROJECT_VERSION_MAJOR})
+target_compile_options(opencv_cacti PRIVATE ${CACTI_WARNINGS})
+install(TARGETS opencv_cacti LIBRARY DESTINATION lib)
+install(DIRECTORY include/opencv2 DESTINATION include/opencv4)
+
+if(CACTI_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  file(GLOB cacti_tests CONFIGURE_DEPENDS test/*.cpp)
+  add_executable(opencv_test_cacti ${cacti_tests})
+  target_link_libraries(opencv_test_cacti PRIVATE opencv_cacti GTest::gtest GTest::gtest_main)
+  target_compile_options(opencv_test_cacti PRIVATE ${CACTI_WARNINGS})
+  include(GoogleTest)
+  gtest_discover_tests(opencv_test_cacti DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+endif()
+
+if(CACTI_BUILD_PERF)
+  file(GLOB cacti_perf CONFIGURE_DEPENDS perf/*.cpp)
+  add_executable(cacti_perf ${cacti_perf})
+  target_link_libraries(cacti_perf PRIVATE opencv_cacti)
+  target_compile_options(cacti_perf PRIVATE ${CACTI_WARNINGS})
+endif()

@@ -1,0 +1,66 @@
+// This file is part of the cacti project.
+// It is subject to the license terms in the LICENSE file found in the top-level directory
+// of this distribution.
+
+#ifndef OPENCV_CACTI_CLS_HPP
+#define OPENCV_CACTI_CLS_HPP
+
+#include <opencv2/cacti/solver.hpp>
+
+namespace cv {
+namespace cacti {
+
+//! @addtogroup cacti
+//! @{
+
+/** @brief Constrained least squares with a spatio-temporal high-pass regulariser.
+
+Minimises \f$\|y - \Phi x\|^2 + \lambda \|\Theta x\|^2\f$ by preconditioned conjugate gradients,
+where Θ is a discrete Laplacian over (rows, columns, time), the time axis weighted by
+Params::temporalWeight. The preconditioner inverts, per pixel, the T×T block
+\f$m m^T + \lambda c I\f$ (m: the pixel's mask values over t, c: the diagonal of ΘᵀΘ) by the
+Sherman-Morrison formula, so it costs O(T) per pixel.
+
+One iteration costs one Φ, one Φᵀ and two Laplacian stencils (REGULARIZER_LAPLACIAN) or one
+(REGULARIZER_GRADIENT), all fused into a few passes over the T frames.
+*/
+class CV_EXPORTS_W CLSSolver : public Solver
+{
+public:
+    enum Regularizer
+    {
+        //! Θ = the spatio-temporal Laplacian: penalises curvature, keeps edges sharper.
+        REGULARIZER_LAPLACIAN = 0,
+        //! Θ = the spatio-temporal gradient (ΘᵀΘ = −Laplacian): one stencil per iteration, smoother.
+        REGULARIZER_GRADIENT = 1
+    };
+
+    struct CV_EXPORTS_W_SIMPLE Params
+    {
+        CV_WRAP Params();
+
+        //! Weight λ ≥ 0 of the regulariser; scale-free, since both terms are quadratic in x.
+        CV_PROP_RW double lambda;
+        //! Weight ≥ 0 of the time axis in Θ relative to each spatial axis.
+        CV_PROP_RW double temporalWeight;
+        //! A CLSSolver::Regularizer.
+        CV_PROP_RW int regularizer;
+        CV_PROP_RW StopCriteria stop;
+
+        void read(const FileNode& node);
+        void write(FileStorage& fs) const;
+    };
+
+    CV_WRAP static Ptr<CLSSolver> create(const CLSSolver::Params& parameters = CLSSolver::Params());
+
+    CV_WRAP virtual CLSSolver::Params getParams() const = 0;
+    //! Validates and sets all parameters; throws cv::Exception naming the bad one.
+    CV_WRAP virtual void setParams(const CLSSolver::Params& parameters) = 0;
+};
+
+//! @}
+
+}  // namespace cacti
+}  // namespace cv
+
+#endif

@@ -1,0 +1,70 @@
+// This file is part of the cacti project.
+// It is subject to the license terms in the LICENSE file found in the top-level directory
+// of this distribution.
+
+#ifndef OPENCV_CACTI_SCENE_HPP
+#define OPENCV_CACTI_SCENE_HPP
+
+#include <vector>
+
+#include <opencv2/cacti/mask.hpp>
+
+namespace cv {
+namespace cacti {
+
+//! @addtogroup cacti
+//! @{
+
+/** @brief A scene folder: ground-truth high-speed frames, the mask that coded them and the coded
+images, in the format of doc/scene_format.md (`scene.yml` plus PNG files).
+
+All images are held as CV_32F in the units of the ground-truth frames: a coded image is
+\f$\sum_t M_t \odot x_{kT+t}\f$ with M in 0..1.
+*/
+class CV_EXPORTS_W Scene
+{
+public:
+    CV_WRAP Scene();
+
+    /** @brief A noiseless scene: codes consecutive groups of T = mask.frames() frames with @p mask.
+    The frame count must be a positive multiple of T. */
+    CV_WRAP static Scene fromFrames(InputArrayOfArrays frames, const Mask& mask, const String& name,
+                                    double peak = 255.0);
+
+    /** @brief Reads a scene folder. Throws cv::Exception naming the key or file that is missing,
+    unreadable, or inconsistent with the manifest. */
+    CV_WRAP static Scene load(const String& directory);
+
+    /** @brief Writes a scene folder, creating the directory. Ground truth and masks are 8-bit PNGs
+    (values are rounded and clipped to 0..255), coded images 16-bit PNGs. */
+    CV_WRAP void save(const String& directory) const;
+
+    CV_WRAP bool empty() const;
+    CV_WRAP bool hasGroundTruth() const;
+    CV_WRAP int measurements() const;
+    //! T
+    CV_WRAP int framesPerMeasurement() const;
+    CV_WRAP Size size() const;
+
+    //! Coded image k, CV_32F.
+    CV_WRAP Mat measurement(int k) const;
+    //! The T ground-truth frames of measurement k (views).
+    CV_WRAP std::vector<Mat> groundTruth(int k) const;
+
+    CV_PROP_RW String name;
+    CV_PROP_RW String source;
+    //! The data range used for PSNR and SSIM.
+    CV_PROP_RW double peak;
+    CV_PROP_RW Mask mask;
+    //! measurements() coded images, CV_32F.
+    CV_PROP_RW std::vector<Mat> coded;
+    //! measurements()·T ground-truth frames in time order, CV_32F; empty for a real capture.
+    CV_PROP_RW std::vector<Mat> frames;
+};
+
+//! @}
+
+}  // namespace cacti
+}  // namespace cv
+
+#endif

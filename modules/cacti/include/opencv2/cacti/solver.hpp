@@ -1,0 +1,111 @@
+// This file is part of the cacti project.
+// It is subject to the license terms in the LICENSE file found in the top-level directory
+// of this distribution.
+
+#ifndef OPENCV_CACTI_SOLVER_HPP
+#define OPENCV_CACTI_SOLVER_HPP
+
+#include <functional>
+#include <vector>
+
+#include <opencv2/cacti/mask.hpp>
+
+namespace cv {
+namespace cacti {
+
+//! @addtogroup cacti
+//! @{
+
+/** @brief When an iterative solver stops. Whichever limit is reached first ends the solve, and the
+current estimate is returned. At least one limit must be set. */
+struct CV_EXPORTS_W_SIMPLE StopCriteria
+{
+    CV_WRAP StopCriteria(int maxIterations = 0, double tolerance = 0.0, double timeBudget = 0.0);
+
+    //! Iteration limit; 0 means none.
+    CV_PROP_RW int maxIterations;
+    //! Stop once the relative change of the estimate, ||x_k - x_{k-1}|| / ||x_k||, is below this; 0 means never.
+    CV_PROP_RW double tolerance;
+    //! Wall-clock budget in seconds, checked after every iteration; 0 means none.
+    CV_PROP_RW double timeBudget;
+
+    void read(const FileNode& node);
+    void write(FileStorage& fs) const;
+};
+
+//! Why a solve ended.
+enum StopReason
+{
+    STOP_MAX_ITERATIONS = 0,  //!< StopCriteria::maxIterations reached
+    STOP_TOLERANCE = 1,       //!< the estimate changed less than StopCriteria::tolerance
+    STOP_TIME_BUDGET = 2,     //!< StopCriteria::timeBudget spent
+    STOP_CALLBACK = 3,        //!< the iteration callback asked to stop
+    STOP_CONVERGED = 4        //!< the solver reached an exact solution (e.g. a zero residual)
+};
+
+//! What a solver reports after each iteration.
+struct CV_EXPORTS_W_SIMPLE IterationInfo
+{
+    CV_PROP_RW int iteration;         //!< 1 for the first iteration
+    CV_PROP_RW double elapsedSeconds; //!< since reconstruct() was called, including set-up
+    CV_PROP_RW double residual;       //!< data misfit ||y - Φx|| / ||y|| (0 when y = 0)
+    CV_PROP_RW double change;         //!< ||x_k - x_{k-1}|| / ||x_k||
+    CV_PROP_RW double psnr;           //!< mean PSNR against the ground truth, or NaN when none was given
+};
+
+//! Called after each iteration; return false to stop the solve (the estimate so far is kept).
+typedef std::function<bool(const IterationInfo&)> IterationCallback;
+
+//! How the last reconstruct() ended.
+struct CV_EXPORTS_W_SIMPLE SolveReport
+{
+    CV_PROP_RW int iterations;
+    CV_PROP_RW double seconds;
+    CV_PROP_RW double residual;
+    CV_PROP_RW int stopReason;  //!< a StopReason
+};
+
+/** @brief The interface every reconstruction algorithm implements: T frames from one coded image.
+
+Solvers are created by name (Solver::create) or through their own class's create(Params). The
+estimate is returned unclipped in the units of the coded image's frames.
+*/
+class CV_EXPORTS_W Solver : public Algorithm
+{
+public:
+    /** @brief Recovers the T sub-frames of @p coded.
+    @param coded the coded image, CV_32FC1 (CV_64FC1 computes everything in float64), of the mask's
+    size, finite.
+    @param mask the patterns that coded it.
+    @param frames T frames of the coded image's depth.
+    */
+    CV_WRAP virtual void reconstruct(InputArray coded, const Mask& mask, OutputArrayOfArrays frames) = 0;
+
+    //! Receives progress after every iteration. An empty function removes it.
+    virtual void setIterationCallback(const IterationCallback& callback) = 0;
+
+    /** @brief Ground truth for the PSNR in IterationInfo, for studies of accuracy against time.
+    Pass an empty array to remove it. It is used only when it matches the solve's T and size. */
+    CV_WRAP virtual void setGroundTruth(InputArrayOfArrays frames, double peak = 255.0) = 0;
+
+    CV_WRAP virtual StopCriteria getStopCriteria() const = 0;
+    CV_WRAP virtual void setStopCriteria(const StopCriteria& criteria) = 0;
+
+    CV_WRAP virtual SolveReport getLastReport() const = 0;
+
+    //! The short lower-case name Solver::create knows it by ("cls", ...).
+    CV_WRAP virtual String getName() const = 0;
+
+    //! A solver with default parameters by short name; throws cv::Exception listing the known names.
+    CV_WRAP static Ptr<Solver> create(const String& name);
+
+    //! The names Solver::create accepts.
+    CV_WRAP static std::vector<String> names();
+};
+
+//! @}
+
+}  // namespace cacti
+}  // namespace cv
+
+#endif

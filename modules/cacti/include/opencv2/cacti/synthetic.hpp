@@ -1,0 +1,38 @@
+// This file is part of the cacti project.
+// It is subject to the license terms in the LICENSE file found in the top-level directory
+// of this distribution.
+
+#ifndef OPENCV_CACTI_SYNTHETIC_HPP
+#define OPENCV_CACTI_SYNTHETIC_HPP
+
+#include <opencv2/core.hpp>
+
+namespace cv {
+namespace cacti {
+
+//! @addtogroup cacti
+//! @{
+
+/** @brief A built-in moving scene like the reference paper's metronome capture: a textured playing
+card swinging across a textured background.
+
+The card's horizontal position follows a pendulum, sin(2π t / period), with the amplitude chosen so
+that at the centre of the swing the card moves @p pixelsPerExposure pixels over every group of
+@p framesPerExposure frames. Frames are CV_32F in 0..255, rendered with sub-pixel motion.
+@param size frame size (at least 32×32).
+@param frameCount how many frames to render.
+@param framesPerExposure T, the sub-frames of one exposure.
+@param pixelsPerExposure motion over one exposure at the fastest point (0 gives a static scene).
+@param seed the texture's random seed.
+@param frames the rendered frames.
+*/
+CV_EXPORTS_W void renderPlayingCardScene(Size size, int frameCount, int framesPerExposure,
+                                         double pixelsPerExposure, uint64 seed,
+                                         OutputArrayOfArrays frames);
+
+//! @}
+
+}  // namespace cacti
+}  // namespace cv
+
+#endif

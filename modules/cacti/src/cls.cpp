@@ -1,0 +1,354 @@
+// This file is part of the cacti project.
+// It is subject to the license terms in the LICENSE file found in the top-level directory
+// of this distribution.
+
+#include "precomp.hpp"
+
+#include "iteration_monitor.hpp"
+#include "kernels.hpp"
+
+namespace cv {
+namespace cacti {
+
+CLSSolver::Params::Params()
+    : lambda(0.05), temporalWeight(1.0), regularizer(REGULARIZER_LAPLACIAN), stop(30, 1e-4, 0.0)
+{
+}
+
+void CLSSolver::Params::read(const FileNode& node)
+{
+    if (!node["lambda"].empty())
+        node["lambda"] >> lambda;
+    if (!node["temporal_weight"].empty())
+        node["temporal_weight"] >> temporalWeight;
+    if (!node["regularizer"].empty()) {
+        String r;
+        node["regularizer"] >> r;
+        if (r == "laplacian")
+            regularizer = REGULARIZER_LAPLACIAN;
+        else if (r == "gradient")
+            regularizer = REGULARIZER_GRADIENT;
+        else
+            CV_Error_(Error::StsParseError,
+                      ("CLS 'regularizer' is '%s'; expected 'laplacian' or 'gradient'", r.c_str()));
+    }
+    if (!node["stop"].empty())
+        stop.read(node["stop"]);
+}
+
+void CLSSolver::Params::write(FileStorage& fs) const
+{
+    fs << "lambda" << lambda;
+    fs << "temporal_weight" << temporalWeight;
+    fs << "regularizer" << (regularizer == REGULARIZER_GRADIENT ? "gradient" : "laplacian");
+    fs << "stop" << "{";
+    stop.write(fs);
+    fs << "}";
+}
+
+namespace {
+
+using detail::MaskRows;
+using detail::Volume;
+
+void checkParams(const CLSSolver::Params& p)
+{
+    CV_Check(p.lambda, p.lambda >= 0 && std::isfinite(p.lambda), "CLS lambda must be finite and >= 0");
+    CV_Check(p.temporalWeight, p.temporalWeight >= 0 && std::isfinite(p.temporalWeight),
+             "CLS temporalWeight must be finite and >= 0");
+    CV_Check(p.regularizer,
+             p.regularizer == CLSSolver::REGULARIZER_LAPLACIAN || p.regularizer == CLSSolver::REGULARIZER_GRADIENT,
+             "CLS regularizer must be REGULARIZER_LAPLACIAN or REGULARIZER_GRADIENT");
+    detail::checkStopCriteria(p.stop);
+}
+
+/* Preconditioned conjugate gradients on the normal equations (ΦᵀΦ + λ ΘᵀΘ) x = Φᵀy.
+
+   ΘᵀΘ is L² for the Laplacian regulariser and −L for the gradient one; both are written as μ·L(s)
+   with s = L·v (μ = λ) or s = v (μ = −λ), so one fused kernel applies either.
+
+   The preconditioner is P = m mᵀ + δ I per pixel (m: the pixel's T mask values, δ = λ·diag ΘᵀΘ),
+   inverted by Sherman-Morrison: P⁻¹v = (v − m (mᵀv) / (δ + mᵀm)) / δ. */
+template <typename F> class ConjugateGradients
+{
+public:
+    ConjugateGradients(const Mat& coded, const Mask& mask, const CLSSolver::Params& params)
+        : y_(coded), m_(mask), T_(mask.frames()), size_(mask.size()), w_((F)params.temporalWeight),
+          laplacianSquared_(params.regularizer == CLSSolver::REGULARIZER_LAPLACIAN)
+    {
+        const int depth = coded.depth();
+        mu_ = (F)(laplacianSquared_ ? params.lambda : -params.lambda);
+        const double w = params.temporalWeight;
+        const double diagonal = laplacianSquared_ ? (4 + 2 * w) * (4 + 2 * w) + 4 + 2 * w * w : 4 + 2 * w;
+        Mat gram = detail::gramDiagonal(m_, size_);
+        // δ > 0 keeps P invertible when λ = 0; its size only affects the convergence rate.
+        delta_ = std::max(params.lambda * diagonal, 1e-3 * std::max(mean(gram)[0], 1e-12));
+        gram.convertTo(invDenominator_, CV_MAKETYPE(depth, 1));
+        invDenominator_ = 1.0 / (invDenominator_ + delta_);
+        for (Volume* v : {&x_, &r_, &z_, &p_, &Ap_})
+            v->create(T_, size_, depth);
+        if (laplacianSquared_)
+            Lp_.create(T_, size_, depth);
+        yNorm_ = norm(y_);
+    }
+
+    void solve(detail::IterationMonitor& monitor)
+    {
+        // x0 = P⁻¹Φᵀy, which is the normalised adjoint up to δ; r0 = Φᵀy − A x0.
+        detail::adjoint(y_, m_, r_);
+        precondition(r_, x_);
+        applyNormal(x_, Ap_);
+        const double rz0 = initialResidual();
+        double rz = rz0;
+        if (!(rz > 0)) {  // y = 0, or x0 is already exact
+            monitor.converged();
+            return;
+        }
+        z_.data.copyTo(p_.data);
+        for (;;) {
+            const double pAp = applyNormal(p_, Ap_);
+            if (!(pAp > 0) || !std::isfinite(pAp)) {  // p in the null space: nothing left to gain
+                monitor.converged();
+                return;
+            }
+            const Vec4d s = update((F)(rz / pAp));
+            const double rzNext = s[0];
+            const double change = s[2] > 0 ? std::sqrt(s[1] / s[2]) : 0.0;
+            const double residual = yNorm_ > 0 ? std::sqrt(s[3]) / yNorm_ : 0.0;
+            if (!monitor.next(residual, change, x_))
+                return;
+            if (!(rzNext > 0) || !std::isfinite(rzNext)) {
+                monitor.converged();
+                return;
+            }
+            newDirection((F)(rzNext / rz));
+            rz = rzNext;
+        }
+    }
+
+    const Volume& estimate() const { return x_; }
+
+private:
+    // out = m mᵀ v + μ L s  (s = L v or v); returns <v, out>.
+    double applyNormal(const Volume& v, Volume& out)
+    {
+        const Volume* s = &v;
+        if (laplacianSquared_) {
+            detail::forEachStripe(size_.height, [&](int, const Range& rows) {
+                for (int t = 0; t < T_; t++)
+                    for (int r = rows.start; r < rows.end; r++)
+                        detail::laplacianRow<F>(v, t, r, w_, Lp_.row<F>(t, r));
+            });
+            s = &Lp_;
+        }
+        const int W = size_.width;
+        return detail::sumOverStripes<1>(size_.height, [&](const Range& rows) {
+            std::vector<F> coded(W), lap(W);
+            double dot = 0;
+            for (int r = rows.start; r < rows.end; r++) {
+                std::fill(coded.begin(), coded.end(), F(0));
+                for (int t = 0; t < T_; t++) {
+                    const float* mt = m_.row(t, r);
+                    const F* vt = v.row<F>(t, r);
+                    for (int c = 0; c < W; c++)
+                        coded[c] += mt[c] * vt[c];
+                }
+                for (int t = 0; t < T_; t++) {
+                    detail::laplacianRow<F>(*s, t, r, w_, lap.data());
+                    const float* mt = m_.row(t, r);
+                    F* ot = out.row<F>(t, r);
+                    for (int c = 0; c < W; c++)
+                        ot[c] = mt[c] * coded[c] + mu_ * lap[c];
+                    dot += detail::dotRow(v.row<F>(t, r), ot, W);
+                }
+            }
+            return Vec<double, 1>(dot);
+        })[0];
+    }
+
+    // Row r of z = P⁻¹ v; returns <v, z> over the row.
+    double preconditionRow(const Volume& v, Volume& z, int r, F* scratch) const
+    {
+        const int W = size_.width;
+        const F* g = invDenominator_.ptr<F>(r);
+        const F invDelta = (F)(1.0 / delta_);
+        std::fill(scratch, scratch + W, F(0));
+        for (int t = 0; t < T_; t++) {
+            const float* mt = m_.row(t, r);
+            const F* vt = v.row<F>(t, r);
+            for (int c = 0; c < W; c++)
+                scratch[c] += mt[c] * vt[c];
+        }
+        for (int c = 0; c < W; c++)
+            scratch[c] *= g[c];
+        double dot = 0;
+        for (int t = 0; t < T_; t++) {
+            const float* mt = m_.row(t, r);
+            const F* vt = v.row<F>(t, r);
+            F* zt = z.row<F>(t, r);
+            for (int c = 0; c < W; c++)
+                zt[c] = (vt[c] - mt[c] * scratch[c]) * invDelta;
+            dot += detail::dotRow(vt, zt, W);
+        }
+        return dot;
+    }
+
+    void precondition(const Volume& v, Volume& z)
+    {
+        detail::forEachStripe(size_.height, [&](int, const Range& rows) {
+            std::vector<F> scratch(size_.width);
+            for (int r = rows.start; r < rows.end; r++)
+                preconditionRow(v, z, r, scratch.data());
+        });
+    }
+
+    // r = Φᵀy − Ap (Ap holds A x0), z = P⁻¹r; returns <r, z>.
+    double initialResidual()
+    {
+        const int W = size_.width;
+        return detail::sumOverStripes<1>(size_.height, [&](const Range& rows) {
+            std::vector<F> scratch(W);
+            double dot = 0;
+            for (int r = rows.start; r < rows.end; r++) {
+                for (int t = 0; t < T_; t++) {
+                    F* rt = r_.row<F>(t, r);
+                    const F* at = Ap_.row<F>(t, r);
+                    for (int c = 0; c < W; c++)
+                        rt[c] -= at[c];
+                }
+                dot += preconditionRow(r_, z_, r, scratch.data());
+            }
+            return Vec<double, 1>(dot);
+        })[0];
+    }
+
+    /* x += αp, r −= α·Ap, z = P⁻¹r, in one pass. Returns <r, z>, ||αp||², ||x||² and ||y − Φx||². */
+    Vec4d update(F alpha)
+    {
+        const int W = size_.width;
+        return detail::sumOverStripes<4>(size_.height, [&](const Range& rows) {
+            std::vector<F> scratch(W), coded(W);
+            Vec4d s;
+            for (int r = rows.start; r < rows.end; r++) {
+                std::fill(coded.begin(), coded.end(), F(0));
+                double step = 0, size = 0;
+                for (int t = 0; t < T_; t++) {
+                    F* xt = x_.row<F>(t, r);
+                    F* rt = r_.row<F>(t, r);
+                    const F* pt = p_.row<F>(t, r);
+                    const F* at = Ap_.row<F>(t, r);
+                    const float* mt = m_.row(t, r);
+                    for (int c = 0; c < W; c++) {
+                        xt[c] += alpha * pt[c];
+                        rt[c] -= alpha * at[c];
+                        coded[c] += mt[c] * xt[c];
+                    }
+                    step += detail::dotRow(pt, pt, W);
+                    size += detail::dotRow(xt, xt, W);
+                }
+                const F* yr = y_.ptr<F>(r);
+                for (int c = 0; c < W; c++)
+                    coded[c] = yr[c] - coded[c];
+                s[0] += preconditionRow(r_, z_, r, scratch.data());
+                s[1] += (double)alpha * alpha * step;
+                s[2] += size;
+                s[3] += detail::dotRow(coded.data(), coded.data(), W);
+            }
+            return s;
+        });
+    }
+
+    // p = z + βp
+    void newDirection(F beta)
+    {
+        const int W = size_.width;
+        detail::forEachStripe(size_.height, [&](int, const Range& rows) {
+            for (int t = 0; t < T_; t++)
+                for (int r = rows.start; r < rows.end; r++) {
+                    F* pt = p_.row<F>(t, r);
+                    const F* zt = z_.row<F>(t, r);
+                    for (int c = 0; c < W; c++)
+                        pt[c] = zt[c] + beta * pt[c];
+                }
+        });
+    }
+
+    const Mat y_;
+    const MaskRows m_;
+    const int T_;
+    const Size size_;
+    const F w_;
+    const bool laplacianSquared_;
+    F mu_;
+    double delta_;
+    double yNorm_;
+    Mat invDenominator_;
+    Volume x_, r_, z_, p_, Ap_, Lp_;
+};
+
+class CLSSolverImpl CV_FINAL : public detail::SolverCommon<CLSSolver>
+{
+public:
+    explicit CLSSolverImpl(const Params& p) { setParams(p); }
+
+    void reconstruct(InputArray coded, const Mask& mask, OutputArrayOfArrays frames) CV_OVERRIDE
+    {
+        const Mat y = coded.getMat();
+        detail::checkCoded(y, mask);
+        detail::IterationMonitor monitor(params_.stop, callback_, groundTruthFor(mask), peak_);
+        if (y.depth() == CV_64F)
+            run<double>(y, mask, monitor, frames);
+        else
+            run<float>(y, mask, monitor, frames);
+        report_ = monitor.report();
+    }
+
+    StopCriteria getStopCriteria() const CV_OVERRIDE { return params_.stop; }
+    void setStopCriteria(const StopCriteria& c) CV_OVERRIDE
+    {
+        detail::checkStopCriteria(c);
+        params_.stop = c;
+    }
+    Params getParams() const CV_OVERRIDE { return params_; }
+    void setParams(const Params& p) CV_OVERRIDE
+    {
+        checkParams(p);
+        params_ = p;
+    }
+    String getName() const CV_OVERRIDE { return "cls"; }
+    String getDefaultName() const CV_OVERRIDE { return "cacti.CLSSolver"; }
+
+    void write(FileStorage& fs) const CV_OVERRIDE
+    {
+        writeFormat(fs);
+        fs << "name" << getDefaultName();
+        params_.write(fs);
+    }
+    void read(const FileNode& fn) CV_OVERRIDE
+    {
+        Params p = params_;
+        p.read(fn);
+        setParams(p);
+    }
+
+private:
+    template <typename F>
+    void run(const Mat& y, const Mask& mask, detail::IterationMonitor& monitor, OutputArrayOfArrays frames)
+    {
+        ConjugateGradients<F> cg(y, mask, params_);
+        cg.solve(monitor);
+        detail::fromVolume(cg.estimate(), frames);
+    }
+
+    Params params_;
+};
+
+}  // namespace
+
+Ptr<CLSSolver> CLSSolver::create(const CLSSolver::Params& parameters)
+{
+    return makePtr<CLSSolverImpl>(parameters);
+}
+
+}  // namespace cacti
+}  // namespace cv

@@ -1,0 +1,91 @@
+// This file is part of the cacti project.
+// It is subject to the license terms in the LICENSE file found in the top-level directory
+// of this distribution.
+
+// Internal: the stop criteria, time budget, callback and ground-truth PSNR that every iterative
+// solver shares, so that each solver's loop only does its own arithmetic.
+
+#ifndef OPENCV_CACTI_ITERATION_MONITOR_HPP
+#define OPENCV_CACTI_ITERATION_MONITOR_HPP
+
+#include "volume.hpp"
+
+namespace cv {
+namespace cacti {
+namespace detail {
+
+void checkStopCriteria(const StopCriteria& stop);
+
+class IterationMonitor
+{
+public:
+    /* Starts the clock. @p groundTruth may be empty, or must hold T frames of the solve's size.
+       The time spent on ground-truth PSNR and in the callback is not counted as solver time, so
+       accuracy-against-time curves show the solver alone. */
+    IterationMonitor(const StopCriteria& stop, const IterationCallback& callback,
+                     const std::vector<Mat>& groundTruth, double peak);
+
+    //! After an iteration: reports it, and returns false when the solve must stop.
+    bool next(double residual, double change, const Volume& estimate);
+    //! Ends the solve early because the solver found an exact solution.
+    void converged() { reason_ = STOP_CONVERGED; }
+    SolveReport report() const;
+    double elapsed() const;
+
+private:
+    StopCriteria stop_;
+    const IterationCallback& callback_;
+    const std::vector<Mat>& groundTruth_;
+    double peak_;
+    int64 start_;
+    int64 excluded_;
+    int iteration_;
+    double residual_;
+    int reason_;
+};
+
+/* Holds what every Solver implementation shares: the callback, the ground truth and the last
+   report. Interface is the solver's public class. */
+template <class Interface> class SolverCommon : public Interface
+{
+public:
+    void setIterationCallback(const IterationCallback& callback) CV_OVERRIDE { callback_ = callback; }
+
+    void setGroundTruth(InputArrayOfArrays frames, double peak) CV_OVERRIDE
+    {
+        groundTruth_.clear();
+        if (frames.empty())
+            return;
+        CV_Check(peak, peak > 0 && std::isfinite(peak), "the ground truth's peak must be positive");
+        for (size_t i = 0; i < frames.total(); i++) {
+            Mat f;
+            frames.getMat((int)i).convertTo(f, CV_32F);
+            groundTruth_.push_back(f);
+        }
+        peak_ = peak;
+    }
+
+    SolveReport getLastReport() const CV_OVERRIDE { return report_; }
+
+protected:
+    //! The ground truth if it fits this solve, else nothing.
+    const std::vector<Mat>& groundTruthFor(const Mask& mask) const
+    {
+        static const std::vector<Mat> none;
+        if ((int)groundTruth_.size() != mask.frames() || groundTruth_[0].size() != mask.size() ||
+            groundTruth_[0].channels() != 1)
+            return none;
+        return groundTruth_;
+    }
+
+    IterationCallback callback_;
+    std::vector<Mat> groundTruth_;
+    double peak_ = 255.0;
+    SolveReport report_ = SolveReport();
+};
+
+}  // namespace detail
+}  // namespace cacti
+}  // namespace cv
+
+#endif

@@ -1,0 +1,203 @@
+// This file is part of the cacti project.
+// It is subject to the license terms in the LICENSE file found in the top-level directory
+// of this distribution.
+
+#include "precomp.hpp"
+
+#include "volume.hpp"
+
+namespace cv {
+namespace cacti {
+namespace detail {
+
+void checkMask(const Mask& mask)
+{
+    CV_Check(mask.frames(), !mask.empty(), "the mask is empty");
+}
+
+void checkCoded(const Mat& coded, const Mask& mask)
+{
+    checkMask(mask);
+    CV_Check(coded.cols, !coded.empty(), "the coded image is empty");
+    CV_CheckEQ(coded.channels(), 1, "the coded image must be single-channel");
+    CV_Check(coded.type(), coded.depth() == CV_32F || coded.depth() == CV_64F,
+             "the coded image must be CV_32FC1 (or CV_64FC1 for a float64 reference)");
+    CV_CheckEQ(coded.size(), mask.size(), "the coded image must have the mask's size");
+    if (!checkRange(coded, true))
+        CV_Error(Error::StsBadArg, "the coded image contains NaN or Inf");
+}
+
+void toVolume(InputArrayOfArrays frames, const Mask& mask, int depth, Volume& v)
+{
+    checkMask(mask);
+    CV_Check(frames.kind(), frames.isMatVector() || frames.isUMatVector() || frames.isVector(),
+             "frames must be given as an array of images (std::vector<cv::Mat>)");
+    CV_CheckEQ((int)frames.total(), mask.frames(), "the number of frames must equal the mask's T");
+    const int T = mask.frames();
+    const bool keepDepth = depth < 0;
+    if (keepDepth)
+        depth = frames.getMat(0).depth();
+    v.create(T, mask.size(), depth);
+    for (int t = 0; t < T; t++) {
+        const Mat f = frames.getMat(t);
+        CV_CheckEQ(f.channels(), 1, "frames must be single-channel");
+        CV_CheckEQ(f.size(), mask.size(), "every frame must have the mask's size");
+        if (keepDepth) {
+            CV_Check(f.type(), f.depth() == CV_32F || f.depth() == CV_64F,
+                     "frames must be CV_32FC1 (or CV_64FC1 for a float64 reference)");
+            CV_CheckEQ(f.depth(), depth, "all frames must have the same depth");
+        }
+        f.convertTo(v.frame(t), v.depth());
+    }
+}
+
+void fromVolume(const Volume& v, OutputArrayOfArrays frames)
+{
+    if (frames.isMatVector()) {
+        std::vector<Mat>& out = *static_cast<std::vector<Mat>*>(frames.getObj());
+        out.resize(v.frames);
+        for (int t = 0; t < v.frames; t++)
+            out[t] = v.frame(t);
+        return;
+    }
+    frames.create(v.frames, 1, v.data.type());
+    for (int t = 0; t < v.frames; t++) {
+        frames.create(v.size, v.data.type(), t);
+        v.frame(t).copyTo(frames.getMatRef(t));
+    }
+}
+
+namespace {
+
+template <typename F> void forwardT(const Volume& x, const MaskRows& m, Mat& y)
+{
+    const int W = x.size.width;
+    forEachStripe(x.size.height, [&](int, const Range& rows) {
+        for (int r = rows.start; r < rows.end; r++) {
+            F* out = y.ptr<F>(r);
+            std::fill(out, out + W, F(0));
+            for (int t = 0; t < x.frames; t++) {
+                const float* mt = m.row(t, r);
+                const F* xt = x.row<F>(t, r);
+                for (int c = 0; c < W; c++)
+                    out[c] += mt[c] * xt[c];
+            }
+        }
+    });
+}
+
+template <typename F> void adjointT(const Mat& y, const MaskRows& m, Volume& x)
+{
+    const int W = x.size.width;
+    forEachStripe(x.size.height, [&](int, const Range& rows) {
+        for (int r = rows.start; r < rows.end; r++) {
+            const F* in = y.ptr<F>(r);
+            for (int t = 0; t < x.frames; t++) {
+                const float* mt = m.row(t, r);
+                F* xt = x.row<F>(t, r);
+                for (int c = 0; c < W; c++)
+                    xt[c] = mt[c] * in[c];
+            }
+        }
+    });
+}
+
+template <typename F> void normalizedAdjointT(const Mat& y, const MaskRows& m, Volume& x)
+{
+    const int W = x.size.width;
+    forEachStripe(x.size.height, [&](int, const Range& rows) {
+        std::vector<F> scale(W);
+        for (int r = rows.start; r < rows.end; r++) {
+            const F* in = y.ptr<F>(r);
+            std::fill(scale.begin(), scale.end(), F(0));
+            for (int t = 0; t < x.frames; t++) {
+                const float* mt = m.row(t, r);
+                for (int c = 0; c < W; c++)
+                    scale[c] += mt[c] * mt[c];
+            }
+            for (int c = 0; c < W; c++)
+                scale[c] = scale[c] > 0 ? in[c] / scale[c] : F(0);
+            for (int t = 0; t < x.frames; t++) {
+                const float* mt = m.row(t, r);
+                F* xt = x.row<F>(t, r);
+                for (int c = 0; c < W; c++)
+                    xt[c] = mt[c] * scale[c];
+            }
+        }
+    });
+}
+
+}  // namespace
+
+void forward(const Volume& x, const MaskRows& m, Mat& y)
+{
+    y.create(x.size, x.data.type());
+    if (x.depth() == CV_64F)
+        forwardT<double>(x, m, y);
+    else
+        forwardT<float>(x, m, y);
+}
+
+void adjoint(const Mat& y, const MaskRows& m, Volume& x)
+{
+    x.create((int)m.patterns.size(), y.size(), y.depth());
+    if (y.depth() == CV_64F)
+        adjointT<double>(y, m, x);
+    else
+        adjointT<float>(y, m, x);
+}
+
+void normalizedAdjoint(const Mat& y, const MaskRows& m, Volume& x)
+{
+    x.create((int)m.patterns.size(), y.size(), y.depth());
+    if (y.depth() == CV_64F)
+        normalizedAdjointT<double>(y, m, x);
+    else
+        normalizedAdjointT<float>(y, m, x);
+}
+
+Mat gramDiagonal(const MaskRows& m, Size size)
+{
+    Mat d = Mat::zeros(size, CV_32F);
+    for (const Mat& p : m.patterns)
+        accumulateSquare(p, d);
+    return d;
+}
+
+}  // namespace detail
+
+void sense(InputArrayOfArrays frames, const Mask& mask, OutputArray coded)
+{
+    detail::Volume x;
+    detail::toVolume(frames, mask, -1, x);
+    coded.create(x.size, x.data.type());
+    Mat y = coded.getMat();
+    detail::forward(x, detail::MaskRows(mask), y);
+}
+
+void senseAdjoint(InputArray coded, const Mask& mask, OutputArrayOfArrays frames)
+{
+    const Mat y = coded.getMat();
+    detail::checkCoded(y, mask);
+    detail::Volume x;
+    detail::adjoint(y, detail::MaskRows(mask), x);
+    detail::fromVolume(x, frames);
+}
+
+void normalizedAdjoint(InputArray coded, const Mask& mask, OutputArrayOfArrays frames)
+{
+    const Mat y = coded.getMat();
+    detail::checkCoded(y, mask);
+    detail::Volume x;
+    detail::normalizedAdjoint(y, detail::MaskRows(mask), x);
+    detail::fromVolume(x, frames);
+}
+
+void sensingGramDiagonal(const Mask& mask, OutputArray diagonal)
+{
+    detail::checkMask(mask);
+    detail::gramDiagonal(detail::MaskRows(mask), mask.size()).copyTo(diagonal);
+}
+
+}  // namespace cacti
+}  // namespace cv

@@ -1,0 +1,130 @@
+// This file is part of the cacti project.
+// It is subject to the license terms in the LICENSE file found in the top-level directory
+// of this distribution.
+
+#include "precomp.hpp"
+
+#include "iteration_monitor.hpp"
+
+namespace cv {
+namespace cacti {
+
+StopCriteria::StopCriteria(int maxIterations_, double tolerance_, double timeBudget_)
+    : maxIterations(maxIterations_), tolerance(tolerance_), timeBudget(timeBudget_)
+{
+}
+
+void StopCriteria::read(const FileNode& node)
+{
+    if (!node["max_iterations"].empty())
+        node["max_iterations"] >> maxIterations;
+    if (!node["tolerance"].empty())
+        node["tolerance"] >> tolerance;
+    if (!node["time_budget"].empty())
+        node["time_budget"] >> timeBudget;
+}
+
+void StopCriteria::write(FileStorage& fs) const
+{
+    fs << "max_iterations" << maxIterations;
+    fs << "tolerance" << tolerance;
+    fs << "time_budget" << timeBudget;
+}
+
+namespace detail {
+
+void checkStopCriteria(const StopCriteria& stop)
+{
+    CV_CheckGE(stop.maxIterations, 0, "StopCriteria::maxIterations must be >= 0 (0 = no limit)");
+    CV_Check(stop.tolerance, stop.tolerance >= 0 && std::isfinite(stop.tolerance),
+             "StopCriteria::tolerance must be finite and >= 0 (0 = off)");
+    CV_Check(stop.timeBudget, stop.timeBudget >= 0 && std::isfinite(stop.timeBudget),
+             "StopCriteria::timeBudget must be finite and >= 0 seconds (0 = none)");
+    if (stop.maxIterations == 0 && stop.timeBudget == 0)
+        CV_Error(Error::StsBadArg,
+                 "StopCriteria: zero iterations with no time budget would never stop; set maxIterations "
+                 "or timeBudget");
+}
+
+IterationMonitor::IterationMonitor(const StopCriteria& stop, const IterationCallback& callback,
+                                   const std::vector<Mat>& groundTruth, double peak)
+    : stop_(stop), callback_(callback), groundTruth_(groundTruth), peak_(peak), start_(getTickCount()),
+      excluded_(0), iteration_(0), residual_(0.0), reason_(STOP_MAX_ITERATIONS)
+{
+}
+
+double IterationMonitor::elapsed() const
+{
+    return (double)(getTickCount() - start_ - excluded_) / getTickFrequency();
+}
+
+bool IterationMonitor::next(double residual, double change, const Volume& estimate)
+{
+    iteration_++;
+    residual_ = residual;
+    const double seconds = elapsed();
+    if (callback_) {
+        const int64 pause = getTickCount();
+        IterationInfo info;
+        info.iteration = iteration_;
+        info.elapsedSeconds = seconds;
+        info.residual = residual;
+        info.change = change;
+        info.psnr = std::numeric_limits<double>::quiet_NaN();
+        if (!groundTruth_.empty()) {
+            std::vector<Mat> frames(estimate.frames);
+            for (int t = 0; t < estimate.frames; t++)
+                frames[t] = estimate.frame(t);
+            info.psnr = videoPSNR(groundTruth_, frames, peak_);
+        }
+        const bool goOn = callback_(info);
+        excluded_ += getTickCount() - pause;
+        if (!goOn) {
+            reason_ = STOP_CALLBACK;
+            return false;
+        }
+    }
+    if (stop_.maxIterations > 0 && iteration_ >= stop_.maxIterations) {
+        reason_ = STOP_MAX_ITERATIONS;
+        return false;
+    }
+    if (stop_.tolerance > 0 && change < stop_.tolerance) {
+        reason_ = STOP_TOLERANCE;
+        return false;
+    }
+    if (stop_.timeBudget > 0 && seconds >= stop_.timeBudget) {
+        reason_ = STOP_TIME_BUDGET;
+        return false;
+    }
+    return true;
+}
+
+SolveReport IterationMonitor::report() const
+{
+    SolveReport r;
+    r.iterations = iteration_;
+    r.seconds = elapsed();
+    r.residual = residual_;
+    r.stopReason = reason_;
+    return r;
+}
+
+}  // namespace detail
+
+Ptr<Solver> Solver::create(const String& name)
+{
+    if (name == "cls")
+        return CLSSolver::create();
+    String known;
+    for (const String& n : names())
+        known += (known.empty() ? "" : ", ") + n;
+    CV_Error_(Error::StsBadArg, ("unknown solver '%s'; known solvers: %s", name.c_str(), known.c_str()));
+}
+
+std::vector<String> Solver::names()
+{
+    return {"cls"};
+}
+
+}  // namespace cacti
+}  // namespace cv

@@ -1,0 +1,97 @@
+// This file is part of the cacti project.
+// It is subject to the license terms in the LICENSE file found in the top-level directory
+// of this distribution.
+
+// Internal: the T frames a solver works on, and the row-parallel helpers its kernels share.
+
+#ifndef OPENCV_CACTI_VOLUME_HPP
+#define OPENCV_CACTI_VOLUME_HPP
+
+#include "precomp.hpp"
+
+namespace cv {
+namespace cacti {
+namespace detail {
+
+/* T frames stored back to back in one continuous (T·rows)×cols Mat: frame t is a free row-range
+   view, and the same pixel in consecutive frames is a fixed stride apart, which the fused per-pixel
+   loops over t rely on. */
+struct Volume
+{
+    Mat data;
+    int frames = 0;
+    Size size;
+
+    Volume() {}
+    Volume(int T, Size sz, int depth) { create(T, sz, depth); }
+    void create(int T, Size sz, int depth)
+    {
+        frames = T;
+        size = sz;
+        data.create(T * sz.height, sz.width, CV_MAKETYPE(depth, 1));
+    }
+    bool empty() const { return data.empty(); }
+    int depth() const { return data.depth(); }
+    Mat frame(int t) const { return data.rowRange(t * size.height, (t + 1) * size.height); }
+    template <typename F> F* row(int t, int y) { return data.ptr<F>(t * size.height + y); }
+    template <typename F> const F* row(int t, int y) const { return data.ptr<F>(t * size.height + y); }
+    void setTo(double v) { data.setTo(Scalar::all(v)); }
+};
+
+/* Row stripes of a fixed height. Reductions sum one partial per stripe in stripe order, so a
+   result is the same whatever the number of threads or their scheduling. */
+const int kStripeRows = 8;
+
+inline int stripeCount(int rows) { return (rows + kStripeRows - 1) / kStripeRows; }
+
+template <typename Body> void forEachStripe(int rows, const Body& body)
+{
+    const int n = stripeCount(rows);
+    parallel_for_(Range(0, n), [&](const Range& r) {
+        for (int s = r.start; s < r.end; s++)
+            body(s, Range(s * kStripeRows, std::min(rows, (s + 1) * kStripeRows)));
+    });
+}
+
+/* Like forEachStripe, for bodies that return K partial sums of their stripe; returns the totals. */
+template <int K, typename Body> Vec<double, K> sumOverStripes(int rows, const Body& body)
+{
+    const int n = stripeCount(rows);
+    std::vector<Vec<double, K>> partial(n);
+    forEachStripe(rows, [&](int s, const Range& rr) { partial[s] = body(rr); });
+    Vec<double, K> total;
+    for (int s = 0; s < n; s++)
+        total += partial[s];
+    return total;
+}
+
+/* Row pointers to the T mask patterns, fetched once per call instead of per pixel. */
+struct MaskRows
+{
+    std::vector<Mat> patterns;
+    explicit MaskRows(const Mask& mask) { mask.patterns(patterns); }
+    const float* row(int t, int y) const { return patterns[t].ptr<float>(y); }
+};
+
+// Validation shared by the public functions and the solvers.
+void checkMask(const Mask& mask);
+void checkCoded(const Mat& coded, const Mask& mask);
+//! Copies T frames into a Volume after checking them against the mask; converts them to @p depth,
+//! or with depth < 0 keeps theirs (which must be CV_32F or CV_64F).
+void toVolume(InputArrayOfArrays frames, const Mask& mask, int depth, Volume& v);
+//! Hands the frames out, as views into the volume when the output is a std::vector<Mat>.
+void fromVolume(const Volume& v, OutputArrayOfArrays frames);
+
+// y = Φx, x = Φᵀy and the normalised adjoint, templated on float / double.
+void forward(const Volume& x, const MaskRows& m, Mat& y);
+void adjoint(const Mat& y, const MaskRows& m, Volume& x);
+//! x_t = M_t y / Σ M² (0 where Σ M² = 0).
+void normalizedAdjoint(const Mat& y, const MaskRows& m, Volume& x);
+//! Σ_t M_t² as H×W CV_32F.
+Mat gramDiagonal(const MaskRows& m, Size size);
+
+}  // namespace detail
+}  // namespace cacti
+}  // namespace cv
+
+#endif

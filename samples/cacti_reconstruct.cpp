@@ -1,0 +1,170 @@
+// This file is part of the cacti project.
+// It is subject to the license terms in the LICENSE file found in the top-level directory
+// of this distribution.
+
+// Reconstructs the T frames of each coded image of a scene folder, or of one coded image and its
+// masks, and reports PSNR/SSIM against the ground truth when there is one.
+
+#include <iostream>
+
+#include "sample_utils.hpp"
+
+using namespace cv;
+using namespace cacti_samples;
+
+static const char* const keys =
+    "{help h usage ?  |      | print this help}"
+    "{scene           |      | scene folder (see doc/scene_format.md), e.g. ../shared/data/drop40}"
+    "{coded           |      | one coded image instead of a scene (any single-channel image imread reads)}"
+    "{masks           |      | with --coded: printf pattern of the T mask images, e.g. mask_%02d.png}"
+    "{T frames        |      | with --masks: the number of sub-frames T}"
+    "{mask-scale      | 255  | with --masks: the pixel value that means fully open}"
+    "{peak            | 255  | data range of the frames (PSNR peak, and the scale of written PNGs)}"
+    "{solver          | cls  | reconstruction algorithm; one of the names Solver::names() lists}"
+    "{iterations      |      | iteration limit (solver default if not given)}"
+    "{tolerance       |      | stop when the estimate changes by less than this, relatively}"
+    "{time-budget     |      | wall-clock budget per measurement in seconds}"
+    "{lambda          |      | cls: regulariser weight (default 0.05)}"
+    "{temporal-weight |      | cls: weight of the time axis in the high-pass (default 1)}"
+    "{regularizer     |      | cls: laplacian (default) or gradient}"
+    "{out             |      | write the reconstructed frames (frame_NNN.png) and strips here}"
+    "{threads         | -1   | worker threads (cv::setNumThreads; -1 = OpenCV's default)}";
+
+static Ptr<cacti::Solver> makeSolver(const CommandLineParser& parser)
+{
+    const String name = parser.get<String>("solver");
+    Ptr<cacti::Solver> solver = cacti::Solver::create(name);
+    if (name == "cls") {
+        cacti::CLSSolver::Params p;
+        if (parser.has("lambda"))
+            p.lambda = parser.get<double>("lambda");
+        if (parser.has("temporal-weight"))
+            p.temporalWeight = parser.get<double>("temporal-weight");
+        if (parser.has("regularizer")) {
+            const String r = parser.get<String>("regularizer");
+            if (r == "laplacian")
+                p.regularizer = cacti::CLSSolver::REGULARIZER_LAPLACIAN;
+            else if (r == "gradient")
+                p.regularizer = cacti::CLSSolver::REGULARIZER_GRADIENT;
+            else
+                CV_Error_(Error::StsBadArg, ("--regularizer must be laplacian or gradient, not '%s'", r.c_str()));
+        }
+        solver = cacti::CLSSolver::create(p);
+    } else {
+        for (const char* k : {"lambda", "temporal-weight", "regularizer"})
+            if (parser.has(k))
+                CV_Error_(Error::StsBadArg, ("--%s applies to the cls solver only", k));
+    }
+    cacti::StopCriteria stop = solver->getStopCriteria();
+    if (parser.has("iterations"))
+        stop.maxIterations = parser.get<int>("iterations");
+    if (parser.has("tolerance"))
+        stop.tolerance = parser.get<double>("tolerance");
+    if (parser.has("time-budget"))
+        stop.timeBudget = parser.get<double>("time-budget");
+    solver->setStopCriteria(stop);
+    return solver;
+}
+
+static cacti::Scene loadInput(const CommandLineParser& parser)
+{
+    if (parser.has("scene")) {
+        if (parser.has("coded") || parser.has("masks"))
+            CV_Error(Error::StsBadArg, "give either --scene, or --coded with --masks, not both");
+        return cacti::Scene::load(parser.get<String>("scene"));
+    }
+    if (!parser.has("coded") || !parser.has("masks") || !parser.has("T"))
+        CV_Error(Error::StsBadArg, "give --scene DIR, or --coded FILE --masks PATTERN -T N (see --help)");
+    cacti::Scene scene;
+    scene.name = parser.get<String>("coded");
+    scene.peak = parser.get<double>("peak");
+    scene.mask = cacti::Mask::loadImages(parser.get<String>("masks"), parser.get<int>("T"),
+                                         parser.get<double>("mask-scale"));
+    const String codedFile = parser.get<String>("coded");
+    Mat coded = imread(codedFile, IMREAD_UNCHANGED);
+    if (coded.empty())
+        CV_Error_(Error::StsObjectNotFound, ("cannot read the coded image '%s'", codedFile.c_str()));
+    if (coded.channels() != 1)
+        CV_Error_(Error::StsBadArg, ("the coded image '%s' must be single-channel", codedFile.c_str()));
+    coded.convertTo(coded, CV_32F);
+    scene.coded.push_back(coded);
+    return scene;
+}
+
+int main(int argc, char** argv)
+{
+    ArgumentParser arguments(argc, argv, keys);
+    CommandLineParser& parser = *arguments;
+    parser.about("cacti_reconstruct: recover T high-speed frames from each coded image.\n"
+                 "  cacti_reconstruct --scene DIR [--solver cls] [options] [--out DIR]\n"
+                 "  cacti_reconstruct --coded FILE --masks PATTERN -T N [options] [--out DIR]\n"
+                 "Solvers: " + [] {
+                     String s;
+                     for (const String& n : cacti::Solver::names())
+                         s += n + " ";
+                     return s;
+                 }());
+    if (parser.has("help")) {
+        parser.printMessage();
+        return 0;
+    }
+    try {
+        const int threads = parser.get<int>("threads");
+        if (!parser.check()) {
+            parser.printErrors();
+            return 2;
+        }
+        if (threads >= 0)
+            setNumThreads(threads);
+        const cacti::Scene scene = loadInput(parser);
+        Ptr<cacti::Solver> solver = makeSolver(parser);
+        if (!parser.check()) {
+            parser.printErrors();
+            return 2;
+        }
+        const String outDir = parser.has("out") ? parser.get<String>("out") : String();
+        if (!outDir.empty())
+            makeDirectory(outDir);
+
+        const int K = scene.measurements(), T = scene.framesPerMeasurement();
+        std::printf("%s: %d measurement(s) of %dx%d, T = %d, solver %s\n", scene.name.c_str(), K,
+                    scene.size().width, scene.size().height, T, solver->getName().c_str());
+        std::vector<double> seconds, psnr, ssim;
+        std::vector<Mat> allTruth, allEstimates;
+        for (int k = 0; k < K; k++) {
+            std::vector<Mat> frames;
+            TickMeter timer;
+            timer.start();
+            solver->reconstruct(scene.measurement(k), scene.mask, frames);
+            timer.stop();
+            seconds.push_back(timer.getTimeSec());
+            const cacti::SolveReport report = solver->getLastReport();
+            std::printf("measurement %d/%d: %.1f ms, %d iterations, residual %.2e", k + 1, K,
+                        1e3 * timer.getTimeSec(), report.iterations, report.residual);
+            std::vector<Mat> truth;
+            if (scene.hasGroundTruth()) {
+                truth = scene.groundTruth(k);
+                psnr.push_back(cacti::videoPSNR(truth, frames, scene.peak));
+                ssim.push_back(cacti::videoSSIM(truth, frames, scene.peak));
+                std::printf(", PSNR %.2f dB, SSIM %.4f", psnr.back(), ssim.back());
+                allTruth.insert(allTruth.end(), truth.begin(), truth.end());
+            }
+            std::printf("\n");
+            std::fflush(stdout);
+            allEstimates.insert(allEstimates.end(), frames.begin(), frames.end());
+            if (!outDir.empty()) {
+                writeFrames(outDir, "frame_", frames, k * T, scene.peak);
+                writeImage(format("%s/strip_%02d.png", outDir.c_str(), k),
+                           comparisonStrip(scene.measurement(k), truth, frames, scene.peak));
+            }
+        }
+        // Means over all frames of all measurements, as the benchmark convention asks.
+        const double meanPsnr = scene.hasGroundTruth() ? cacti::videoPSNR(allTruth, allEstimates, scene.peak) : 0;
+        const double meanSsim = scene.hasGroundTruth() ? cacti::videoSSIM(allTruth, allEstimates, scene.peak) : 0;
+        printSummary(scene.hasGroundTruth(), meanPsnr, meanSsim, 1e3 * median(seconds));
+    } catch (const cv::Exception& e) {
+        std::fprintf(stderr, "cacti_reconstruct: error: %s\n", e.err.c_str());
+        return 1;
+    }
+    return 0;
+}

@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# Installs, by Debian package name and only when missing, everything that
+# cacti's build and tests need (Debian bookworm). Safe to run repeatedly:
+# when nothing is missing it does not touch apt at all.
+set -euo pipefail
+
+packages=(
+    # toolchain
+    build-essential cmake ninja-build pkg-config
+    # OpenCV with the contrib modules (quality, plot, ...)
+    libopencv-dev libopencv-contrib-dev
+    # GStreamer: core, base, good, tools and the check library (in libgstreamer1.0-dev)
+    libgstreamer1.0-dev libgstreamer-plugins-base1.0-dev
+    gstreamer1.0-plugins-base gstreamer1.0-plugins-good gstreamer1.0-tools
+    # camera I/O: Aravis (+ its fake GigE camera tools), V4L2, GPIO
+    libaravis-dev aravis-tools aravis-tools-cli libusb-1.0-0-dev
+    libv4l-dev libgpiod-dev gpiod
+    # calibration
+    libceres-dev libeigen3-dev
+    # tests
+    libgtest-dev
+)
+
+missing=()
+for p in "${packages[@]}"; do
+    if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+        missing+=("$p")
+    fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+    echo "install-deps: all ${#packages[@]} packages present"
+    exit 0
+fi
+
+echo "install-deps: installing ${#missing[@]} missing packages: ${missing[*]}"
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -q
+$SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
