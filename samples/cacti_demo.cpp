@@ -48,6 +48,7 @@ int main(int argc, char** argv)
         const cacti::Scene scene = cacti::Scene::fromFrames(video, mask, "playing-card");
         std::printf("scene: playing card, %dx%d, %d measurement(s) of T = %d, %.0f px per exposure\n", size,
                     size, K, T, motion);
+        scene.save(outDir + "/scene");
         std::printf("mask: Shifted-Normalized, P = %d of T = %d (density %.2f)\n", P, T, mask.density());
 
         Ptr<cacti::CLSSolver> solver = cacti::CLSSolver::create();
@@ -75,8 +76,8 @@ int main(int argc, char** argv)
             estimates.insert(estimates.end(), frames.begin(), frames.end());
         }
         std::printf("wrote coded_NN.png, frame_NNN.png and strip_NN.png (coded | truth over reconstruction) "
-                    "to %s/\n",
-                    outDir.c_str());
+                    "to %s/,\nand the scene folder to %s/scene/ (try: cacti_reconstruct --scene %s/scene)\n",
+                    outDir.c_str(), outDir.c_str(), outDir.c_str());
         printSummary(true, cacti::videoPSNR(scene.frames, estimates, scene.peak),
                      cacti::videoSSIM(scene.frames, estimates, scene.peak), 1e3 * median(seconds));
     } catch (const cv::Exception& e) {

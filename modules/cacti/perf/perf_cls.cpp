@@ -62,14 +62,15 @@ int main(int argc, char** argv)
     const String reg = parser.get<String>("regularizer");
     if (!parser.check() || (reg != "laplacian" && reg != "gradient")) {
         parser.printErrors();
-        std::fprintf(stderr, "usage: cacti_perf [--repeats N] [--regularizer laplacian|gradient]\n");
+        std::fprintf(stderr, "usage: cacti_perf [--repeats=N] [--regularizer=laplacian|gradient]\n");
         return 2;
     }
     cacti::CLSSolver::Params params;
     params.regularizer =
         reg == "gradient" ? cacti::CLSSolver::REGULARIZER_GRADIENT : cacti::CLSSolver::REGULARIZER_LAPLACIAN;
-    // Passes over the T frames per CG iteration (reads + writes of whole volumes), see cls.cpp.
-    const int streams = reg == "gradient" ? 12 : 15;
+    // Whole-volume reads + writes per CG iteration, see cls.cpp: the fused operator reads z and the
+    // old direction and writes the new one and A·p (4); the update reads x, p, r, A·p and writes x, r, z (7).
+    const int streams = 11;
 
     const double bandwidth = triadBandwidth(64u << 20, 7);
     std::printf("threads: %d, triad bandwidth: %.1f GB/s (median of 7)\n", getNumThreads(), bandwidth);

@@ -11,7 +11,7 @@ namespace cv {
 namespace cacti {
 
 CLSSolver::Params::Params()
-    : lambda(0.05), temporalWeight(1.0), regularizer(REGULARIZER_LAPLACIAN), stop(30, 1e-4, 0.0)
+    : lambda(0.05), temporalWeight(0.5), regularizer(REGULARIZER_LAPLACIAN), stop(20, 1e-4, 0.0)
 {
 }
 
@@ -51,6 +51,9 @@ namespace {
 using detail::MaskRows;
 using detail::Volume;
 
+// Taller stripes for the fused operator, whose two halo rows per side are recomputed per stripe.
+const int kFusedStripeRows = 32;
+
 void checkParams(const CLSSolver::Params& p)
 {
     CV_Check(p.lambda, p.lambda >= 0 && std::isfinite(p.lambda), "CLS lambda must be finite and >= 0");
@@ -85,28 +88,28 @@ public:
         delta_ = std::max(params.lambda * diagonal, 1e-3 * std::max(mean(gram)[0], 1e-12));
         gram.convertTo(invDenominator_, CV_MAKETYPE(depth, 1));
         invDenominator_ = 1.0 / (invDenominator_ + delta_);
-        for (Volume* v : {&x_, &r_, &z_, &p_, &Ap_})
+        for (Volume* v : {&x_, &r_, &z_, &p_, &pOld_, &Ap_})
             v->create(T_, size_, depth);
-        if (laplacianSquared_)
-            Lp_.create(T_, size_, depth);
         yNorm_ = norm(y_);
     }
 
     void solve(detail::IterationMonitor& monitor)
     {
-        // x0 = P⁻¹Φᵀy, which is the normalised adjoint up to δ; r0 = Φᵀy − A x0.
+        /* x0: every frame y / Σ_t m_t, the still-scene estimate. CG is slowest on smooth error, and
+           this start has none where the scene is static, unlike the normalised adjoint, which is 0
+           wherever the mask is shut. r0 = Φᵀy − A x0. */
+        stillSceneEstimate(x_);
         detail::adjoint(y_, m_, r_);
-        precondition(r_, x_);
-        applyNormal(x_, Ap_);
-        const double rz0 = initialResidual();
-        double rz = rz0;
+        applyNormal(x_, 0, nullptr, p_, Ap_);
+        double rz = initialResidual();
         if (!(rz > 0)) {  // y = 0, or x0 is already exact
             monitor.converged();
             return;
         }
-        z_.data.copyTo(p_.data);
+        F beta = 0;  // the first direction is z itself
         for (;;) {
-            const double pAp = applyNormal(p_, Ap_);
+            std::swap(p_, pOld_);
+            const double pAp = applyNormal(z_, beta, &pOld_, p_, Ap_);
             if (!(pAp > 0) || !std::isfinite(pAp)) {  // p in the null space: nothing left to gain
                 monitor.converged();
                 return;
@@ -121,7 +124,7 @@ public:
                 monitor.converged();
                 return;
             }
-            newDirection((F)(rzNext / rz));
+            beta = (F)(rzNext / rz);
             rz = rzNext;
         }
     }
@@ -129,41 +132,89 @@ public:
     const Volume& estimate() const { return x_; }
 
 private:
-    // out = m mᵀ v + μ L s  (s = L v or v); returns <v, out>.
-    double applyNormal(const Volume& v, Volume& out)
+    /* dst = src + β·old (old is not read when β = 0), out = A·dst; returns <dst, out>.
+
+       One pass over the volume: each stripe keeps its last rows of dst, and of L·dst, in small
+       rings, recomputing the two halo rows it shares with each neighbour. Neither L·dst nor a
+       separate direction update then makes its own trip through memory, which at 1080p is what
+       bounds the solve. */
+    double applyNormal(const Volume& src, F beta, const Volume* old, Volume& dst, Volume& out)
     {
-        const Volume* s = &v;
-        if (laplacianSquared_) {
-            detail::forEachStripe(size_.height, [&](int, const Range& rows) {
-                for (int t = 0; t < T_; t++)
-                    for (int r = rows.start; r < rows.end; r++)
-                        detail::laplacianRow<F>(v, t, r, w_, Lp_.row<F>(t, r));
-            });
-            s = &Lp_;
-        }
-        const int W = size_.width;
-        return detail::sumOverStripes<1>(size_.height, [&](const Range& rows) {
-            std::vector<F> coded(W), lap(W);
-            double dot = 0;
-            for (int r = rows.start; r < rows.end; r++) {
-                std::fill(coded.begin(), coded.end(), F(0));
-                for (int t = 0; t < T_; t++) {
-                    const float* mt = m_.row(t, r);
-                    const F* vt = v.row<F>(t, r);
-                    for (int c = 0; c < W; c++)
-                        coded[c] += mt[c] * vt[c];
+        const int W = size_.width, H = size_.height, T = T_;
+        const size_t block = (size_t)T * W;  // one row of all T frames
+        const bool lapSq = laplacianSquared_;
+        return detail::sumOverStripes<1>(
+            H,
+            [&](const Range& rows) {
+                std::vector<F> pRing(4 * block), lRing(lapSq ? 3 * block : 0), coded(W), lap(W);
+                auto P = [&](int j) { return pRing.data() + (size_t)(j % 4) * block; };
+                auto L = [&](int j) { return lRing.data() + (size_t)(j % 3) * block; };
+                auto clampRow = [&](int j) { return std::min(std::max(j, 0), H - 1); };
+                auto stencil = [&](const auto& ring, int j, int t, F* o) {
+                    const F* row = ring(j);
+                    detail::laplacianRow<F>(row + (size_t)t * W, ring(clampRow(j - 1)) + (size_t)t * W,
+                                            ring(clampRow(j + 1)) + (size_t)t * W,
+                                            row + (size_t)std::max(t - 1, 0) * W,
+                                            row + (size_t)std::min(t + 1, T - 1) * W, W, w_, o);
+                };
+                auto computeP = [&](int j) {
+                    F* pj = P(j);
+                    const bool own = j >= rows.start && j < rows.end;
+                    for (int t = 0; t < T; t++) {
+                        const F* s = src.row<F>(t, j);
+                        F* d = pj + (size_t)t * W;
+                        if (beta != 0) {
+                            const F* o = old->row<F>(t, j);
+                            for (int c = 0; c < W; c++)
+                                d[c] = s[c] + beta * o[c];
+                        } else {
+                            std::copy(s, s + W, d);
+                        }
+                        if (own)
+                            std::copy(d, d + W, dst.row<F>(t, j));
+                    }
+                };
+                int pNext = std::max(rows.start - (lapSq ? 2 : 1), 0), lNext = std::max(rows.start - 1, 0);
+                auto ensureP = [&](int j) {
+                    for (j = std::min(j, H - 1); pNext <= j; pNext++)
+                        computeP(pNext);
+                };
+                auto ensureL = [&](int j) {
+                    for (j = std::min(j, H - 1); lNext <= j; lNext++) {
+                        ensureP(lNext + 1);
+                        for (int t = 0; t < T; t++)
+                            stencil(P, lNext, t, L(lNext) + (size_t)t * W);
+                    }
+                };
+                double dot = 0;
+                for (int r = rows.start; r < rows.end; r++) {
+                    if (lapSq)
+                        ensureL(r + 1);
+                    else
+                        ensureP(r + 1);
+                    const F* pr = P(r);
+                    std::fill(coded.begin(), coded.end(), F(0));
+                    for (int t = 0; t < T; t++) {
+                        const float* mt = m_.row(t, r);
+                        const F* pt = pr + (size_t)t * W;
+                        for (int c = 0; c < W; c++)
+                            coded[c] += mt[c] * pt[c];
+                    }
+                    for (int t = 0; t < T; t++) {
+                        if (lapSq)
+                            stencil(L, r, t, lap.data());
+                        else
+                            stencil(P, r, t, lap.data());
+                        const float* mt = m_.row(t, r);
+                        F* ot = out.row<F>(t, r);
+                        for (int c = 0; c < W; c++)
+                            ot[c] = mt[c] * coded[c] + mu_ * lap[c];
+                        dot += detail::dotRow(pr + (size_t)t * W, ot, W);
+                    }
                 }
-                for (int t = 0; t < T_; t++) {
-                    detail::laplacianRow<F>(*s, t, r, w_, lap.data());
-                    const float* mt = m_.row(t, r);
-                    F* ot = out.row<F>(t, r);
-                    for (int c = 0; c < W; c++)
-                        ot[c] = mt[c] * coded[c] + mu_ * lap[c];
-                    dot += detail::dotRow(v.row<F>(t, r), ot, W);
-                }
-            }
-            return Vec<double, 1>(dot);
-        })[0];
+                return Vec<double, 1>(dot);
+            },
+            kFusedStripeRows)[0];
     }
 
     // Row r of z = P⁻¹ v; returns <v, z> over the row.
@@ -193,12 +244,24 @@ private:
         return dot;
     }
 
-    void precondition(const Volume& v, Volume& z)
+    void stillSceneEstimate(Volume& x) const
     {
+        const int W = size_.width;
         detail::forEachStripe(size_.height, [&](int, const Range& rows) {
-            std::vector<F> scratch(size_.width);
-            for (int r = rows.start; r < rows.end; r++)
-                preconditionRow(v, z, r, scratch.data());
+            std::vector<F> open(W);
+            for (int r = rows.start; r < rows.end; r++) {
+                std::fill(open.begin(), open.end(), F(0));
+                for (int t = 0; t < T_; t++) {
+                    const float* mt = m_.row(t, r);
+                    for (int c = 0; c < W; c++)
+                        open[c] += mt[c];
+                }
+                const F* yr = y_.ptr<F>(r);
+                for (int c = 0; c < W; c++)
+                    open[c] = open[c] > 0 ? yr[c] / open[c] : F(0);
+                for (int t = 0; t < T_; t++)
+                    std::copy(open.begin(), open.end(), x.row<F>(t, r));
+            }
         });
     }
 
@@ -258,21 +321,6 @@ private:
         });
     }
 
-    // p = z + βp
-    void newDirection(F beta)
-    {
-        const int W = size_.width;
-        detail::forEachStripe(size_.height, [&](int, const Range& rows) {
-            for (int t = 0; t < T_; t++)
-                for (int r = rows.start; r < rows.end; r++) {
-                    F* pt = p_.row<F>(t, r);
-                    const F* zt = z_.row<F>(t, r);
-                    for (int c = 0; c < W; c++)
-                        pt[c] = zt[c] + beta * pt[c];
-                }
-        });
-    }
-
     const Mat y_;
     const MaskRows m_;
     const int T_;
@@ -283,7 +331,7 @@ private:
     double delta_;
     double yNorm_;
     Mat invDenominator_;
-    Volume x_, r_, z_, p_, Ap_, Lp_;
+    Volume x_, r_, z_, p_, pOld_, Ap_;
 };
 
 class CLSSolverImpl CV_FINAL : public detail::SolverCommon<CLSSolver>

@@ -30,18 +30,14 @@ template <typename F> inline double dotRow(const F* a, const F* b, int n)
     return s;
 }
 
-/* Row r of frame t of L·s, the spatio-temporal Laplacian
-       L s = s(x-1) + s(x+1) + s(y-1) + s(y+1) - 4 s + w (s(t-1) + s(t+1) - 2 s)
-   with reflecting (Neumann) boundaries: a missing neighbour counts as the centre, so L is
-   symmetric negative semi-definite, L = -DᵀD for forward differences D. */
-template <typename F> inline void laplacianRow(const Volume& s, int t, int r, F w, F* out)
+/* One row of L·s, the spatio-temporal Laplacian
+       L s = s(x-1) + s(x+1) + s(y-1) + s(y+1) - 4 s + w (s(t-1) + s(t+1) - 2 s),
+   from the row itself and its four neighbour rows (up/down in space, prev/next in time). At a
+   border the caller passes the row itself as the missing neighbour, which makes the boundary
+   reflecting (Neumann): L is then symmetric negative semi-definite, L = -DᵀD. */
+template <typename F>
+inline void laplacianRow(const F* c, const F* up, const F* down, const F* prev, const F* next, int W, F w, F* out)
 {
-    const int W = s.size.width, H = s.size.height;
-    const F* c = s.row<F>(t, r);
-    const F* up = s.row<F>(t, r > 0 ? r - 1 : r);
-    const F* down = s.row<F>(t, r + 1 < H ? r + 1 : r);
-    const F* prev = s.row<F>(t > 0 ? t - 1 : t, r);
-    const F* next = s.row<F>(t + 1 < s.frames ? t + 1 : t, r);
     if (W == 1) {
         out[0] = up[0] + down[0] - 2 * c[0] + w * (prev[0] + next[0] - 2 * c[0]);
         return;
@@ -50,8 +46,7 @@ template <typename F> inline void laplacianRow(const Volume& s, int t, int r, F 
     out[0] = c[1] + c[0] + up[0] + down[0] - centre * c[0] + w * (prev[0] + next[0]);
     for (int x = 1; x < W - 1; x++)
         out[x] = c[x - 1] + c[x + 1] + up[x] + down[x] - centre * c[x] + w * (prev[x] + next[x]);
-    out[W - 1] = c[W - 2] + c[W - 1] + up[W - 1] + down[W - 1] - centre * c[W - 1] +
-                 w * (prev[W - 1] + next[W - 1]);
+    out[W - 1] = c[W - 2] + c[W - 1] + up[W - 1] + down[W - 1] - centre * c[W - 1] + w * (prev[W - 1] + next[W - 1]);
 }
 
 }  // namespace detail

@@ -42,23 +42,24 @@ struct Volume
    result is the same whatever the number of threads or their scheduling. */
 const int kStripeRows = 8;
 
-inline int stripeCount(int rows) { return (rows + kStripeRows - 1) / kStripeRows; }
+inline int stripeCount(int rows, int stripeRows) { return (rows + stripeRows - 1) / stripeRows; }
 
-template <typename Body> void forEachStripe(int rows, const Body& body)
+template <typename Body> void forEachStripe(int rows, const Body& body, int stripeRows = kStripeRows)
 {
-    const int n = stripeCount(rows);
+    const int n = stripeCount(rows, stripeRows);
     parallel_for_(Range(0, n), [&](const Range& r) {
         for (int s = r.start; s < r.end; s++)
-            body(s, Range(s * kStripeRows, std::min(rows, (s + 1) * kStripeRows)));
+            body(s, Range(s * stripeRows, std::min(rows, (s + 1) * stripeRows)));
     });
 }
 
 /* Like forEachStripe, for bodies that return K partial sums of their stripe; returns the totals. */
-template <int K, typename Body> Vec<double, K> sumOverStripes(int rows, const Body& body)
+template <int K, typename Body>
+Vec<double, K> sumOverStripes(int rows, const Body& body, int stripeRows = kStripeRows)
 {
-    const int n = stripeCount(rows);
+    const int n = stripeCount(rows, stripeRows);
     std::vector<Vec<double, K>> partial(n);
-    forEachStripe(rows, [&](int s, const Range& rr) { partial[s] = body(rr); });
+    forEachStripe(rows, [&](int s, const Range& rr) { partial[s] = body(rr); }, stripeRows);
     Vec<double, K> total;
     for (int s = 0; s < n; s++)
         total += partial[s];
