@@ -26,6 +26,7 @@ static const char* const keys =
     "{time-budget     |      | wall-clock budget per measurement in seconds}"
     "{lambda          |      | cls: regulariser weight (default 0.05)}"
     "{temporal-weight |      | cls: weight of the time axis in the high-pass (default 1)}"
+    "{still-weight    |      | cls: weight of static content in the regulariser, 0..1}"
     "{regularizer     |      | cls: laplacian (default) or gradient}"
     "{out             |      | write the reconstructed frames (frame_NNN.png) and strips here}"
     "{threads         | -1   | worker threads (cv::setNumThreads; -1 = OpenCV's default)}";
@@ -40,6 +41,8 @@ static Ptr<cacti::Solver> makeSolver(const CommandLineParser& parser)
             p.lambda = parser.get<double>("lambda");
         if (parser.has("temporal-weight"))
             p.temporalWeight = parser.get<double>("temporal-weight");
+        if (parser.has("still-weight"))
+            p.stillWeight = parser.get<double>("still-weight");
         if (parser.has("regularizer")) {
             const String r = parser.get<String>("regularizer");
             if (r == "laplacian")
@@ -51,7 +54,7 @@ static Ptr<cacti::Solver> makeSolver(const CommandLineParser& parser)
         }
         solver = cacti::CLSSolver::create(p);
     } else {
-        for (const char* k : {"lambda", "temporal-weight", "regularizer"})
+        for (const char* k : {"lambda", "temporal-weight", "still-weight", "regularizer"})
             if (parser.has(k))
                 CV_Error_(Error::StsBadArg, ("--%s applies to the cls solver only", k));
     }

@@ -11,7 +11,7 @@ namespace cv {
 namespace cacti {
 
 CLSSolver::Params::Params()
-    : lambda(0.05), temporalWeight(0.5), regularizer(REGULARIZER_LAPLACIAN), stop(20, 1e-4, 0.0)
+    : lambda(0.05), temporalWeight(0.5), stillWeight(0.5), regularizer(REGULARIZER_LAPLACIAN), stop(20, 1e-4, 0.0)
 {
 }
 
@@ -21,6 +21,8 @@ void CLSSolver::Params::read(const FileNode& node)
         node["lambda"] >> lambda;
     if (!node["temporal_weight"].empty())
         node["temporal_weight"] >> temporalWeight;
+    if (!node["still_weight"].empty())
+        node["still_weight"] >> stillWeight;
     if (!node["regularizer"].empty()) {
         String r;
         node["regularizer"] >> r;
@@ -40,6 +42,7 @@ void CLSSolver::Params::write(FileStorage& fs) const
 {
     fs << "lambda" << lambda;
     fs << "temporal_weight" << temporalWeight;
+    fs << "still_weight" << stillWeight;
     fs << "regularizer" << (regularizer == REGULARIZER_GRADIENT ? "gradient" : "laplacian");
     fs << "stop" << "{";
     stop.write(fs);
@@ -59,6 +62,7 @@ void checkParams(const CLSSolver::Params& p)
     CV_Check(p.lambda, p.lambda >= 0 && std::isfinite(p.lambda), "CLS lambda must be finite and >= 0");
     CV_Check(p.temporalWeight, p.temporalWeight >= 0 && std::isfinite(p.temporalWeight),
              "CLS temporalWeight must be finite and >= 0");
+    CV_Check(p.stillWeight, p.stillWeight >= 0 && p.stillWeight <= 1, "CLS stillWeight must be in [0, 1]");
     CV_Check(p.regularizer,
              p.regularizer == CLSSolver::REGULARIZER_LAPLACIAN || p.regularizer == CLSSolver::REGULARIZER_GRADIENT,
              "CLS regularizer must be REGULARIZER_LAPLACIAN or REGULARIZER_GRADIENT");
@@ -81,8 +85,10 @@ public:
     {
         const int depth = coded.depth();
         mu_ = (F)(laplacianSquared_ ? params.lambda : -params.lambda);
+        stillDiscount_ = (F)((1.0 - params.stillWeight) / T_);
         const double w = params.temporalWeight;
-        const double diagonal = laplacianSquared_ ? (4 + 2 * w) * (4 + 2 * w) + 4 + 2 * w * w : 4 + 2 * w;
+        const double diagonal = (laplacianSquared_ ? (4 + 2 * w) * (4 + 2 * w) + 4 + 2 * w * w : 4 + 2 * w) *
+                                (1.0 - (1.0 - params.stillWeight) / T_);
         Mat gram = detail::gramDiagonal(m_, size_);
         // δ > 0 keeps P invertible when λ = 0; its size only affects the convergence rate.
         delta_ = std::max(params.lambda * diagonal, 1e-3 * std::max(mean(gram)[0], 1e-12));
@@ -146,7 +152,7 @@ private:
         return detail::sumOverStripes<1>(
             H,
             [&](const Range& rows) {
-                std::vector<F> pRing(4 * block), lRing(lapSq ? 3 * block : 0), coded(W), lap(W);
+                std::vector<F> pRing(4 * block), lRing(lapSq ? 3 * block : 0), coded(W), lap(block), still(W);
                 auto P = [&](int j) { return pRing.data() + (size_t)(j % 4) * block; };
                 auto L = [&](int j) { return lRing.data() + (size_t)(j % 3) * block; };
                 auto clampRow = [&](int j) { return std::min(std::max(j, 0), H - 1); };
@@ -200,15 +206,25 @@ private:
                         for (int c = 0; c < W; c++)
                             coded[c] += mt[c] * pt[c];
                     }
+                    std::fill(still.begin(), still.end(), F(0));
                     for (int t = 0; t < T; t++) {
+                        F* lt = lap.data() + (size_t)t * W;
                         if (lapSq)
-                            stencil(L, r, t, lap.data());
+                            stencil(L, r, t, lt);
                         else
-                            stencil(P, r, t, lap.data());
+                            stencil(P, r, t, lt);
+                        for (int c = 0; c < W; c++)
+                            still[c] += lt[c];
+                    }
+                    // The still part (temporal mean) of the regulariser's output, down-weighted.
+                    for (int c = 0; c < W; c++)
+                        still[c] *= stillDiscount_;
+                    for (int t = 0; t < T; t++) {
+                        const F* lt = lap.data() + (size_t)t * W;
                         const float* mt = m_.row(t, r);
                         F* ot = out.row<F>(t, r);
                         for (int c = 0; c < W; c++)
-                            ot[c] = mt[c] * coded[c] + mu_ * lap[c];
+                            ot[c] = mt[c] * coded[c] + mu_ * (lt[c] - still[c]);
                         dot += detail::dotRow(pr + (size_t)t * W, ot, W);
                     }
                 }
@@ -328,6 +344,7 @@ private:
     const F w_;
     const bool laplacianSquared_;
     F mu_;
+    F stillDiscount_;  // (1 − stillWeight) / T
     double delta_;
     double yNorm_;
     Mat invDenominator_;

@@ -9,6 +9,8 @@ namespace cacti {
 
 namespace {
 
+const double kLensSigma = 0.7;  // pixels
+
 // Smooth random texture in [lo, hi]: white noise low-passed at two scales, like cloth or wood.
 Mat textured(Size size, double lo, double hi, RNG& rng)
 {
@@ -97,7 +99,8 @@ void renderPlayingCardScene(Size size, int frameCount, int framesPerExposure, do
         Mat moved, cover;
         warpAffine(sprite, moved, shift, size, INTER_LINEAR, BORDER_CONSTANT, Scalar(0));
         warpAffine(alpha, cover, shift, size, INTER_LINEAR, BORDER_CONSTANT, Scalar(0));
-        out[i] = background.mul(1.0 - cover) + moved;
+        // A lens never passes pixel-level detail at full contrast: blur by a small optical PSF.
+        GaussianBlur(background.mul(1.0 - cover) + moved, out[i], Size(), kLensSigma);
     }
 }
 

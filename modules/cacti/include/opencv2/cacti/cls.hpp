@@ -43,6 +43,11 @@ public:
         CV_PROP_RW double lambda;
         //! Weight ≥ 0 of the time axis in Θ relative to each spatial axis.
         CV_PROP_RW double temporalWeight;
+        /** @brief Weight in [0, 1] of the still part of the scene (each pixel's temporal mean) in
+        the regulariser, relative to its moving part. A still pixel is seen through its whole mask
+        sum, so the data pin it down; only motion needs the prior. 1 is the plain spatio-temporal
+        high-pass, which also smooths static texture away. */
+        CV_PROP_RW double stillWeight;
         //! A CLSSolver::Regularizer.
         CV_PROP_RW int regularizer;
         CV_PROP_RW StopCriteria stop;

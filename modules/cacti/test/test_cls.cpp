@@ -1,0 +1,330 @@
+// This file is part of the cacti project.
+// It is subject to the license terms in the LICENSE file found in the top-level directory
+// of this distribution.
+
+#include <opencv2/core/utility.hpp>
+
+#include "test_precomp.hpp"
+
+namespace opencv_test {
+namespace {
+
+struct CodedScene
+{
+    std::vector<Mat> truth;
+    Mask mask;
+    Mat coded;
+};
+
+CodedScene cardScene(Size size, int T, double motion, const Mask& mask, uint64 seed = 3)
+{
+    CodedScene s;
+    renderPlayingCardScene(size, T, T, motion, seed, s.truth);
+    s.mask = mask;
+    sense(s.truth, mask, s.coded);
+    return s;
+}
+
+std::vector<Mat> solve(Ptr<Solver> solver, const Mat& coded, const Mask& mask)
+{
+    std::vector<Mat> x;
+    solver->reconstruct(coded, mask, x);
+    return x;
+}
+
+TEST(CactiCLS, recovers_a_static_scene_to_40dB)
+{
+    // A still pixel is seen through its whole mask sum, so the data determine static content; a
+    // small stillWeight stops the prior from smoothing that texture away.
+    CLSSolver::Params still;
+    still.stillWeight = 0.05;
+    for (const Mask& mask : {Mask::shiftedNormalized(Size(96, 80), 10, 4, 1), Mask::slmNormalized(Size(96, 80), 10, 4, 2),
+                             Mask::shiftedRandom(Size(96, 80), 10, 0.0, 3)}) {
+        const CodedScene s = cardScene(Size(96, 80), 10, 0.0, mask);
+        const std::vector<Mat> x = solve(CLSSolver::create(still), s.coded, s.mask);
+        ASSERT_EQ(x.size(), 10u);
+        EXPECT_GE(videoPSNR(s.truth, x), 40.0) << (mask.isShifted() ? "shifted" : "slm");
+        // The defaults trade some static texture for motion (measured: about 33.5 dB here).
+        EXPECT_GE(videoPSNR(s.truth, solve(CLSSolver::create(), s.coded, s.mask)), 31.0);
+    }
+}
+
+TEST(CactiCLS, moving_card_beats_the_normalized_adjoint)
+{
+    const Mask mask = Mask::shiftedNormalized(Size(128, 96), 10, 4, 5);
+    const CodedScene s = cardScene(Size(128, 96), 10, 12.0, mask);
+    std::vector<Mat> baseline;
+    normalizedAdjoint(s.coded, mask, baseline);
+    const double baselinePsnr = videoPSNR(s.truth, baseline);
+    for (int regularizer : {CLSSolver::REGULARIZER_LAPLACIAN, CLSSolver::REGULARIZER_GRADIENT}) {
+        CLSSolver::Params p;
+        p.regularizer = regularizer;
+        const std::vector<Mat> x = solve(CLSSolver::create(p), s.coded, mask);
+        const double psnr = videoPSNR(s.truth, x);
+        // Measured: about 29 dB against 10 dB for the adjoint.
+        EXPECT_GE(psnr, 26.0) << "regularizer " << regularizer;
+        EXPECT_GE(psnr - baselinePsnr, 15.0) << "regularizer " << regularizer;
+        EXPECT_GT(videoSSIM(s.truth, x), videoSSIM(s.truth, baseline) + 0.2);
+    }
+}
+
+TEST(CactiCLS, float32_agrees_with_the_float64_reference)
+{
+    const Mask mask = Mask::shiftedNormalized(Size(64, 48), 8, 3, 9);
+    const CodedScene s = cardScene(Size(64, 48), 8, 8.0, mask);
+    Mat coded64;
+    s.coded.convertTo(coded64, CV_64F);
+    Ptr<CLSSolver> solver = CLSSolver::create();
+    const std::vector<Mat> x32 = solve(solver, s.coded, mask);
+    const int iterations32 = solver->getLastReport().iterations;
+    const std::vector<Mat> x64 = solve(solver, coded64, mask);
+    ASSERT_EQ(x64[0].type(), CV_64FC1);
+    EXPECT_EQ(solver->getLastReport().iterations, iterations32);
+    double worst = 0;
+    for (size_t t = 0; t < x32.size(); t++) {
+        Mat a;
+        x32[t].convertTo(a, CV_64F);
+        worst = std::max(worst, norm(a, x64[t], NORM_INF));
+    }
+    EXPECT_LE(worst, 0.05) << "of a 0..255 range";
+    EXPECT_NEAR(videoPSNR(s.truth, x32), videoPSNR(s.truth, x64), 0.01);
+}
+
+TEST(CactiCLS, output_scales_with_the_input)
+{
+    // The problem is linear: reconstruct(s·y) = s·reconstruct(y), from 1e-6 to 1e6 in float32.
+    const Mask mask = Mask::shiftedNormalized(Size(48, 40), 6, 3, 2);
+    const CodedScene s = cardScene(Size(48, 40), 6, 4.0, mask);
+    Ptr<CLSSolver> solver = CLSSolver::create();
+    const std::vector<Mat> x = solve(solver, s.coded, mask);
+    for (double scale : {1e-6, 1e6}) {
+        const std::vector<Mat> xs = solve(solver, s.coded * scale, mask);
+        ASSERT_TRUE(allFinite(xs));
+        for (size_t t = 0; t < x.size(); t++)
+            EXPECT_LE(norm(xs[t] / scale, x[t], NORM_INF), 1e-2) << "scale " << scale << " frame " << t;
+    }
+}
+
+TEST(CactiCLS, no_nan_or_inf_for_degenerate_valid_input)
+{
+    const Size size(33, 21);
+    // An all-zero coded image.
+    {
+        Ptr<CLSSolver> solver = CLSSolver::create();
+        const std::vector<Mat> x = solve(solver, Mat::zeros(size, CV_32F), Mask::shiftedNormalized(size, 8, 3, 1));
+        ASSERT_TRUE(allFinite(x));
+        for (const Mat& f : x)
+            EXPECT_EQ(norm(f, NORM_INF), 0.0);
+        EXPECT_EQ(solver->getLastReport().stopReason, STOP_CONVERGED);
+    }
+    // Pixels that are never open, a fully shut mask, λ = 0, the gradient prior, T = 1, float64.
+    Mask withHoles;
+    {
+        std::vector<Mat> p;
+        Mask::shiftedNormalized(size, 6, 2, 4).patterns(p);
+        for (Mat& m : p) {
+            m = m.clone();
+            m(Rect(5, 5, 10, 7)).setTo(0);
+        }
+        withHoles = Mask::fromPatterns(p);
+    }
+    const Mask shut = Mask::fromPatterns(std::vector<Mat>(6, Mat::zeros(size, CV_32F)));
+    Mat y(size, CV_32F);
+    RNG(1).fill(y, RNG::UNIFORM, 0, 800);
+    CLSSolver::Params noPrior;
+    noPrior.lambda = 0;
+    CLSSolver::Params gradient;
+    gradient.regularizer = CLSSolver::REGULARIZER_GRADIENT;
+    CLSSolver::Params noTime;
+    noTime.temporalWeight = 0;
+    struct Case
+    {
+        const char* what;
+        Mask mask;
+        CLSSolver::Params params;
+        int depth;
+    } cases[] = {{"holes", withHoles, CLSSolver::Params(), CV_32F},
+                 {"holes, lambda 0", withHoles, noPrior, CV_32F},
+                 {"holes, gradient", withHoles, gradient, CV_32F},
+                 {"holes, float64", withHoles, CLSSolver::Params(), CV_64F},
+                 {"holes, no temporal weight", withHoles, noTime, CV_32F},
+                 {"shut", shut, CLSSolver::Params(), CV_32F},
+                 {"shut, lambda 0", shut, noPrior, CV_32F},
+                 {"T = 1", Mask::slmRandom(size, 1, 0.0, 5), CLSSolver::Params(), CV_32F},
+                 {"1x1", Mask::slmNormalized(Size(1, 1), 4, 2, 5), CLSSolver::Params(), CV_32F}};
+    for (const Case& c : cases) {
+        Mat coded;
+        y(Rect(Point(0, 0), c.mask.size())).convertTo(coded, c.depth);
+        const std::vector<Mat> x = solve(CLSSolver::create(c.params), coded, c.mask);
+        EXPECT_EQ((int)x.size(), c.mask.frames()) << c.what;
+        EXPECT_TRUE(allFinite(x)) << c.what;
+    }
+}
+
+TEST(CactiCLS, time_budget_stops_within_one_iteration_of_the_budget)
+{
+    const Mask mask = Mask::shiftedNormalized(Size(256, 256), 8, 3, 1);
+    const CodedScene s = cardScene(Size(256, 256), 8, 10.0, mask);
+    Ptr<CLSSolver> solver = CLSSolver::create();
+    const double budget = 0.03;
+    solver->setStopCriteria(StopCriteria(0, 0.0, budget));
+    std::vector<double> elapsed;
+    solver->setIterationCallback([&](const IterationInfo& info) {
+        elapsed.push_back(info.elapsedSeconds);
+        return true;
+    });
+    const std::vector<Mat> x = solve(solver, s.coded, mask);
+    const SolveReport report = solver->getLastReport();
+    EXPECT_EQ(report.stopReason, STOP_TIME_BUDGET);
+    ASSERT_EQ((int)elapsed.size(), report.iterations);
+    ASSERT_FALSE(elapsed.empty());
+    // The budget is checked after every iteration: the last one crossed it, the one before had not.
+    EXPECT_GE(elapsed.back(), budget);
+    if (elapsed.size() > 1) {
+        EXPECT_LT(elapsed[elapsed.size() - 2], budget);
+    }
+    EXPECT_TRUE(allFinite(x));
+}
+
+TEST(CactiCLS, callback_reports_every_iteration_and_can_stop_the_solve)
+{
+    const Mask mask = Mask::shiftedNormalized(Size(64, 64), 8, 3, 1);
+    const CodedScene s = cardScene(Size(64, 64), 8, 8.0, mask);
+    Ptr<CLSSolver> solver = CLSSolver::create();
+    std::vector<IterationInfo> seen;
+    solver->setIterationCallback([&](const IterationInfo& info) {
+        seen.push_back(info);
+        return true;
+    });
+    solve(solver, s.coded, mask);
+    ASSERT_EQ((int)seen.size(), solver->getLastReport().iterations);
+    ASSERT_GE(seen.size(), 5u);
+    for (size_t i = 0; i < seen.size(); i++) {
+        EXPECT_EQ(seen[i].iteration, (int)i + 1);
+        EXPECT_TRUE(std::isnan(seen[i].psnr)) << "no ground truth was given";
+        EXPECT_TRUE(std::isfinite(seen[i].residual));
+        if (i > 0) {
+            EXPECT_GE(seen[i].elapsedSeconds, seen[i - 1].elapsedSeconds);
+        }
+    }
+
+    // With ground truth, the PSNR of the last iterate is what the returned frames score.
+    seen.clear();
+    solver->setGroundTruth(s.truth);
+    const std::vector<Mat> x = solve(solver, s.coded, mask);
+    ASSERT_FALSE(seen.empty());
+    EXPECT_NEAR(seen.back().psnr, videoPSNR(s.truth, x), 1e-9);
+    EXPECT_GT(seen.back().psnr, seen.front().psnr);
+
+    // Returning false stops at once and keeps that estimate.
+    seen.clear();
+    solver->setIterationCallback([&](const IterationInfo& info) {
+        seen.push_back(info);
+        return info.iteration < 3;
+    });
+    const std::vector<Mat> early = solve(solver, s.coded, mask);
+    EXPECT_EQ(solver->getLastReport().iterations, 3);
+    EXPECT_EQ(solver->getLastReport().stopReason, STOP_CALLBACK);
+    EXPECT_NEAR(videoPSNR(s.truth, early), seen.back().psnr, 1e-9);
+}
+
+TEST(CactiCLS, tolerance_stops_once_the_estimate_settles)
+{
+    const Mask mask = Mask::shiftedNormalized(Size(64, 64), 8, 3, 1);
+    const CodedScene s = cardScene(Size(64, 64), 8, 8.0, mask);
+    Ptr<CLSSolver> solver = CLSSolver::create();
+    solver->setStopCriteria(StopCriteria(500, 1e-3, 0));
+    double lastChange = 1;
+    solver->setIterationCallback([&](const IterationInfo& info) {
+        lastChange = info.change;
+        return true;
+    });
+    solve(solver, s.coded, mask);
+    EXPECT_EQ(solver->getLastReport().stopReason, STOP_TOLERANCE);
+    EXPECT_LT(solver->getLastReport().iterations, 500);
+    EXPECT_LT(lastChange, 1e-3);
+}
+
+TEST(CactiCLS, results_do_not_depend_on_the_thread_count)
+{
+    const Mask mask = Mask::shiftedNormalized(Size(90, 70), 8, 3, 1);
+    const CodedScene s = cardScene(Size(90, 70), 8, 8.0, mask);
+    const int threads = getNumThreads();
+    setNumThreads(1);
+    const std::vector<Mat> one = solve(CLSSolver::create(), s.coded, mask);
+    setNumThreads(std::max(2, threads));
+    const std::vector<Mat> many = solve(CLSSolver::create(), s.coded, mask);
+    setNumThreads(threads);
+    for (size_t t = 0; t < one.size(); t++)
+        EXPECT_EQ(norm(one[t], many[t], NORM_INF), 0.0) << t;
+}
+
+TEST(CactiCLS, parameters_persist_through_FileStorage)
+{
+    CLSSolver::Params p;
+    p.lambda = 0.125;
+    p.temporalWeight = 2.5;
+    p.regularizer = CLSSolver::REGULARIZER_GRADIENT;
+    p.stop = StopCriteria(17, 1e-3, 0.25);
+    Ptr<CLSSolver> solver = CLSSolver::create(p);
+    FileStorage out(".yml", FileStorage::WRITE | FileStorage::MEMORY);
+    solver->write(out);
+    const std::string text = out.releaseAndGetString();
+    FileStorage in(text, FileStorage::READ | FileStorage::MEMORY);
+    Ptr<CLSSolver> back = CLSSolver::create();
+    back->read(in.root());
+    const CLSSolver::Params q = back->getParams();
+    EXPECT_EQ(q.lambda, 0.125);
+    EXPECT_EQ(q.temporalWeight, 2.5);
+    EXPECT_EQ(q.regularizer, CLSSolver::REGULARIZER_GRADIENT);
+    EXPECT_EQ(q.stop.maxIterations, 17);
+    EXPECT_EQ(q.stop.tolerance, 1e-3);
+    EXPECT_EQ(q.stop.timeBudget, 0.25);
+}
+
+TEST(CactiCLS, bad_parameters_and_input_name_the_problem)
+{
+    CLSSolver::Params p;
+    p.lambda = -1;
+    EXPECT_TRUE(throwsWith([&] { CLSSolver::create(p); }, "lambda must be finite and >= 0"));
+    p.lambda = std::nan("");
+    EXPECT_TRUE(throwsWith([&] { CLSSolver::create(p); }, "lambda must be finite and >= 0"));
+    p = CLSSolver::Params();
+    p.temporalWeight = -0.5;
+    EXPECT_TRUE(throwsWith([&] { CLSSolver::create(p); }, "temporalWeight"));
+    p = CLSSolver::Params();
+    p.regularizer = 7;
+    EXPECT_TRUE(throwsWith([&] { CLSSolver::create(p); }, "regularizer"));
+    p = CLSSolver::Params();
+    p.stop = StopCriteria(0, 1e-3, 0);
+    EXPECT_TRUE(throwsWith([&] { CLSSolver::create(p); }, "would never stop"));
+    Ptr<CLSSolver> solver = CLSSolver::create();
+    EXPECT_TRUE(throwsWith([&] { solver->setStopCriteria(StopCriteria(-3)); }, "maxIterations must be >= 0"));
+    EXPECT_TRUE(throwsWith([&] { solver->setStopCriteria(StopCriteria(10, -1)); }, "tolerance"));
+    EXPECT_TRUE(throwsWith([&] { solver->setStopCriteria(StopCriteria(10, 0, -1)); }, "timeBudget"));
+
+    const Mask mask = Mask::shiftedNormalized(Size(16, 16), 4, 2, 1);
+    std::vector<Mat> x;
+    EXPECT_TRUE(throwsWith([&] { solver->reconstruct(Mat(16, 17, CV_32F, Scalar(1)), mask, x); }, "mask's size"));
+    EXPECT_TRUE(throwsWith([&] { solver->reconstruct(Mat(16, 16, CV_16U, Scalar(1)), mask, x); }, "CV_32FC1"));
+    EXPECT_TRUE(throwsWith([&] { solver->reconstruct(Mat(), mask, x); }, "empty"));
+    EXPECT_TRUE(throwsWith([&] { solver->reconstruct(Mat(16, 16, CV_32F, Scalar(1)), Mask(), x); }, "mask is empty"));
+    Mat nan(16, 16, CV_32F, Scalar(1));
+    nan.at<float>(2, 2) = std::numeric_limits<float>::quiet_NaN();
+    EXPECT_TRUE(throwsWith([&] { solver->reconstruct(nan, mask, x); }, "NaN or Inf"));
+    EXPECT_TRUE(x.empty()) << "nothing is written on bad input";
+}
+
+TEST(CactiSolver, created_by_name)
+{
+    Ptr<Solver> s = Solver::create("cls");
+    ASSERT_FALSE(s.empty());
+    EXPECT_EQ(s->getName(), "cls");
+    EXPECT_FALSE(Ptr<CLSSolver>(s.dynamicCast<CLSSolver>()).empty());
+    const std::vector<String> names = Solver::names();
+    EXPECT_NE(std::find(names.begin(), names.end(), "cls"), names.end());
+    EXPECT_TRUE(throwsWith([] { Solver::create("magic"); }, "known solvers: cls"));
+}
+
+}  // namespace
+}  // namespace opencv_test

@@ -1,0 +1,92 @@
+// This file is part of the cacti project.
+// It is subject to the license terms in the LICENSE file found in the top-level directory
+// of this distribution.
+
+#ifndef OPENCV_CACTI_TEST_PRECOMP_HPP
+#define OPENCV_CACTI_TEST_PRECOMP_HPP
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#ifdef __OPENCV_BUILD
+#include "opencv2/ts.hpp"
+#else
+// Debian ships no opencv_ts: the standalone build uses GoogleTest directly.
+#include <gtest/gtest.h>
+#endif
+
+#include <opencv2/cacti.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+namespace opencv_test {
+namespace {
+
+using namespace cv;
+using namespace cv::cacti;
+
+//! Runs @p f and checks that it throws a cv::Exception whose message contains @p needle.
+inline ::testing::AssertionResult throwsWith(const std::function<void()>& f, const std::string& needle)
+{
+    try {
+        f();
+    } catch (const cv::Exception& e) {
+        if (e.what() && std::string(e.what()).find(needle) != std::string::npos)
+            return ::testing::AssertionSuccess();
+        return ::testing::AssertionFailure() << "threw, but the message lacks '" << needle << "': " << e.what();
+    } catch (const std::exception& e) {
+        return ::testing::AssertionFailure() << "threw a non-cv exception: " << e.what();
+    }
+    return ::testing::AssertionFailure() << "did not throw (expected a message with '" << needle << "')";
+}
+
+//! T random frames in 0..255, CV_32F.
+inline std::vector<Mat> randomFrames(Size size, int T, uint64 seed, int depth = CV_32F)
+{
+    RNG rng(seed);
+    std::vector<Mat> frames(T);
+    for (Mat& f : frames) {
+        f.create(size, CV_MAKETYPE(depth, 1));
+        rng.fill(f, RNG::UNIFORM, 0, 255);
+    }
+    return frames;
+}
+
+//! Σ over all frames of <a_t, b_t>, in double.
+inline double dot(const std::vector<Mat>& a, const std::vector<Mat>& b)
+{
+    double s = 0;
+    for (size_t t = 0; t < a.size(); t++)
+        s += a[t].dot(b[t]);
+    return s;
+}
+
+//! All four designs at one size, plus a non-binary stack like a measured calibration.
+inline std::vector<std::pair<std::string, Mask>> allMaskKinds(Size size, int T)
+{
+    RNG rng(99);
+    std::vector<Mat> measured(T);
+    for (Mat& m : measured) {
+        m.create(size, CV_32F);
+        rng.fill(m, RNG::UNIFORM, 0.0, 1.0);
+    }
+    return {{"slm-random", Mask::slmRandom(size, T, 0.3, 1)},
+            {"slm-normalized", Mask::slmNormalized(size, T, std::max(1, T / 2), 2)},
+            {"shifted-random", Mask::shiftedRandom(size, T, -0.2, 3)},
+            {"shifted-normalized", Mask::shiftedNormalized(size, T, std::max(1, T * 4 / 10), 4)},
+            {"measured", Mask::fromPatterns(measured)}};
+}
+
+inline bool allFinite(const std::vector<Mat>& frames)
+{
+    for (const Mat& f : frames)
+        if (!checkRange(f, true))
+            return false;
+    return true;
+}
+
+}  // namespace
+}  // namespace opencv_test
+
+#endif
