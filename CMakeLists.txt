@@ -14,7 +14,7 @@ set(CACTI_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undef
 
 set(CACTI_WARNINGS -Wall -Wextra)
 if(CACTI_SANITIZE)
-  add_compile_options(-fsanitize=${CACTI_SANITIZE} -fno-omit-frame-pointer)
+  add_compile_options(-fsanitize=${CACTI_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=${CACTI_SANITIZE})
 endif()
 

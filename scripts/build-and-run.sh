@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The two commands of README.md:
 #   scripts/build-and-run.sh demo   install what is missing, build, run cacti_demo on its built-in scene
-#   scripts/build-and-run.sh test   install what is missing, build, run every test
+#   scripts/build-and-run.sh test   install what is missing, build, run every test (also under ASan/UBSan)
 # Environment: CACTI_BUILD_DIR (default build), CACTI_JOBS (default: all cores).
 set -euo pipefail
 
@@ -28,5 +28,12 @@ case "$what" in
         ;;
     test)
         ctest --test-dir "$build" --output-on-failure -j "$jobs"
+        # The same tests once more under AddressSanitizer and UBSan, where any finding fails.
+        asan="$build-asan"
+        cmake -S . -B "$asan" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+            -DCACTI_SANITIZE=address,undefined -DCACTI_BUILD_PERF=OFF
+        cmake --build "$asan" -j "$jobs"
+        UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 ASAN_OPTIONS=detect_leaks=1 \
+            ctest --test-dir "$asan" --output-on-failure -j "$jobs"
         ;;
 esac
