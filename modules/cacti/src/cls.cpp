@@ -199,13 +199,7 @@ private:
                     else
                         ensureP(r + 1);
                     const F* pr = P(r);
-                    std::fill(coded.begin(), coded.end(), F(0));
-                    for (int t = 0; t < T; t++) {
-                        const float* mt = m_.row(t, r);
-                        const F* pt = pr + (size_t)t * W;
-                        for (int c = 0; c < W; c++)
-                            coded[c] += mt[c] * pt[c];
-                    }
+                    detail::codedRow<F>(m_, T, r, W, [&](int t) { return pr + (size_t)t * W; }, coded.data());
                     std::fill(still.begin(), still.end(), F(0));
                     for (int t = 0; t < T; t++) {
                         F* lt = lap.data() + (size_t)t * W;
@@ -239,13 +233,7 @@ private:
         const int W = size_.width;
         const F* g = invDenominator_.ptr<F>(r);
         const F invDelta = (F)(1.0 / delta_);
-        std::fill(scratch, scratch + W, F(0));
-        for (int t = 0; t < T_; t++) {
-            const float* mt = m_.row(t, r);
-            const F* vt = v.row<F>(t, r);
-            for (int c = 0; c < W; c++)
-                scratch[c] += mt[c] * vt[c];
-        }
+        detail::codedRow<F>(m_, T_, r, W, [&](int t) { return v.row<F>(t, r); }, scratch);
         for (int c = 0; c < W; c++)
             scratch[c] *= g[c];
         double dot = 0;

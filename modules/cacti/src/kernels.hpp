@@ -30,6 +30,19 @@ template <typename F> inline double dotRow(const F* a, const F* b, int n)
     return s;
 }
 
+/* Row r of Φv: out = Σ_t M_t ⊙ v_t, where rowOf(t) gives row r of frame t of v. */
+template <typename F, typename RowOf>
+inline void codedRow(const MaskRows& m, int T, int r, int W, const RowOf& rowOf, F* out)
+{
+    std::fill(out, out + W, F(0));
+    for (int t = 0; t < T; t++) {
+        const float* mt = m.row(t, r);
+        const F* vt = rowOf(t);
+        for (int c = 0; c < W; c++)
+            out[c] += mt[c] * vt[c];
+    }
+}
+
 /* One row of L·s, the spatio-temporal Laplacian
        L s = s(x-1) + s(x+1) + s(y-1) + s(y+1) - 4 s + w (s(t-1) + s(t+1) - 2 s),
    from the row itself and its four neighbour rows (up/down in space, prev/next in time). At a

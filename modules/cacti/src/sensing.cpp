@@ -4,7 +4,7 @@
 
 #include "precomp.hpp"
 
-#include "volume.hpp"
+#include "kernels.hpp"
 
 namespace cv {
 namespace cacti {
@@ -73,16 +73,8 @@ template <typename F> void forwardT(const Volume& x, const MaskRows& m, Mat& y)
 {
     const int W = x.size.width;
     forEachStripe(x.size.height, [&](int, const Range& rows) {
-        for (int r = rows.start; r < rows.end; r++) {
-            F* out = y.ptr<F>(r);
-            std::fill(out, out + W, F(0));
-            for (int t = 0; t < x.frames; t++) {
-                const float* mt = m.row(t, r);
-                const F* xt = x.row<F>(t, r);
-                for (int c = 0; c < W; c++)
-                    out[c] += mt[c] * xt[c];
-            }
-        }
+        for (int r = rows.start; r < rows.end; r++)
+            codedRow<F>(m, x.frames, r, W, [&](int t) { return x.row<F>(t, r); }, y.ptr<F>(r));
     });
 }
 
