@@ -388,9 +388,17 @@ private:
     template <typename F>
     void run(const Mat& y, const Mask& mask, detail::IterationMonitor& monitor, OutputArrayOfArrays frames)
     {
-        ConjugateGradients<F> cg(y, mask, params_);
+        /* The problem is linear in y, so it is solved for y / max|y| and scaled back: float32 then
+           neither overflows in L² nor loses precision in subnormals, whatever the data's units. */
+        const double scale = norm(y, NORM_INF);
+        const Mat unit = scale > 0 ? Mat(y / scale) : y;
+        monitor.setOutputScale(scale > 0 ? scale : 1.0);
+        ConjugateGradients<F> cg(unit, mask, params_);
         cg.solve(monitor);
-        detail::fromVolume(cg.estimate(), frames);
+        Volume x = cg.estimate();
+        if (scale > 0 && scale != 1.0)
+            x.data *= scale;
+        detail::fromVolume(x, frames);
     }
 
     Params params_;

@@ -27,6 +27,8 @@ public:
 
     //! After an iteration: reports it, and returns false when the solve must stop.
     bool next(double residual, double change, const Volume& estimate);
+    //! The solver works on data divided by @p scale; the ground-truth PSNR must see it restored.
+    void setOutputScale(double scale) { outputScale_ = scale; }
     //! Ends the solve early because the solver found an exact solution.
     void converged() { reason_ = STOP_CONVERGED; }
     SolveReport report() const;
@@ -37,6 +39,7 @@ private:
     const IterationCallback& callback_;
     const std::vector<Mat>& groundTruth_;
     double peak_;
+    double outputScale_;
     int64 start_;
     int64 excluded_;
     int iteration_;

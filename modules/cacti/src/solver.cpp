@@ -48,8 +48,8 @@ void checkStopCriteria(const StopCriteria& stop)
 
 IterationMonitor::IterationMonitor(const StopCriteria& stop, const IterationCallback& callback,
                                    const std::vector<Mat>& groundTruth, double peak)
-    : stop_(stop), callback_(callback), groundTruth_(groundTruth), peak_(peak), start_(getTickCount()),
-      excluded_(0), iteration_(0), residual_(0.0), reason_(STOP_MAX_ITERATIONS)
+    : stop_(stop), callback_(callback), groundTruth_(groundTruth), peak_(peak), outputScale_(1.0),
+      start_(getTickCount()), excluded_(0), iteration_(0), residual_(0.0), reason_(STOP_MAX_ITERATIONS)
 {
 }
 
@@ -74,7 +74,7 @@ bool IterationMonitor::next(double residual, double change, const Volume& estima
         if (!groundTruth_.empty()) {
             std::vector<Mat> frames(estimate.frames);
             for (int t = 0; t < estimate.frames; t++)
-                frames[t] = estimate.frame(t);
+                frames[t] = outputScale_ == 1.0 ? estimate.frame(t) : Mat(estimate.frame(t) * outputScale_);
             info.psnr = videoPSNR(groundTruth_, frames, peak_);
         }
         const bool goOn = callback_(info);

@@ -92,16 +92,20 @@ TEST(CactiCLS, float32_agrees_with_the_float64_reference)
 
 TEST(CactiCLS, output_scales_with_the_input)
 {
-    // The problem is linear: reconstruct(s·y) = s·reconstruct(y), from 1e-6 to 1e6 in float32.
+    // The problem is linear: reconstruct(s·y) = s·reconstruct(y), from 1e-30 to 1e30 in float32,
+    // where L² of unscaled data would underflow or overflow.
     const Mask mask = Mask::shiftedNormalized(Size(48, 40), 6, 3, 2);
     const CodedScene s = cardScene(Size(48, 40), 6, 4.0, mask);
     Ptr<CLSSolver> solver = CLSSolver::create();
     const std::vector<Mat> x = solve(solver, s.coded, mask);
-    for (double scale : {1e-6, 1e6}) {
+    for (double scale : {1e-30, 1e-6, 1e6, 1e30}) {
         const std::vector<Mat> xs = solve(solver, s.coded * scale, mask);
         ASSERT_TRUE(allFinite(xs));
-        for (size_t t = 0; t < x.size(); t++)
-            EXPECT_LE(norm(xs[t] / scale, x[t], NORM_INF), 1e-2) << "scale " << scale << " frame " << t;
+        for (size_t t = 0; t < x.size(); t++) {
+            Mat back;
+            xs[t].convertTo(back, CV_32F, 1.0 / scale);
+            EXPECT_LE(norm(back, x[t], NORM_INF), 1e-2) << "scale " << scale << " frame " << t;
+        }
     }
 }
 
