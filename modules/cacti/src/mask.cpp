@@ -66,6 +66,29 @@ Mat toTransmission(const Mat& image, double scale, const String& what)
 
 }  // namespace
 
+/* A stack whose patterns are one pattern moved one column right per sub-frame (a printed mask on a
+   stage, read back from files) is stored as that native pattern: T times less memory, and the
+   structure survives a save/load round trip. */
+Mask Mask::asShiftedIfTranslated(const Mask& stack)
+{
+    const int T = stack.frames_;
+    const Size size = stack.size();
+    if (T < 2 || size.width < 2)
+        return stack;
+    for (int t = 0; t + 1 < T; t++) {
+        const Mat a = stack.pattern(t), b = stack.pattern(t + 1);
+        if (norm(b.colRange(1, size.width), a.colRange(0, size.width - 1), NORM_INF) != 0)
+            return stack;
+    }
+    // M_t(r, c) = N(r, c + T-1-t): the last pattern holds N's first W columns, and column W-1 of
+    // the earlier patterns holds the rest, one column each.
+    Mat native(size.height, size.width + T - 1, CV_32F);
+    stack.pattern(T - 1).copyTo(native.colRange(0, size.width));
+    for (int j = size.width; j < native.cols; j++)
+        stack.pattern(size.width + T - 2 - j).col(size.width - 1).copyTo(native.col(j));
+    return fromNativePattern(native, T);
+}
+
 Mask::Mask() : frames_(0), shifted_(false) {}
 
 Mask Mask::slmRandom(Size size, int frames, double threshold, uint64 seed)
@@ -157,7 +180,7 @@ Mask Mask::fromPatterns(InputArrayOfArrays patterns, double scale)
         CV_CheckEQ(p.size(), size, "all mask patterns must have the same size");
         toTransmission(p, scale, format("mask pattern %d", t)).copyTo(m.pattern(t));
     }
-    return m;
+    return asShiftedIfTranslated(m);
 }
 
 Mask Mask::fromNativePattern(InputArray native, int frames, double scale)

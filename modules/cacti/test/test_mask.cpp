@@ -122,6 +122,12 @@ TEST(CactiMask, png_stack_round_trip_and_float_measured_masks)
     const Mask back = Mask::loadImages(pattern, 6);
     for (int t = 0; t < 6; t++)
         EXPECT_EQ(norm(back.pattern(t), binary.pattern(t), NORM_INF), 0.0) << t;
+    // Read back from files, a translated stack is recognised and stored as one native pattern.
+    ASSERT_TRUE(back.isShifted());
+    EXPECT_EQ(norm(back.data(), binary.data(), NORM_INF), 0.0);
+    const Mask slm = Mask::slmNormalized(Size(21, 11), 6, 2, 8);
+    slm.saveImages(pattern);
+    EXPECT_FALSE(Mask::loadImages(pattern, 6).isShifted());
 
     // A calibrated mask is float and non-binary; 16-bit PNGs keep it to 1/65535.
     const Mask measured = allMaskKinds(Size(21, 11), 6).back().second;

@@ -63,7 +63,8 @@ public:
 
     /** @brief A stack of T patterns, e.g. measured in calibration. Any depth: integer images are
     divided by @p scale, float ones too (use scale 1 for transmissions already in 0..1). The result
-    is float and may be non-binary. */
+    is float and may be non-binary. When every pattern is the previous one moved one column right,
+    the mask is stored in the shifted layout (isShifted() is then true). */
     CV_WRAP static Mask fromPatterns(InputArrayOfArrays patterns, double scale = 1.0);
 
     //! A shifted mask from its native H×(W+T-1) pattern (float 0..1, or integer divided by @p scale).
@@ -101,6 +102,8 @@ public:
     CV_WRAP double density() const;
 
 private:
+    static Mask asShiftedIfTranslated(const Mask& stack);
+
     Mat data_;
     int frames_;
     bool shifted_;
