@@ -30,16 +30,12 @@ int main(int argc, char** argv)
         parser.printMessage();
         return 0;
     }
-    const int size = parser.get<int>("size"), T = parser.get<int>("T"), P = parser.get<int>("P");
-    const int K = parser.get<int>("measurements");
-    const double motion = parser.get<double>("motion");
-    const uint64 seed = (uint64)parser.get<int>("seed");
-    const String outDir = parser.get<String>("out");
-    if (!parser.check()) {
-        parser.printErrors();
-        return 2;
-    }
     try {
+        const int size = option<int>(parser, "size"), T = option<int>(parser, "T"), P = option<int>(parser, "P");
+        const int K = option<int>(parser, "measurements");
+        const double motion = option<double>(parser, "motion");
+        const uint64 seed = (uint64)option<int>(parser, "seed");
+        const String outDir = parser.get<String>("out");
         CV_CheckGE(K, 1, "--measurements must be at least 1");
         makeDirectory(outDir);
         std::vector<Mat> video;

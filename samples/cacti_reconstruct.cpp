@@ -25,8 +25,8 @@ static const char* const keys =
     "{tolerance       |      | stop when the estimate changes by less than this, relatively}"
     "{time-budget     |      | wall-clock budget per measurement in seconds}"
     "{lambda          |      | cls: regulariser weight (default 0.05)}"
-    "{temporal-weight |      | cls: weight of the time axis in the high-pass (default 1)}"
-    "{still-weight    |      | cls: weight of static content in the regulariser, 0..1}"
+    "{temporal-weight |      | cls: weight of the time axis in the high-pass (default 0.5)}"
+    "{still-weight    |      | cls: weight of static content in the regulariser, 0..1 (default 0.5)}"
     "{regularizer     |      | cls: laplacian (default) or gradient}"
     "{out             |      | write the reconstructed frames (frame_NNN.png) and strips here}"
     "{threads         | -1   | worker threads (cv::setNumThreads; -1 = OpenCV's default)}";
@@ -38,11 +38,11 @@ static Ptr<cacti::Solver> makeSolver(const CommandLineParser& parser)
     if (name == "cls") {
         cacti::CLSSolver::Params p;
         if (parser.has("lambda"))
-            p.lambda = parser.get<double>("lambda");
+            p.lambda = option<double>(parser, "lambda");
         if (parser.has("temporal-weight"))
-            p.temporalWeight = parser.get<double>("temporal-weight");
+            p.temporalWeight = option<double>(parser, "temporal-weight");
         if (parser.has("still-weight"))
-            p.stillWeight = parser.get<double>("still-weight");
+            p.stillWeight = option<double>(parser, "still-weight");
         if (parser.has("regularizer")) {
             const String r = parser.get<String>("regularizer");
             if (r == "laplacian")
@@ -60,11 +60,11 @@ static Ptr<cacti::Solver> makeSolver(const CommandLineParser& parser)
     }
     cacti::StopCriteria stop = solver->getStopCriteria();
     if (parser.has("iterations"))
-        stop.maxIterations = parser.get<int>("iterations");
+        stop.maxIterations = option<int>(parser, "iterations");
     if (parser.has("tolerance"))
-        stop.tolerance = parser.get<double>("tolerance");
+        stop.tolerance = option<double>(parser, "tolerance");
     if (parser.has("time-budget"))
-        stop.timeBudget = parser.get<double>("time-budget");
+        stop.timeBudget = option<double>(parser, "time-budget");
     solver->setStopCriteria(stop);
     return solver;
 }
@@ -80,9 +80,9 @@ static cacti::Scene loadInput(const CommandLineParser& parser)
         CV_Error(Error::StsBadArg, "give --scene DIR, or --coded FILE --masks PATTERN -T N (see --help)");
     cacti::Scene scene;
     scene.name = parser.get<String>("coded");
-    scene.peak = parser.get<double>("peak");
-    scene.mask = cacti::Mask::loadImages(parser.get<String>("masks"), parser.get<int>("T"),
-                                         parser.get<double>("mask-scale"));
+    scene.peak = option<double>(parser, "peak");
+    scene.mask = cacti::Mask::loadImages(parser.get<String>("masks"), option<int>(parser, "T"),
+                                         option<double>(parser, "mask-scale"));
     const String codedFile = parser.get<String>("coded");
     Mat coded = imread(codedFile, IMREAD_UNCHANGED);
     if (coded.empty())
@@ -112,7 +112,7 @@ int main(int argc, char** argv)
         return 0;
     }
     try {
-        const int threads = parser.get<int>("threads");
+        const int threads = option<int>(parser, "threads");
         if (!parser.check()) {
             parser.printErrors();
             return 2;

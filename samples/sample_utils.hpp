@@ -65,6 +65,17 @@ private:
     std::unique_ptr<cv::CommandLineParser> parser_;
 };
 
+/* parser.get<T>(name), but a value that does not parse (--iterations abc) is an error, not a silent
+   0 that would be reported as some other problem later. */
+template <typename T> T option(const cv::CommandLineParser& parser, const std::string& name)
+{
+    const T value = parser.get<T>(name);
+    if (!parser.check())
+        CV_Error_(cv::Error::StsBadArg, ("--%s: '%s' is not a valid value", name.c_str(),
+                                         parser.get<std::string>(name).c_str()));
+    return value;
+}
+
 inline double median(std::vector<double> v)
 {
     if (v.empty())

@@ -19,7 +19,7 @@ build=${CACTI_BUILD_DIR:-build}
 jobs=${CACTI_JOBS:-$(nproc)}
 
 bash scripts/install-deps.sh
-cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release
+cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCACTI_BUILD_TESTS=ON
 cmake --build "$build" -j "$jobs"
 
 case "$what" in
@@ -27,13 +27,13 @@ case "$what" in
         "$build/samples/cacti_demo" --out out/demo
         ;;
     test)
-        ctest --test-dir "$build" --output-on-failure -j "$jobs"
+        ctest --test-dir "$build" --output-on-failure --no-tests=error -j "$jobs"
         # The same tests once more under AddressSanitizer and UBSan, where any finding fails.
         asan="$build-asan"
         cmake -S . -B "$asan" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-            -DCACTI_SANITIZE=address,undefined -DCACTI_BUILD_PERF=OFF
+            -DCACTI_SANITIZE=address,undefined -DCACTI_BUILD_TESTS=ON -DCACTI_BUILD_PERF=OFF
         cmake --build "$asan" -j "$jobs"
         UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 ASAN_OPTIONS=detect_leaks=1 \
-            ctest --test-dir "$asan" --output-on-failure -j "$jobs"
+            ctest --test-dir "$asan" --output-on-failure --no-tests=error -j "$jobs"
         ;;
 esac

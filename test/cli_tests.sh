@@ -85,6 +85,8 @@ bad-input)
     expect_error "negative lambda" "lambda must be finite and >= 0" "$r" --scene "$s" --lambda -1
     expect_error "bad regularizer" "--regularizer must be laplacian or gradient" "$r" --scene "$s" --regularizer foo
     expect_error "no stop" "would never stop" "$r" --scene "$s" --iterations 0
+    expect_error "not a number" "--iterations: 'abc' is not a valid value" "$r" --scene "$s" --iterations abc
+    expect_error "demo not a number" "--size: 'big' is not a valid value" "$bin/cacti_demo" --size big --out "$work/x"
     expect_error "missing masks" "cannot read mask pattern" "$r" --coded "$s/meas_00.png" --masks "$s/none_%02d.png" -T 10
     expect_error "T too large" "cannot read mask pattern" "$r" --coded "$s/meas_00.png" --masks "$s/mask_%02d.png" -T 11
     expect_error "both inputs" "not both" "$r" --scene "$s" --coded "$s/meas_00.png"

@@ -12,13 +12,11 @@
 #include <opencv2/cacti.hpp>
 #include <opencv2/core/utility.hpp>
 
+#include "sample_utils.hpp"
+
 using namespace cv;
 
-static double median(std::vector<double> v)
-{
-    std::sort(v.begin(), v.end());
-    return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-}
+using cacti_samples::median;
 
 // Sustained bandwidth of a parallel triad a = b + s·c over buffers far larger than the caches that
 // matter, counting 3 streams (reads of b, c and the write of a).
@@ -49,10 +47,11 @@ struct Case
 
 int main(int argc, char** argv)
 {
-    CommandLineParser parser(argc, argv,
-                             "{help h ||print this help}"
-                             "{repeats|0|runs per size (0: 15 at 256x256, 5 at 1080p)}"
-                             "{regularizer|laplacian|laplacian or gradient}");
+    cacti_samples::ArgumentParser arguments(argc, argv,
+                                            "{help h ||print this help}"
+                                            "{repeats|0|runs per size (0: 15 at 256x256, 5 at 1080p)}"
+                                            "{regularizer|laplacian|laplacian or gradient}");
+    CommandLineParser& parser = *arguments;
     parser.about("cacti_perf: median CLS reconstruction time per coded image.");
     if (parser.has("help")) {
         parser.printMessage();
@@ -62,7 +61,7 @@ int main(int argc, char** argv)
     const String reg = parser.get<String>("regularizer");
     if (!parser.check() || (reg != "laplacian" && reg != "gradient")) {
         parser.printErrors();
-        std::fprintf(stderr, "usage: cacti_perf [--repeats=N] [--regularizer=laplacian|gradient]\n");
+        std::fprintf(stderr, "usage: cacti_perf [--repeats N] [--regularizer laplacian|gradient]\n");
         return 2;
     }
     cacti::CLSSolver::Params params;

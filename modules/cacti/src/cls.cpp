@@ -71,11 +71,13 @@ void checkParams(const CLSSolver::Params& p)
 
 /* Preconditioned conjugate gradients on the normal equations (ΦᵀΦ + λ ΘᵀΘ) x = Φᵀy.
 
-   ΘᵀΘ is L² for the Laplacian regulariser and −L for the gradient one; both are written as μ·L(s)
-   with s = L·v (μ = λ) or s = v (μ = −λ), so one fused kernel applies either.
+   ΘᵀΘ is Q²L² for the Laplacian regulariser and −Q²L for the gradient one, where Q² keeps each
+   pixel's temporal deviation and scales its temporal mean by stillWeight (Q commutes with L).
+   Both are written as μ·Q²L(s) with s = L·v (μ = λ) or s = v (μ = −λ), so one fused kernel
+   applies either.
 
-   The preconditioner is P = m mᵀ + δ I per pixel (m: the pixel's T mask values, δ = λ·diag ΘᵀΘ),
-   inverted by Sherman-Morrison: P⁻¹v = (v − m (mᵀv) / (δ + mᵀm)) / δ. */
+   The preconditioner is P = m mᵀ + δ I per pixel (m: the pixel's T mask values, δ = λ·diag ΘᵀΘ
+   with a floor), inverted by Sherman-Morrison: P⁻¹v = (v − m (mᵀv) / (δ + mᵀm)) / δ. */
 template <typename F> class ConjugateGradients
 {
 public:
@@ -369,7 +371,8 @@ public:
         params_ = p;
     }
     String getName() const CV_OVERRIDE { return "cls"; }
-    String getDefaultName() const CV_OVERRIDE { return "cacti.CLSSolver"; }
+    // Algorithm::save() uses it as a FileStorage key, which must not hold a dot.
+    String getDefaultName() const CV_OVERRIDE { return "cacti_CLSSolver"; }
 
     void write(FileStorage& fs) const CV_OVERRIDE
     {

@@ -333,9 +333,10 @@ double Mask::density() const
 
 void write(FileStorage& fs, const String& name, const Mask& mask)
 {
-    fs << name << "{";
+    // startWriteStruct, not `fs << name`: `fs << "key" << mask` has already consumed the name.
+    fs.startWriteStruct(name, FileNode::MAP);
     mask.write(fs);
-    fs << "}";
+    fs.endWriteStruct();
 }
 
 void read(const FileNode& node, Mask& mask, const Mask& defaultValue)

@@ -144,9 +144,10 @@ void Scene::save(const String& directory) const
         fs << "mask_scale" << 255.0 << "peak" << peak;
     }
     mask.saveImages(joinPath(directory, "mask_%02d.png"), 255.0);
+    const int frameDepth = peak <= 255 ? CV_8U : CV_16U;  // 16-bit for e.g. a 12-bit sensor
     for (size_t i = 0; i < frames.size(); i++) {
         Mat out;
-        frames[i].convertTo(out, CV_8U);
+        frames[i].convertTo(out, frameDepth);
         detail::writeImage(joinPath(directory, format("orig_%03d.png", (int)i)), out);
     }
     for (size_t k = 0; k < coded.size(); k++) {

@@ -2,6 +2,8 @@
 // It is subject to the license terms in the LICENSE file found in the top-level directory
 // of this distribution.
 
+#include <cstdio>
+
 #include <opencv2/core/utility.hpp>
 
 #include "test_precomp.hpp"
@@ -286,6 +288,20 @@ TEST(CactiCLS, parameters_persist_through_FileStorage)
     EXPECT_EQ(q.stop.timeBudget, 0.25);
 }
 
+TEST(CactiCLS, saves_and_loads_as_an_Algorithm)
+{
+    CLSSolver::Params p;
+    p.lambda = 0.02;
+    p.stillWeight = 0.25;
+    const std::string file = "cacti_test_cls.yml";
+    CLSSolver::create(p)->save(file);
+    Ptr<CLSSolver> back = Algorithm::load<CLSSolver>(file);
+    ASSERT_FALSE(back.empty());
+    EXPECT_EQ(back->getParams().lambda, 0.02);
+    EXPECT_EQ(back->getParams().stillWeight, 0.25);
+    std::remove(file.c_str());
+}
+
 TEST(CactiCLS, bad_parameters_and_input_name_the_problem)
 {
     CLSSolver::Params p;
@@ -299,6 +315,9 @@ TEST(CactiCLS, bad_parameters_and_input_name_the_problem)
     p = CLSSolver::Params();
     p.regularizer = 7;
     EXPECT_TRUE(throwsWith([&] { CLSSolver::create(p); }, "regularizer"));
+    p = CLSSolver::Params();
+    p.stillWeight = 1.5;
+    EXPECT_TRUE(throwsWith([&] { CLSSolver::create(p); }, "stillWeight must be in [0, 1]"));
     p = CLSSolver::Params();
     p.stop = StopCriteria(0, 1e-3, 0);
     EXPECT_TRUE(throwsWith([&] { CLSSolver::create(p); }, "would never stop"));

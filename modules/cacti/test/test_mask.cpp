@@ -112,6 +112,22 @@ TEST(CactiMask, yaml_round_trip_keeps_layout_and_values)
     std::remove(file.c_str());
 }
 
+TEST(CactiMask, streams_into_and_out_of_FileStorage_like_an_OpenCV_type)
+{
+    const Mask m = Mask::shiftedNormalized(Size(11, 7), 4, 2, 3);
+    FileStorage out(".yml", FileStorage::WRITE | FileStorage::MEMORY);
+    out << "mask" << m << "after" << 5;
+    FileStorage in(out.releaseAndGetString(), FileStorage::READ | FileStorage::MEMORY);
+    Mask back;
+    in["mask"] >> back;
+    EXPECT_TRUE(back.isShifted());
+    EXPECT_EQ(norm(back.data(), m.data(), NORM_INF), 0.0);
+    EXPECT_EQ((int)in["after"], 5);
+    Mask fallback;
+    read(in["absent"], fallback, m);
+    EXPECT_EQ(fallback.frames(), 4);
+}
+
 TEST(CactiMask, png_stack_round_trip_and_float_measured_masks)
 {
     const std::string dir = utils::fs::join(utils::fs::getcwd(), "cacti_test_mask_png");

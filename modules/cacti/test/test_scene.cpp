@@ -67,6 +67,20 @@ TEST(CactiScene, folder_round_trip_is_exact_for_binary_masks_and_8_bit_frames)
     utils::fs::remove_all(dir);
 }
 
+TEST(CactiScene, frames_above_8_bits_are_saved_in_16)
+{
+    const std::string dir = scratchDir("cacti_test_scene12");
+    std::vector<Mat> frames;
+    for (int i = 0; i < 4; i++)
+        frames.push_back(Mat(16, 20, CV_32F, Scalar(1000 * i + 7)));
+    Scene::fromFrames(frames, Mask::shiftedNormalized(Size(20, 16), 4, 2, 1), "12-bit", 4095).save(dir);
+    const Scene back = Scene::load(dir);
+    EXPECT_EQ(back.peak, 4095.0);
+    for (int i = 0; i < 4; i++)
+        EXPECT_EQ(norm(back.frames[i], frames[i], NORM_INF), 0.0) << i;
+    utils::fs::remove_all(dir);
+}
+
 TEST(CactiScene, a_capture_without_ground_truth_loads)
 {
     const std::string dir = scratchDir("cacti_test_capture");

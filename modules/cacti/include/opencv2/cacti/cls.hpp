@@ -16,13 +16,17 @@ namespace cacti {
 /** @brief Constrained least squares with a spatio-temporal high-pass regulariser.
 
 Minimises \f$\|y - \Phi x\|^2 + \lambda \|\Theta x\|^2\f$ by preconditioned conjugate gradients,
-where Θ is a discrete Laplacian over (rows, columns, time), the time axis weighted by
-Params::temporalWeight. The preconditioner inverts, per pixel, the T×T block
-\f$m m^T + \lambda c I\f$ (m: the pixel's mask values over t, c: the diagonal of ΘᵀΘ) by the
-Sherman-Morrison formula, so it costs O(T) per pixel.
+where Θ = D·Q: D is a discrete Laplacian (or gradient) over (rows, columns, time) with the time
+axis weighted by Params::temporalWeight, and Q scales each pixel's temporal mean by
+√Params::stillWeight and leaves the rest of its time series as it is.
 
-One iteration costs one Φ, one Φᵀ and two Laplacian stencils (REGULARIZER_LAPLACIAN) or one
-(REGULARIZER_GRADIENT), all fused into a few passes over the T frames.
+The preconditioner inverts, per pixel, the T×T block \f$m m^T + \delta I\f$ (m: the pixel's mask
+values over t; δ = λ times the diagonal of ΘᵀΘ, at least 10⁻³ of the mean of ΣM² so that λ = 0
+works) by the Sherman-Morrison formula, at O(T) per pixel. The iteration starts from the
+still-scene estimate y / Σ_t M_t in every frame.
+
+One iteration is two passes over the T frames: a fused operator pass (Φ, Φᵀ and both stencils)
+and an update pass; see doc/solvers.md.
 */
 class CV_EXPORTS_W CLSSolver : public Solver
 {

@@ -35,8 +35,9 @@ public:
     unreadable, or inconsistent with the manifest. */
     CV_WRAP static Scene load(const String& directory);
 
-    /** @brief Writes a scene folder, creating the directory. Ground truth and masks are 8-bit PNGs
-    (values are rounded and clipped to 0..255), coded images 16-bit PNGs. */
+    /** @brief Writes a scene folder, creating the directory. Masks are 8-bit PNGs, ground truth 8-bit
+    (peak ≤ 255) or 16-bit PNGs, coded images 16-bit PNGs; values are rounded and clipped to the
+    PNG's range. */
     CV_WRAP void save(const String& directory) const;
 
     CV_WRAP bool empty() const;

@@ -17,7 +17,8 @@ namespace cacti {
 //! @{
 
 /** @brief When an iterative solver stops. Whichever limit is reached first ends the solve, and the
-current estimate is returned. At least one limit must be set. */
+current estimate is returned. An iteration limit or a time budget must be set: a tolerance alone
+might never be met. */
 struct CV_EXPORTS_W_SIMPLE StopCriteria
 {
     CV_WRAP StopCriteria(int maxIterations = 0, double tolerance = 0.0, double timeBudget = 0.0);

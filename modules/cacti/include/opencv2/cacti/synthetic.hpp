@@ -16,9 +16,11 @@ namespace cacti {
 /** @brief A built-in moving scene like the reference paper's metronome capture: a textured playing
 card swinging across a textured background.
 
-The card's horizontal position follows a pendulum, sin(2π t / period), with the amplitude chosen so
-that at the centre of the swing the card moves @p pixelsPerExposure pixels over every group of
-@p framesPerExposure frames. Frames are CV_32F in 0..255, rendered with sub-pixel motion.
+The card's horizontal position follows a pendulum, A·sin(ω t): the amplitude A spans the free width
+of the frame, and ω is chosen so that at the centre of the swing the card moves
+@p pixelsPerExposure pixels over every group of @p framesPerExposure frames. Frames are CV_32F in
+0..255, rendered with sub-pixel motion and blurred by a 0.7 px Gaussian lens PSF, since a real lens
+never passes pixel-level detail at full contrast.
 @param size frame size (at least 32×32).
 @param frameCount how many frames to render.
 @param framesPerExposure T, the sub-frames of one exposure.
