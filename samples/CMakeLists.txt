@@ -1,6 +1,11 @@
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 
-foreach(sample cacti_demo cacti_reconstruct)
+set(cacti_samples cacti_demo cacti_reconstruct)
+if(CACTI_BUILD_PERF)
+  list(APPEND cacti_samples cacti_perf)
+endif()
+
+foreach(sample ${cacti_samples})
   add_executable(${sample} ${sample}.cpp)
   target_link_libraries(${sample} PRIVATE opencv_cacti)
   target_compile_options(${sample} PRIVATE ${CACTI_WARNINGS})

@@ -43,12 +43,3 @@ if(CACTI_BUILD_TESTS)
   include(GoogleTest)
   gtest_discover_tests(opencv_test_cacti DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 endif()
-
-if(CACTI_BUILD_PERF)
-  file(GLOB cacti_perf CONFIGURE_DEPENDS perf/*.cpp)
-  add_executable(cacti_perf ${cacti_perf})
-  target_link_libraries(cacti_perf PRIVATE opencv_cacti)
-  # The argument helpers of the sample programs, so that it reads options the same way.
-  target_include_directories(cacti_perf PRIVATE ${PROJECT_SOURCE_DIR}/samples)
-  target_compile_options(cacti_perf PRIVATE ${CACTI_WARNINGS})
-endif()

@@ -54,6 +54,13 @@ namespace {
 using detail::MaskRows;
 using detail::Volume;
 
+/* CG's work vectors, kept by the solver between calls: at 1080p they are four 83 MB volumes, and
+   fresh ones would be page-faulted in on every coded image. */
+struct Workspace
+{
+    Volume r, p, pOld, Ap;
+};
+
 // Taller stripes for the fused operator, whose two halo rows per side are recomputed per stripe.
 const int kFusedStripeRows = 32;
 
@@ -81,9 +88,9 @@ void checkParams(const CLSSolver::Params& p)
 template <typename F> class ConjugateGradients
 {
 public:
-    ConjugateGradients(const Mat& coded, const Mask& mask, const CLSSolver::Params& params)
+    ConjugateGradients(const Mat& coded, const Mask& mask, const CLSSolver::Params& params, Workspace& work)
         : y_(coded), m_(mask), T_(mask.frames()), size_(mask.size()), w_((F)params.temporalWeight),
-          laplacianSquared_(params.regularizer == CLSSolver::REGULARIZER_LAPLACIAN)
+          laplacianSquared_(params.regularizer == CLSSolver::REGULARIZER_LAPLACIAN), r_(work.r), p_(work.p), pOld_(work.pOld), Ap_(work.Ap)
     {
         const int depth = coded.depth();
         mu_ = (F)(laplacianSquared_ ? params.lambda : -params.lambda);
@@ -96,7 +103,7 @@ public:
         delta_ = std::max(params.lambda * diagonal, 1e-3 * std::max(mean(gram)[0], 1e-12));
         gram.convertTo(invDenominator_, CV_MAKETYPE(depth, 1));
         invDenominator_ = 1.0 / (invDenominator_ + delta_);
-        for (Volume* v : {&x_, &r_, &z_, &p_, &pOld_, &Ap_})
+        for (Volume* v : {&x_, &r_, &p_, &pOld_, &Ap_})
             v->create(T_, size_, depth);
         yNorm_ = norm(y_);
     }
@@ -108,7 +115,7 @@ public:
            wherever the mask is shut. r0 = Φᵀy − A x0. */
         stillSceneEstimate(x_);
         detail::adjoint(y_, m_, r_);
-        applyNormal(x_, 0, nullptr, p_, Ap_);
+        applyNormal(x_, false, 0, nullptr, p_, Ap_);
         double rz = initialResidual();
         if (!(rz > 0)) {  // y = 0, or x0 is already exact
             monitor.converged();
@@ -117,7 +124,7 @@ public:
         F beta = 0;  // the first direction is z itself
         for (;;) {
             std::swap(p_, pOld_);
-            const double pAp = applyNormal(z_, beta, &pOld_, p_, Ap_);
+            const double pAp = applyNormal(r_, true, beta, &pOld_, p_, Ap_);
             if (!(pAp > 0) || !std::isfinite(pAp)) {  // p in the null space: nothing left to gain
                 monitor.converged();
                 return;
@@ -140,13 +147,14 @@ public:
     const Volume& estimate() const { return x_; }
 
 private:
-    /* dst = src + β·old (old is not read when β = 0), out = A·dst; returns <dst, out>.
+    /* dst = S(src) + β·old, out = A·dst; returns <dst, out>. S is P⁻¹ when @p preconditioned, else
+       the identity; old is not read when β = 0.
 
        One pass over the volume: each stripe keeps its last rows of dst, and of L·dst, in small
        rings, recomputing the two halo rows it shares with each neighbour. Neither L·dst nor a
        separate direction update then makes its own trip through memory, which at 1080p is what
        bounds the solve. */
-    double applyNormal(const Volume& src, F beta, const Volume* old, Volume& dst, Volume& out)
+    double applyNormal(const Volume& src, bool preconditioned, F beta, const Volume* old, Volume& dst, Volume& out)
     {
         const int W = size_.width, H = size_.height, T = T_;
         const size_t block = (size_t)T * W;  // one row of all T frames
@@ -154,7 +162,8 @@ private:
         return detail::sumOverStripes<1>(
             H,
             [&](const Range& rows) {
-                std::vector<F> pRing(4 * block), lRing(lapSq ? 3 * block : 0), coded(W), lap(block), still(W);
+                std::vector<F> pRing(4 * block), lRing(lapSq ? 3 * block : 0), coded(W), lap(block), still(W),
+                    scratch(W);
                 auto P = [&](int j) { return pRing.data() + (size_t)(j % 4) * block; };
                 auto L = [&](int j) { return lRing.data() + (size_t)(j % 3) * block; };
                 auto clampRow = [&](int j) { return std::min(std::max(j, 0), H - 1); };
@@ -168,15 +177,18 @@ private:
                 auto computeP = [&](int j) {
                     F* pj = P(j);
                     const bool own = j >= rows.start && j < rows.end;
+                    if (preconditioned)
+                        preconditionRow(
+                            j, [&](int t) { return src.row<F>(t, j); }, [&](int t) { return pj + (size_t)t * W; },
+                            scratch.data());
+                    else
+                        std::copy(src.row<F>(0, j), src.row<F>(0, j) + block, pj);
                     for (int t = 0; t < T; t++) {
-                        const F* s = src.row<F>(t, j);
                         F* d = pj + (size_t)t * W;
                         if (beta != 0) {
                             const F* o = old->row<F>(t, j);
                             for (int c = 0; c < W; c++)
-                                d[c] = s[c] + beta * o[c];
-                        } else {
-                            std::copy(s, s + W, d);
+                                d[c] += beta * o[c];
                         }
                         if (own)
                             std::copy(d, d + W, dst.row<F>(t, j));
@@ -229,20 +241,21 @@ private:
             kFusedStripeRows)[0];
     }
 
-    // Row r of z = P⁻¹ v; returns <v, z> over the row.
-    double preconditionRow(const Volume& v, Volume& z, int r, F* scratch) const
+    // Row r of z = P⁻¹ v, with vRow(t) / zRow(t) giving row r of frame t; returns <v, z> over the row.
+    template <typename VRow, typename ZRow>
+    double preconditionRow(int r, const VRow& vRow, const ZRow& zRow, F* scratch) const
     {
         const int W = size_.width;
         const F* g = invDenominator_.ptr<F>(r);
         const F invDelta = (F)(1.0 / delta_);
-        detail::codedRow<F>(m_, T_, r, W, [&](int t) { return v.row<F>(t, r); }, scratch);
+        detail::codedRow<F>(m_, T_, r, W, vRow, scratch);
         for (int c = 0; c < W; c++)
             scratch[c] *= g[c];
         double dot = 0;
         for (int t = 0; t < T_; t++) {
             const float* mt = m_.row(t, r);
-            const F* vt = v.row<F>(t, r);
-            F* zt = z.row<F>(t, r);
+            const F* vt = vRow(t);
+            F* zt = zRow(t);
             for (int c = 0; c < W; c++)
                 zt[c] = (vt[c] - mt[c] * scratch[c]) * invDelta;
             dot += detail::dotRow(vt, zt, W);
@@ -271,12 +284,12 @@ private:
         });
     }
 
-    // r = Φᵀy − Ap (Ap holds A x0), z = P⁻¹r; returns <r, z>.
+    // r = Φᵀy − Ap (Ap holds A x0); returns <r, P⁻¹r>.
     double initialResidual()
     {
         const int W = size_.width;
         return detail::sumOverStripes<1>(size_.height, [&](const Range& rows) {
-            std::vector<F> scratch(W);
+            std::vector<F> scratch(W), z((size_t)T_ * W);
             double dot = 0;
             for (int r = rows.start; r < rows.end; r++) {
                 for (int t = 0; t < T_; t++) {
@@ -285,43 +298,65 @@ private:
                     for (int c = 0; c < W; c++)
                         rt[c] -= at[c];
                 }
-                dot += preconditionRow(r_, z_, r, scratch.data());
+                dot += preconditionRow(
+                    r, [&](int t) { return (const F*)r_.row<F>(t, r); }, [&](int t) { return z.data() + (size_t)t * W; },
+                    scratch.data());
             }
             return Vec<double, 1>(dot);
         })[0];
     }
 
-    /* x += αp, r −= α·Ap, z = P⁻¹r, in one pass. Returns <r, z>, ||αp||², ||x||² and ||y − Φx||². */
+    /* x += αp, r −= α·Ap, in one pass. Returns <r, P⁻¹r>, ||αp||², ||x||² and ||y − Φx||².
+       Per row, one loop over t updates x and r and gathers Φx, mᵀr, ||p||² and ||x||²; a second
+       one gathers <r, P⁻¹r>. z = P⁻¹r is never stored: the operator pass recomputes it from r,
+       which saves a volume write (and its write-allocate read) per iteration. */
     Vec4d update(F alpha)
     {
         const int W = size_.width;
+        const F invDelta = (F)(1.0 / delta_);
         return detail::sumOverStripes<4>(size_.height, [&](const Range& rows) {
-            std::vector<F> scratch(W), coded(W);
+            std::vector<F> coded(W), mr(W);
             Vec4d s;
             for (int r = rows.start; r < rows.end; r++) {
                 std::fill(coded.begin(), coded.end(), F(0));
-                double step = 0, size = 0;
+                std::fill(mr.begin(), mr.end(), F(0));
+                F pp[8] = {0, 0, 0, 0, 0, 0, 0, 0}, xx[8] = {0, 0, 0, 0, 0, 0, 0, 0};
                 for (int t = 0; t < T_; t++) {
                     F* xt = x_.row<F>(t, r);
                     F* rt = r_.row<F>(t, r);
                     const F* pt = p_.row<F>(t, r);
                     const F* at = Ap_.row<F>(t, r);
                     const float* mt = m_.row(t, r);
-                    for (int c = 0; c < W; c++) {
-                        xt[c] += alpha * pt[c];
-                        rt[c] -= alpha * at[c];
-                        coded[c] += mt[c] * xt[c];
-                    }
-                    step += detail::dotRow(pt, pt, W);
-                    size += detail::dotRow(xt, xt, W);
+                    detail::forEachInLanes(W, [&](int c, int k) {
+                        const F x = xt[c] + alpha * pt[c];
+                        const F res = rt[c] - alpha * at[c];
+                        xt[c] = x;
+                        rt[c] = res;
+                        coded[c] += mt[c] * x;
+                        mr[c] += mt[c] * res;
+                        pp[k] += pt[c] * pt[c];
+                        xx[k] += x * x;
+                    });
                 }
                 const F* yr = y_.ptr<F>(r);
-                for (int c = 0; c < W; c++)
-                    coded[c] = yr[c] - coded[c];
-                s[0] += preconditionRow(r_, z_, r, scratch.data());
-                s[1] += (double)alpha * alpha * step;
-                s[2] += size;
-                s[3] += detail::dotRow(coded.data(), coded.data(), W);
+                const F* g = invDenominator_.ptr<F>(r);
+                F ee[8] = {0, 0, 0, 0, 0, 0, 0, 0}, rz[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+                detail::forEachInLanes(W, [&](int c, int k) {
+                    const F e = yr[c] - coded[c];
+                    ee[k] += e * e;
+                    mr[c] *= g[c];
+                });
+                for (int t = 0; t < T_; t++) {
+                    const F* rt = r_.row<F>(t, r);
+                    const float* mt = m_.row(t, r);
+                    detail::forEachInLanes(W, [&](int c, int k) {
+                        rz[k] += rt[c] * (rt[c] - mt[c] * mr[c]) * invDelta;
+                    });
+                }
+                s[0] += detail::sumLanes(rz);
+                s[1] += (double)alpha * alpha * detail::sumLanes(pp);
+                s[2] += detail::sumLanes(xx);
+                s[3] += detail::sumLanes(ee);
             }
             return s;
         });
@@ -338,7 +373,8 @@ private:
     double delta_;
     double yNorm_;
     Mat invDenominator_;
-    Volume x_, r_, z_, p_, pOld_, Ap_;
+    Volume x_;  // returned to the caller, so never reused
+    Volume &r_, &p_, &pOld_, &Ap_;
 };
 
 class CLSSolverImpl CV_FINAL : public detail::SolverCommon<CLSSolver>
@@ -396,7 +432,7 @@ private:
         const double scale = norm(y, NORM_INF);
         const Mat unit = scale > 0 ? Mat(y / scale) : y;
         monitor.setOutputScale(scale > 0 ? scale : 1.0);
-        ConjugateGradients<F> cg(unit, mask, params_);
+        ConjugateGradients<F> cg(unit, mask, params_, workspace_);
         cg.solve(monitor);
         Volume x = cg.estimate();
         if (scale > 0 && scale != 1.0)
@@ -405,6 +441,7 @@ private:
     }
 
     Params params_;
+    Workspace workspace_;
 };
 
 }  // namespace

@@ -13,21 +13,33 @@ namespace cv {
 namespace cacti {
 namespace detail {
 
-/* Σ a[i]·b[i] in eight float lanes, so that the compiler vectorises it without -ffast-math
-   (which would also fold away the NaN checks); the lanes are added in double. */
-template <typename F> inline double dotRow(const F* a, const F* b, int n)
+/* Calls body(i, k) for i in [0, n): k = i mod 8 over whole blocks of eight, 0 in the tail. Bodies
+   that accumulate into lane[k] then vectorise without -ffast-math, which would also fold away the
+   NaN checks; callers add the eight lanes in double. */
+template <typename Body> inline void forEachInLanes(int n, const Body& body)
 {
-    F lane[8] = {0, 0, 0, 0, 0, 0, 0, 0};
     int i = 0;
     for (; i + 8 <= n; i += 8)
         for (int k = 0; k < 8; k++)
-            lane[k] += a[i + k] * b[i + k];
-    double s = 0;
+            body(i + k, k);
     for (; i < n; i++)
-        s += (double)a[i] * b[i];
+        body(i, 0);
+}
+
+template <typename F> inline double sumLanes(const F (&lane)[8])
+{
+    double s = 0;
     for (int k = 0; k < 8; k++)
         s += lane[k];
     return s;
+}
+
+//! Σ a[i]·b[i], accumulated in eight float lanes.
+template <typename F> inline double dotRow(const F* a, const F* b, int n)
+{
+    F lane[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+    forEachInLanes(n, [&](int i, int k) { lane[k] += a[i] * b[i]; });
+    return sumLanes(lane);
 }
 
 /* Row r of Φv: out = Σ_t M_t ⊙ v_t, where rowOf(t) gives row r of frame t of v. */

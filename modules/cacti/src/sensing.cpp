@@ -53,13 +53,7 @@ void toVolume(InputArrayOfArrays frames, const Mask& mask, int depth, Volume& v)
 
 void fromVolume(const Volume& v, OutputArrayOfArrays frames)
 {
-    if (frames.isMatVector()) {
-        std::vector<Mat>& out = *static_cast<std::vector<Mat>*>(frames.getObj());
-        out.resize(v.frames);
-        for (int t = 0; t < v.frames; t++)
-            out[t] = v.frame(t);
-        return;
-    }
+    // Copied out, so that callers get ordinary continuous frames rather than interleaved views.
     frames.create(v.frames, 1, v.data.type());
     for (int t = 0; t < v.frames; t++) {
         frames.create(v.size, v.data.type(), t);

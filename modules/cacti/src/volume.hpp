@@ -13,9 +13,11 @@ namespace cv {
 namespace cacti {
 namespace detail {
 
-/* T frames stored back to back in one continuous (T·rows)×cols Mat: frame t is a free row-range
-   view, and the same pixel in consecutive frames is a fixed stride apart, which the fused per-pixel
-   loops over t rely on. */
+/* T frames of rows×cols, stored row-interleaved in one continuous rows×(T·cols) Mat: image row y
+   of all T frames is one contiguous block. The fused per-pixel loops over t then stream a few
+   contiguous blocks per row instead of T rows far apart per volume, which the hardware prefetchers
+   cannot follow at 1080p. Frame t is the column range [t·cols, (t+1)·cols), a free (non-continuous)
+   view. */
 struct Volume
 {
     Mat data;
@@ -28,13 +30,13 @@ struct Volume
     {
         frames = T;
         size = sz;
-        data.create(T * sz.height, sz.width, CV_MAKETYPE(depth, 1));
+        data.create(sz.height, T * sz.width, CV_MAKETYPE(depth, 1));
     }
     bool empty() const { return data.empty(); }
     int depth() const { return data.depth(); }
-    Mat frame(int t) const { return data.rowRange(t * size.height, (t + 1) * size.height); }
-    template <typename F> F* row(int t, int y) { return data.ptr<F>(t * size.height + y); }
-    template <typename F> const F* row(int t, int y) const { return data.ptr<F>(t * size.height + y); }
+    Mat frame(int t) const { return data.colRange(t * size.width, (t + 1) * size.width); }
+    template <typename F> F* row(int t, int y) { return data.ptr<F>(y) + (size_t)t * size.width; }
+    template <typename F> const F* row(int t, int y) const { return data.ptr<F>(y) + (size_t)t * size.width; }
     void setTo(double v) { data.setTo(Scalar::all(v)); }
 };
 
@@ -80,7 +82,7 @@ void checkCoded(const Mat& coded, const Mask& mask);
 //! Copies T frames into a Volume after checking them against the mask; converts them to @p depth,
 //! or with depth < 0 keeps theirs (which must be CV_32F or CV_64F).
 void toVolume(InputArrayOfArrays frames, const Mask& mask, int depth, Volume& v);
-//! Hands the frames out, as views into the volume when the output is a std::vector<Mat>.
+//! Hands the frames out as T continuous Mats (reusing the output's buffers when they fit).
 void fromVolume(const Volume& v, OutputArrayOfArrays frames);
 
 // y = Φx, x = Φᵀy and the normalised adjoint, templated on float / double.

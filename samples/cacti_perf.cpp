@@ -67,9 +67,9 @@ int main(int argc, char** argv)
     cacti::CLSSolver::Params params;
     params.regularizer =
         reg == "gradient" ? cacti::CLSSolver::REGULARIZER_GRADIENT : cacti::CLSSolver::REGULARIZER_LAPLACIAN;
-    // Whole-volume reads + writes per CG iteration, see cls.cpp: the fused operator reads z and the
-    // old direction and writes the new one and A·p (4); the update reads x, p, r, A·p and writes x, r, z (7).
-    const int streams = 11;
+    // Whole-volume reads + writes per CG iteration, see cls.cpp: the fused operator reads r and the
+    // old direction and writes the new one and A·p (4); the update reads x, p, r, A·p and writes x, r (6).
+    const int streams = 10;
 
     const double bandwidth = triadBandwidth(64u << 20, 7);
     std::printf("threads: %d, triad bandwidth: %.1f GB/s (median of 7)\n", getNumThreads(), bandwidth);
