@@ -31,7 +31,8 @@ int main(int argc, char** argv)
         return 0;
     }
     try {
-        const int size = option<int>(parser, "size"), T = option<int>(parser, "T"), P = option<int>(parser, "P");
+        const int size = option<int>(parser, "size"), T = option<int>(parser, "T"),
+                  P = option<int>(parser, "P");
         const int K = option<int>(parser, "measurements");
         const double motion = option<double>(parser, "motion");
         const uint64 seed = (uint64)option<int>(parser, "seed");
@@ -65,7 +66,8 @@ int main(int argc, char** argv)
 
             double maxCoded = 0;
             minMaxLoc(scene.measurement(k), nullptr, &maxCoded);
-            writeImage(format("%s/coded_%02d.png", outDir.c_str(), k), toDisplay(scene.measurement(k), maxCoded));
+            writeImage(format("%s/coded_%02d.png", outDir.c_str(), k),
+                       toDisplay(scene.measurement(k), maxCoded));
             writeFrames(outDir, "frame_", frames, k * T, scene.peak);
             writeImage(format("%s/strip_%02d.png", outDir.c_str(), k),
                        comparisonStrip(scene.measurement(k), truth, frames, scene.peak));

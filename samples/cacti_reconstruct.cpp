@@ -50,7 +50,8 @@ static Ptr<cacti::Solver> makeSolver(const CommandLineParser& parser)
             else if (r == "gradient")
                 p.regularizer = cacti::CLSSolver::REGULARIZER_GRADIENT;
             else
-                CV_Error_(Error::StsBadArg, ("--regularizer must be laplacian or gradient, not '%s'", r.c_str()));
+                CV_Error_(Error::StsBadArg,
+                          ("--regularizer must be laplacian or gradient, not '%s'", r.c_str()));
         }
         solver = cacti::CLSSolver::create(p);
     } else {
@@ -101,7 +102,8 @@ int main(int argc, char** argv)
     parser.about("cacti_reconstruct: recover T high-speed frames from each coded image.\n"
                  "  cacti_reconstruct --scene DIR [--solver cls] [options] [--out DIR]\n"
                  "  cacti_reconstruct --coded FILE --masks PATTERN -T N [options] [--out DIR]\n"
-                 "Solvers: " + [] {
+                 "Solvers: " +
+                 [] {
                      String s;
                      for (const String& n : cacti::Solver::names())
                          s += n + " ";
@@ -162,8 +164,10 @@ int main(int argc, char** argv)
             }
         }
         // Means over all frames of all measurements, as the benchmark convention asks.
-        const double meanPsnr = scene.hasGroundTruth() ? cacti::videoPSNR(allTruth, allEstimates, scene.peak) : 0;
-        const double meanSsim = scene.hasGroundTruth() ? cacti::videoSSIM(allTruth, allEstimates, scene.peak) : 0;
+        const double meanPsnr =
+            scene.hasGroundTruth() ? cacti::videoPSNR(allTruth, allEstimates, scene.peak) : 0;
+        const double meanSsim =
+            scene.hasGroundTruth() ? cacti::videoSSIM(allTruth, allEstimates, scene.peak) : 0;
         printSummary(scene.hasGroundTruth(), meanPsnr, meanSsim, 1e3 * median(seconds));
     } catch (const cv::Exception& e) {
         std::fprintf(stderr, "cacti_reconstruct: error: %s\n", e.err.c_str());

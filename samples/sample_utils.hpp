@@ -9,8 +9,8 @@
 
 #include <algorithm>
 #include <cctype>
-#include <memory>
 #include <cstdio>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -33,7 +33,10 @@ inline std::vector<std::string> joinOptionValues(int argc, char** argv, const st
         if (option && i + 1 < argc) {
             const std::string name = a.substr(a.find_first_not_of('-'));
             const std::string next = argv[i + 1];
-            const bool nextIsValue = !next.empty() && (next[0] != '-' || (next.size() > 1 && (std::isdigit((unsigned char)next[1]) || next[1] == '.')));
+            const bool nextIsValue =
+                !next.empty() &&
+                (next[0] != '-' ||
+                 (next.size() > 1 && (std::isdigit((unsigned char)next[1]) || next[1] == '.')));
             if (std::find(flags.begin(), flags.end(), name) == flags.end() && nextIsValue) {
                 out.push_back(a + "=" + next);
                 i++;
@@ -49,7 +52,8 @@ inline std::vector<std::string> joinOptionValues(int argc, char** argv, const st
 class ArgumentParser
 {
 public:
-    ArgumentParser(int argc, char** argv, const char* keys, const std::vector<std::string>& flags = {"help", "h", "usage", "?"})
+    ArgumentParser(int argc, char** argv, const char* keys,
+                   const std::vector<std::string>& flags = {"help", "h", "usage", "?"})
         : args_(joinOptionValues(argc, argv, flags))
     {
         for (std::string& a : args_)
@@ -71,8 +75,8 @@ template <typename T> T option(const cv::CommandLineParser& parser, const std::s
 {
     const T value = parser.get<T>(name);
     if (!parser.check())
-        CV_Error_(cv::Error::StsBadArg, ("--%s: '%s' is not a valid value", name.c_str(),
-                                         parser.get<std::string>(name).c_str()));
+        CV_Error_(cv::Error::StsBadArg,
+                  ("--%s: '%s' is not a valid value", name.c_str(), parser.get<std::string>(name).c_str()));
     return value;
 }
 

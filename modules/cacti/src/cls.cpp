@@ -11,7 +11,8 @@ namespace cv {
 namespace cacti {
 
 CLSSolver::Params::Params()
-    : lambda(0.05), temporalWeight(0.5), stillWeight(0.5), regularizer(REGULARIZER_LAPLACIAN), stop(20, 1e-4, 0.0)
+    : lambda(0.05), temporalWeight(0.5), stillWeight(0.5), regularizer(REGULARIZER_LAPLACIAN),
+      stop(20, 1e-4, 0.0)
 {
 }
 
@@ -44,7 +45,8 @@ void CLSSolver::Params::write(FileStorage& fs) const
     fs << "temporal_weight" << temporalWeight;
     fs << "still_weight" << stillWeight;
     fs << "regularizer" << (regularizer == REGULARIZER_GRADIENT ? "gradient" : "laplacian");
-    fs << "stop" << "{";
+    fs << "stop"
+       << "{";
     stop.write(fs);
     fs << "}";
 }
@@ -71,7 +73,8 @@ void checkParams(const CLSSolver::Params& p)
              "CLS temporalWeight must be finite and >= 0");
     CV_Check(p.stillWeight, p.stillWeight >= 0 && p.stillWeight <= 1, "CLS stillWeight must be in [0, 1]");
     CV_Check(p.regularizer,
-             p.regularizer == CLSSolver::REGULARIZER_LAPLACIAN || p.regularizer == CLSSolver::REGULARIZER_GRADIENT,
+             p.regularizer == CLSSolver::REGULARIZER_LAPLACIAN ||
+                 p.regularizer == CLSSolver::REGULARIZER_GRADIENT,
              "CLS regularizer must be REGULARIZER_LAPLACIAN or REGULARIZER_GRADIENT");
     detail::checkStopCriteria(p.stop);
 }
@@ -90,7 +93,8 @@ template <typename F> class ConjugateGradients
 public:
     ConjugateGradients(const Mat& coded, const Mask& mask, const CLSSolver::Params& params, Workspace& work)
         : y_(coded), m_(mask), T_(mask.frames()), size_(mask.size()), w_((F)params.temporalWeight),
-          laplacianSquared_(params.regularizer == CLSSolver::REGULARIZER_LAPLACIAN), r_(work.r), p_(work.p), pOld_(work.pOld), Ap_(work.Ap)
+          laplacianSquared_(params.regularizer == CLSSolver::REGULARIZER_LAPLACIAN), r_(work.r), p_(work.p),
+          pOld_(work.pOld), Ap_(work.Ap)
     {
         const int depth = coded.depth();
         mu_ = (F)(laplacianSquared_ ? params.lambda : -params.lambda);
@@ -121,7 +125,7 @@ public:
             monitor.converged();
             return;
         }
-        F beta = 0;  // the first direction is z itself
+        F beta = 0;  // the first direction is P⁻¹r itself
         for (;;) {
             std::swap(p_, pOld_);
             const double pAp = applyNormal(r_, true, beta, &pOld_, p_, Ap_);
@@ -154,7 +158,8 @@ private:
        rings, recomputing the two halo rows it shares with each neighbour. Neither L·dst nor a
        separate direction update then makes its own trip through memory, which at 1080p is what
        bounds the solve. */
-    double applyNormal(const Volume& src, bool preconditioned, F beta, const Volume* old, Volume& dst, Volume& out)
+    double applyNormal(const Volume& src, bool preconditioned, F beta, const Volume* old, Volume& dst,
+                       Volume& out)
     {
         const int W = size_.width, H = size_.height, T = T_;
         const size_t block = (size_t)T * W;  // one row of all T frames
@@ -179,8 +184,8 @@ private:
                     const bool own = j >= rows.start && j < rows.end;
                     if (preconditioned)
                         preconditionRow(
-                            j, [&](int t) { return src.row<F>(t, j); }, [&](int t) { return pj + (size_t)t * W; },
-                            scratch.data());
+                            j, [&](int t) { return src.row<F>(t, j); },
+                            [&](int t) { return pj + (size_t)t * W; }, scratch.data());
                     else
                         std::copy(src.row<F>(0, j), src.row<F>(0, j) + block, pj);
                     for (int t = 0; t < T; t++) {
@@ -213,7 +218,8 @@ private:
                     else
                         ensureP(r + 1);
                     const F* pr = P(r);
-                    detail::codedRow<F>(m_, T, r, W, [&](int t) { return pr + (size_t)t * W; }, coded.data());
+                    detail::codedRow<F>(
+                        m_, T, r, W, [&](int t) { return pr + (size_t)t * W; }, coded.data());
                     std::fill(still.begin(), still.end(), F(0));
                     for (int t = 0; t < T; t++) {
                         F* lt = lap.data() + (size_t)t * W;
@@ -299,8 +305,8 @@ private:
                         rt[c] -= at[c];
                 }
                 dot += preconditionRow(
-                    r, [&](int t) { return (const F*)r_.row<F>(t, r); }, [&](int t) { return z.data() + (size_t)t * W; },
-                    scratch.data());
+                    r, [&](int t) { return (const F*)r_.row<F>(t, r); },
+                    [&](int t) { return z.data() + (size_t)t * W; }, scratch.data());
             }
             return Vec<double, 1>(dot);
         })[0];
@@ -349,9 +355,8 @@ private:
                 for (int t = 0; t < T_; t++) {
                     const F* rt = r_.row<F>(t, r);
                     const float* mt = m_.row(t, r);
-                    detail::forEachInLanes(W, [&](int c, int k) {
-                        rz[k] += rt[c] * (rt[c] - mt[c] * mr[c]) * invDelta;
-                    });
+                    detail::forEachInLanes(
+                        W, [&](int c, int k) { rz[k] += rt[c] * (rt[c] - mt[c] * mr[c]) * invDelta; });
                 }
                 s[0] += detail::sumLanes(rz);
                 s[1] += (double)alpha * alpha * detail::sumLanes(pp);

@@ -36,8 +36,9 @@ String formatIndexed(const String& pattern, int index)
         i = j;
     }
     if (conversions != 1)
-        CV_Error_(Error::StsBadArg, ("file pattern '%s' must hold exactly one integer conversion such as %%02d",
-                                     pattern.c_str()));
+        CV_Error_(
+            Error::StsBadArg,
+            ("file pattern '%s' must hold exactly one integer conversion such as %%02d", pattern.c_str()));
     char buffer[4096];
     const int n = std::snprintf(buffer, sizeof(buffer), pattern.c_str(), index);
     CV_CheckGT(n, 0, "file pattern expands to nothing");
@@ -49,8 +50,8 @@ Mat readImage(const String& filename, const char* what)
 {
     Mat image = imread(filename, IMREAD_UNCHANGED);
     if (image.empty())
-        CV_Error_(Error::StsObjectNotFound, ("cannot read %s '%s' (missing, or not an image)", what,
-                                             filename.c_str()));
+        CV_Error_(Error::StsObjectNotFound,
+                  ("cannot read %s '%s' (missing, or not an image)", what, filename.c_str()));
     return image;
 }
 

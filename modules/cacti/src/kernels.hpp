@@ -61,7 +61,8 @@ inline void codedRow(const MaskRows& m, int T, int r, int W, const RowOf& rowOf,
    border the caller passes the row itself as the missing neighbour, which makes the boundary
    reflecting (Neumann): L is then symmetric negative semi-definite, L = -DᵀD. */
 template <typename F>
-inline void laplacianRow(const F* c, const F* up, const F* down, const F* prev, const F* next, int W, F w, F* out)
+inline void laplacianRow(const F* c, const F* up, const F* down, const F* prev, const F* next, int W, F w,
+                         F* out)
 {
     if (W == 1) {
         out[0] = up[0] + down[0] - 2 * c[0] + w * (prev[0] + next[0] - 2 * c[0]);
@@ -71,7 +72,8 @@ inline void laplacianRow(const F* c, const F* up, const F* down, const F* prev, 
     out[0] = c[1] + c[0] + up[0] + down[0] - centre * c[0] + w * (prev[0] + next[0]);
     for (int x = 1; x < W - 1; x++)
         out[x] = c[x - 1] + c[x + 1] + up[x] + down[x] - centre * c[x] + w * (prev[x] + next[x]);
-    out[W - 1] = c[W - 2] + c[W - 1] + up[W - 1] + down[W - 1] - centre * c[W - 1] + w * (prev[W - 1] + next[W - 1]);
+    out[W - 1] =
+        c[W - 2] + c[W - 1] + up[W - 1] + down[W - 1] - centre * c[W - 1] + w * (prev[W - 1] + next[W - 1]);
 }
 
 }  // namespace detail

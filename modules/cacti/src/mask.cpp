@@ -123,7 +123,8 @@ Mask Mask::shiftedRandom(Size size, int frames, double threshold, uint64 seed)
 {
     checkDesignArguments(size, frames);
     RNG rng(seed);
-    return fromNativePattern(thresholdedGaussian(size.height, size.width + frames - 1, threshold, rng), frames);
+    return fromNativePattern(thresholdedGaussian(size.height, size.width + frames - 1, threshold, rng),
+                             frames);
 }
 
 Mask Mask::shiftedNormalized(Size size, int frames, int open, uint64 seed)
@@ -207,9 +208,9 @@ Mask Mask::loadImages(const String& filePattern, int frames, double scale)
             CV_Error_(Error::StsBadArg, ("mask pattern '%s' has %d channels; masks are single-channel images",
                                          name.c_str(), patterns[t].channels()));
         if (t > 0 && patterns[t].size() != patterns[0].size())
-            CV_Error_(Error::StsBadSize, ("mask pattern '%s' is %dx%d, but the first one is %dx%d", name.c_str(),
-                                          patterns[t].cols, patterns[t].rows, patterns[0].cols,
-                                          patterns[0].rows));
+            CV_Error_(Error::StsBadSize,
+                      ("mask pattern '%s' is %dx%d, but the first one is %dx%d", name.c_str(),
+                       patterns[t].cols, patterns[t].rows, patterns[0].cols, patterns[0].rows));
     }
     return fromPatterns(patterns, scale);
 }
@@ -238,7 +239,8 @@ void Mask::write(FileStorage& fs) const
 void Mask::read(const FileNode& node)
 {
     if (node.empty() || !node.isMap())
-        CV_Error(Error::StsParseError, "a mask node must be a map with keys layout, frames, rows, cols, data");
+        CV_Error(Error::StsParseError,
+                 "a mask node must be a map with keys layout, frames, rows, cols, data");
     for (const char* key : {"layout", "frames", "rows", "cols", "data"})
         if (node[key].empty())
             CV_Error_(Error::StsParseError, ("mask node is missing the key '%s'", key));
@@ -252,13 +254,14 @@ void Mask::read(const FileNode& node)
     node["data"] >> data;
     CV_CheckGE(T, 1, "mask 'frames' must be at least 1");
     if (layout != "shifted" && layout != "stack")
-        CV_Error_(Error::StsParseError, ("mask 'layout' is '%s'; expected 'shifted' or 'stack'", layout.c_str()));
+        CV_Error_(Error::StsParseError,
+                  ("mask 'layout' is '%s'; expected 'shifted' or 'stack'", layout.c_str()));
     const bool shifted = layout == "shifted";
     const Size expected = shifted ? Size(cols + T - 1, rows) : Size(cols, rows * T);
     if (data.empty() || data.size() != expected || data.channels() != 1)
-        CV_Error_(Error::StsParseError, ("mask 'data' is %dx%d; a %s mask of %dx%d with T=%d needs %dx%d",
-                                         data.cols, data.rows, layout.c_str(), cols, rows, T, expected.width,
-                                         expected.height));
+        CV_Error_(Error::StsParseError,
+                  ("mask 'data' is %dx%d; a %s mask of %dx%d with T=%d needs %dx%d", data.cols, data.rows,
+                   layout.c_str(), cols, rows, T, expected.width, expected.height));
     Mat f = toTransmission(data, 1.0, "mask 'data'");
     data_ = f;
     frames_ = T;
@@ -286,15 +289,28 @@ void Mask::save(const String& filename) const
     FileStorage fs(filename, FileStorage::WRITE);
     if (!fs.isOpened())
         CV_Error_(Error::StsError, ("cannot write mask file '%s'", filename.c_str()));
-    fs << "cacti_mask" << "{";
+    fs << "cacti_mask"
+       << "{";
     write(fs);
     fs << "}";
 }
 
-bool Mask::empty() const { return data_.empty(); }
-int Mask::frames() const { return frames_; }
-bool Mask::isShifted() const { return shifted_; }
-Mat Mask::data() const { return data_; }
+bool Mask::empty() const
+{
+    return data_.empty();
+}
+int Mask::frames() const
+{
+    return frames_;
+}
+bool Mask::isShifted() const
+{
+    return shifted_;
+}
+Mat Mask::data() const
+{
+    return data_;
+}
 
 Size Mask::size() const
 {

@@ -20,7 +20,8 @@ double meanOverFrames(InputArrayOfArrays reference, InputArrayOfArrays reconstru
     CV_Check(peak, peak > 0 && std::isfinite(peak), "the quality peak (data range) must be positive");
     const int n = (int)reference.total();
     CV_CheckGT(n, 0, "the reference video has no frames");
-    CV_CheckEQ((int)reconstruction.total(), n, "the reconstruction must have as many frames as the reference");
+    CV_CheckEQ((int)reconstruction.total(), n,
+               "the reconstruction must have as many frames as the reference");
     Mat values(1, n, CV_64F);
     for (int i = 0; i < n; i++) {
         const Mat ref = reference.getMat(i), rec = reconstruction.getMat(i);
@@ -54,9 +55,10 @@ double videoSSIM(InputArrayOfArrays reference, InputArrayOfArrays reconstruction
 {
     // QualitySSIM's constants assume a 0..255 range, so frames are brought to it first.
     const double toByteRange = 255.0 / peak;
-    return meanOverFrames(reference, reconstruction, peak, perFrame, [toByteRange](const Mat& a, const Mat& b) {
-        return quality::QualitySSIM::compute(a * toByteRange, b * toByteRange, noArray())[0];
-    });
+    return meanOverFrames(
+        reference, reconstruction, peak, perFrame, [toByteRange](const Mat& a, const Mat& b) {
+            return quality::QualitySSIM::compute(a * toByteRange, b * toByteRange, noArray())[0];
+        });
 }
 
 }  // namespace cacti

@@ -4,7 +4,6 @@
 
 #include "precomp.hpp"
 
-
 #include <opencv2/core/utils/filesystem.hpp>
 
 #include "io.hpp"
@@ -27,7 +26,8 @@ template <typename V> V requiredKey(const FileNode& root, const char* key, const
 {
     const FileNode n = root[key];
     if (n.empty())
-        CV_Error_(Error::StsParseError, ("scene manifest '%s' is missing the key '%s'", manifest.c_str(), key));
+        CV_Error_(Error::StsParseError,
+                  ("scene manifest '%s' is missing the key '%s'", manifest.c_str(), key));
     V value;
     n >> value;
     return value;
@@ -84,7 +84,8 @@ Scene Scene::load(const String& directory)
     try {
         fs.open(manifest, FileStorage::READ);
     } catch (const cv::Exception& e) {
-        CV_Error_(Error::StsParseError, ("cannot parse scene manifest '%s': %s", manifest.c_str(), e.err.c_str()));
+        CV_Error_(Error::StsParseError,
+                  ("cannot parse scene manifest '%s': %s", manifest.c_str(), e.err.c_str()));
     }
     if (!fs.isOpened())
         CV_Error_(Error::StsObjectNotFound,
@@ -106,21 +107,24 @@ Scene Scene::load(const String& directory)
     CV_Check(s.peak, s.peak > 0, "scene 'peak' must be positive");
     const Size size(cols, rows);
 
-    s.mask = Mask::loadImages(joinPath(directory, requiredKey<String>(root, "mask_pattern", manifest)), T, maskScale);
+    s.mask = Mask::loadImages(joinPath(directory, requiredKey<String>(root, "mask_pattern", manifest)), T,
+                              maskScale);
     if (s.mask.size() != size)
-        CV_Error_(Error::StsBadSize, ("the masks of '%s' are %dx%d, but the manifest says %dx%d", directory.c_str(),
-                                      s.mask.size().width, s.mask.size().height, cols, rows));
+        CV_Error_(Error::StsBadSize,
+                  ("the masks of '%s' are %dx%d, but the manifest says %dx%d", directory.c_str(),
+                   s.mask.size().width, s.mask.size().height, cols, rows));
     const String measPattern = requiredKey<String>(root, "meas_pattern", manifest);
     for (int k = 0; k < measurements; k++)
-        s.coded.push_back(readFloat(joinPath(directory, detail::formatIndexed(measPattern, k)), "coded image", size));
+        s.coded.push_back(
+            readFloat(joinPath(directory, detail::formatIndexed(measPattern, k)), "coded image", size));
 
     // Ground truth is optional: a real capture has none.
     const String framePattern = root["frame_pattern"].empty() ? String() : (String)root["frame_pattern"];
     if (!framePattern.empty() &&
         utils::fs::exists(joinPath(directory, detail::formatIndexed(framePattern, 0)))) {
         for (int i = 0; i < measurements * T; i++)
-            s.frames.push_back(
-                readFloat(joinPath(directory, detail::formatIndexed(framePattern, i)), "ground-truth frame", size));
+            s.frames.push_back(readFloat(joinPath(directory, detail::formatIndexed(framePattern, i)),
+                                         "ground-truth frame", size));
     }
     return s;
 }
@@ -137,10 +141,13 @@ void Scene::save(const String& directory) const
         fs << "name" << name << "source" << source;
         fs << "rows" << size().height << "cols" << size().width;
         fs << "frames_per_measurement" << T << "measurements" << measurements();
-        fs << "mask_pattern" << "mask_%02d.png";
+        fs << "mask_pattern"
+           << "mask_%02d.png";
         if (hasGroundTruth())
-            fs << "frame_pattern" << "orig_%03d.png";
-        fs << "meas_pattern" << "meas_%02d.png";
+            fs << "frame_pattern"
+               << "orig_%03d.png";
+        fs << "meas_pattern"
+           << "meas_%02d.png";
         fs << "mask_scale" << 255.0 << "peak" << peak;
     }
     mask.saveImages(joinPath(directory, "mask_%02d.png"), 255.0);
@@ -157,11 +164,26 @@ void Scene::save(const String& directory) const
     }
 }
 
-bool Scene::empty() const { return coded.empty() || mask.empty(); }
-bool Scene::hasGroundTruth() const { return !frames.empty(); }
-int Scene::measurements() const { return (int)coded.size(); }
-int Scene::framesPerMeasurement() const { return mask.frames(); }
-Size Scene::size() const { return mask.size(); }
+bool Scene::empty() const
+{
+    return coded.empty() || mask.empty();
+}
+bool Scene::hasGroundTruth() const
+{
+    return !frames.empty();
+}
+int Scene::measurements() const
+{
+    return (int)coded.size();
+}
+int Scene::framesPerMeasurement() const
+{
+    return mask.frames();
+}
+Size Scene::size() const
+{
+    return mask.size();
+}
 
 Mat Scene::measurement(int k) const
 {

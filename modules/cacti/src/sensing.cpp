@@ -68,7 +68,8 @@ template <typename F> void forwardT(const Volume& x, const MaskRows& m, Mat& y)
     const int W = x.size.width;
     forEachStripe(x.size.height, [&](int, const Range& rows) {
         for (int r = rows.start; r < rows.end; r++)
-            codedRow<F>(m, x.frames, r, W, [&](int t) { return x.row<F>(t, r); }, y.ptr<F>(r));
+            codedRow<F>(
+                m, x.frames, r, W, [&](int t) { return x.row<F>(t, r); }, y.ptr<F>(r));
     });
 }
 

@@ -58,8 +58,8 @@ void drawCard(Size card, Mat& sprite, Mat& alpha, RNG& rng)
 
     const double font = std::max(0.3, card.width / 90.0);
     const int thickness = std::max(1, card.width / 45);
-    putText(sprite, "A", Point(radius / 2, radius / 2 + (int)(22 * font)), FONT_HERSHEY_SIMPLEX, font, Scalar(20),
-            thickness, LINE_AA);
+    putText(sprite, "A", Point(radius / 2, radius / 2 + (int)(22 * font)), FONT_HERSHEY_SIMPLEX, font,
+            Scalar(20), thickness, LINE_AA);
     putText(sprite, "A", Point(card.width - radius / 2 - (int)(18 * font), card.height - radius / 2),
             FONT_HERSHEY_SIMPLEX, font, Scalar(20), thickness, LINE_AA);
     rectangle(sprite, Rect(1, 1, card.width - 2, card.height - 2), Scalar(60), 1, LINE_AA);
@@ -67,8 +67,8 @@ void drawCard(Size card, Mat& sprite, Mat& alpha, RNG& rng)
 
 }  // namespace
 
-void renderPlayingCardScene(Size size, int frameCount, int framesPerExposure, double pixelsPerExposure, uint64 seed,
-                            OutputArrayOfArrays frames)
+void renderPlayingCardScene(Size size, int frameCount, int framesPerExposure, double pixelsPerExposure,
+                            uint64 seed, OutputArrayOfArrays frames)
 {
     CV_CheckGE(size.width, 32, "the card scene needs frames at least 32 pixels wide");
     CV_CheckGE(size.height, 32, "the card scene needs frames at least 32 pixels high");

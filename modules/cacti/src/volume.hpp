@@ -44,7 +44,10 @@ struct Volume
    result is the same whatever the number of threads or their scheduling. */
 const int kStripeRows = 8;
 
-inline int stripeCount(int rows, int stripeRows) { return (rows + stripeRows - 1) / stripeRows; }
+inline int stripeCount(int rows, int stripeRows)
+{
+    return (rows + stripeRows - 1) / stripeRows;
+}
 
 template <typename Body> void forEachStripe(int rows, const Body& body, int stripeRows = kStripeRows)
 {
@@ -61,7 +64,8 @@ Vec<double, K> sumOverStripes(int rows, const Body& body, int stripeRows = kStri
 {
     const int n = stripeCount(rows, stripeRows);
     std::vector<Vec<double, K>> partial(n);
-    forEachStripe(rows, [&](int s, const Range& rr) { partial[s] = body(rr); }, stripeRows);
+    forEachStripe(
+        rows, [&](int s, const Range& rr) { partial[s] = body(rr); }, stripeRows);
     Vec<double, K> total;
     for (int s = 0; s < n; s++)
         total += partial[s];

@@ -40,8 +40,9 @@ TEST(CactiCLS, recovers_a_static_scene_to_40dB)
     // small stillWeight stops the prior from smoothing that texture away.
     CLSSolver::Params still;
     still.stillWeight = 0.05;
-    for (const Mask& mask : {Mask::shiftedNormalized(Size(96, 80), 10, 4, 1), Mask::slmNormalized(Size(96, 80), 10, 4, 2),
-                             Mask::shiftedRandom(Size(96, 80), 10, 0.0, 3)}) {
+    for (const Mask& mask :
+         {Mask::shiftedNormalized(Size(96, 80), 10, 4, 1), Mask::slmNormalized(Size(96, 80), 10, 4, 2),
+          Mask::shiftedRandom(Size(96, 80), 10, 0.0, 3)}) {
         const CodedScene s = cardScene(Size(96, 80), 10, 0.0, mask);
         const std::vector<Mat> x = solve(CLSSolver::create(still), s.coded, s.mask);
         ASSERT_EQ(x.size(), 10u);
@@ -117,7 +118,8 @@ TEST(CactiCLS, no_nan_or_inf_for_degenerate_valid_input)
     // An all-zero coded image.
     {
         Ptr<CLSSolver> solver = CLSSolver::create();
-        const std::vector<Mat> x = solve(solver, Mat::zeros(size, CV_32F), Mask::shiftedNormalized(size, 8, 3, 1));
+        const std::vector<Mat> x =
+            solve(solver, Mat::zeros(size, CV_32F), Mask::shiftedNormalized(size, 8, 3, 1));
         ASSERT_TRUE(allFinite(x));
         for (const Mat& f : x)
             EXPECT_EQ(norm(f, NORM_INF), 0.0);
@@ -328,10 +330,13 @@ TEST(CactiCLS, bad_parameters_and_input_name_the_problem)
 
     const Mask mask = Mask::shiftedNormalized(Size(16, 16), 4, 2, 1);
     std::vector<Mat> x;
-    EXPECT_TRUE(throwsWith([&] { solver->reconstruct(Mat(16, 17, CV_32F, Scalar(1)), mask, x); }, "mask's size"));
-    EXPECT_TRUE(throwsWith([&] { solver->reconstruct(Mat(16, 16, CV_16U, Scalar(1)), mask, x); }, "CV_32FC1"));
+    EXPECT_TRUE(
+        throwsWith([&] { solver->reconstruct(Mat(16, 17, CV_32F, Scalar(1)), mask, x); }, "mask's size"));
+    EXPECT_TRUE(
+        throwsWith([&] { solver->reconstruct(Mat(16, 16, CV_16U, Scalar(1)), mask, x); }, "CV_32FC1"));
     EXPECT_TRUE(throwsWith([&] { solver->reconstruct(Mat(), mask, x); }, "empty"));
-    EXPECT_TRUE(throwsWith([&] { solver->reconstruct(Mat(16, 16, CV_32F, Scalar(1)), Mask(), x); }, "mask is empty"));
+    EXPECT_TRUE(
+        throwsWith([&] { solver->reconstruct(Mat(16, 16, CV_32F, Scalar(1)), Mask(), x); }, "mask is empty"));
     Mat nan(16, 16, CV_32F, Scalar(1));
     nan.at<float>(2, 2) = std::numeric_limits<float>::quiet_NaN();
     EXPECT_TRUE(throwsWith([&] { solver->reconstruct(nan, mask, x); }, "NaN or Inf"));

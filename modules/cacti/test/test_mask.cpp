@@ -5,7 +5,6 @@
 #include <cstdio>
 #include <fstream>
 
-
 #include "test_precomp.hpp"
 
 #include <opencv2/core/utils/filesystem.hpp>
@@ -39,7 +38,8 @@ TEST(CactiMask, normalized_designs_open_every_pixel_exactly_P_of_T)
         for (int P : {1, T / 2 + 1, T}) {
             if (P > T || P < 1)
                 continue;
-            for (const Mask& m : {Mask::slmNormalized(Size(37, 23), T, P, 5), Mask::shiftedNormalized(Size(37, 23), T, P, 5)}) {
+            for (const Mask& m : {Mask::slmNormalized(Size(37, 23), T, P, 5),
+                                  Mask::shiftedNormalized(Size(37, 23), T, P, 5)}) {
                 ASSERT_EQ(m.frames(), T);
                 ASSERT_EQ(m.size(), Size(37, 23));
                 EXPECT_TRUE(isBinary(m));
@@ -53,7 +53,8 @@ TEST(CactiMask, normalized_designs_open_every_pixel_exactly_P_of_T)
 
 TEST(CactiMask, shifted_patterns_move_one_column_right_per_sub_frame)
 {
-    for (const Mask& m : {Mask::shiftedRandom(Size(41, 17), 8, 0.0, 11), Mask::shiftedNormalized(Size(41, 17), 8, 3, 12)}) {
+    for (const Mask& m :
+         {Mask::shiftedRandom(Size(41, 17), 8, 0.0, 11), Mask::shiftedNormalized(Size(41, 17), 8, 3, 12)}) {
         ASSERT_TRUE(m.isShifted());
         EXPECT_EQ(m.data().size(), Size(41 + 8 - 1, 17)) << "one native pattern, not T copies";
         for (int t = 0; t + 1 < m.frames(); t++) {
@@ -78,7 +79,8 @@ TEST(CactiMask, random_density_matches_the_threshold)
 {
     for (double threshold : {-1.0, 0.0, 0.5, 1.5}) {
         const double expected = 0.5 * std::erfc(threshold / std::sqrt(2.0));
-        for (const Mask& m : {Mask::slmRandom(Size(200, 150), 6, threshold, 21), Mask::shiftedRandom(Size(400, 300), 6, threshold, 22)}) {
+        for (const Mask& m : {Mask::slmRandom(Size(200, 150), 6, threshold, 21),
+                              Mask::shiftedRandom(Size(400, 300), 6, threshold, 22)}) {
             EXPECT_TRUE(isBinary(m));
             // 180k (or 120k independent) Bernoulli draws: the standard error is below 0.0015.
             EXPECT_NEAR(m.density(), expected, 0.006) << "threshold " << threshold;
@@ -165,14 +167,22 @@ TEST(CactiMask, bad_arguments_name_the_problem)
     EXPECT_TRUE(throwsWith([] { Mask::shiftedNormalized(Size(8, 8), 4, 0); }, "must be at least 1"));
     EXPECT_TRUE(throwsWith([] { Mask::slmNormalized(Size(0, 8), 4, 2); }, "width must be positive"));
     EXPECT_TRUE(throwsWith([] { Mask::design(7, Size(8, 8), 4, 2); }, "unknown mask design"));
-    EXPECT_TRUE(throwsWith([] { Mask::design(Mask::SLM_NORMALIZED, Size(8, 8), 4, 2.5); }, "must be an integer"));
+    EXPECT_TRUE(
+        throwsWith([] { Mask::design(Mask::SLM_NORMALIZED, Size(8, 8), 4, 2.5); }, "must be an integer"));
     EXPECT_TRUE(throwsWith([] { Mask::slmRandom(Size(8, 8), 3, std::nan("")); }, "threshold must be finite"));
-    EXPECT_TRUE(throwsWith([] { Mask::fromPatterns(std::vector<Mat>{Mat(4, 4, CV_32F, Scalar(2))}); }, "outside 0..1"));
-    EXPECT_TRUE(throwsWith([] { Mask::fromPatterns(std::vector<Mat>{Mat(4, 4, CV_8UC3, Scalar(1))}); }, "single-channel"));
-    EXPECT_TRUE(throwsWith([] { Mask::fromPatterns(std::vector<Mat>{Mat(4, 4, CV_32F, Scalar(0)), Mat(5, 4, CV_32F, Scalar(0))}); }, "same size"));
+    EXPECT_TRUE(throwsWith([] { Mask::fromPatterns(std::vector<Mat>{Mat(4, 4, CV_32F, Scalar(2))}); },
+                           "outside 0..1"));
+    EXPECT_TRUE(throwsWith([] { Mask::fromPatterns(std::vector<Mat>{Mat(4, 4, CV_8UC3, Scalar(1))}); },
+                           "single-channel"));
+    EXPECT_TRUE(throwsWith(
+        [] {
+            Mask::fromPatterns(std::vector<Mat>{Mat(4, 4, CV_32F, Scalar(0)), Mat(5, 4, CV_32F, Scalar(0))});
+        },
+        "same size"));
     EXPECT_TRUE(throwsWith([] { Mask::fromPatterns(std::vector<Mat>()); }, "at least one pattern"));
     EXPECT_TRUE(throwsWith([] { Mask().pattern(0); }, "out of range"));
-    EXPECT_TRUE(throwsWith([] { Mask::loadImages("/nonexistent/m_%02d.png", 3); }, "cannot read mask pattern"));
+    EXPECT_TRUE(
+        throwsWith([] { Mask::loadImages("/nonexistent/m_%02d.png", 3); }, "cannot read mask pattern"));
     EXPECT_TRUE(throwsWith([] { Mask::loadImages("/tmp/m_%s.png", 3); }, "other than an integer"));
     EXPECT_TRUE(throwsWith([] { Mask::loadImages("/tmp/m.png", 3); }, "exactly one integer conversion"));
 }

@@ -34,7 +34,8 @@ inline ::testing::AssertionResult throwsWith(const std::function<void()>& f, con
     } catch (const cv::Exception& e) {
         if (e.what() && std::string(e.what()).find(needle) != std::string::npos)
             return ::testing::AssertionSuccess();
-        return ::testing::AssertionFailure() << "threw, but the message lacks '" << needle << "': " << e.what();
+        return ::testing::AssertionFailure()
+               << "threw, but the message lacks '" << needle << "': " << e.what();
     } catch (const std::exception& e) {
         return ::testing::AssertionFailure() << "threw a non-cv exception: " << e.what();
     }

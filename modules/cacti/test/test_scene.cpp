@@ -42,8 +42,9 @@ TEST(CactiScene, from_frames_codes_each_group_of_T)
         sense(s.groundTruth(k), s.mask, expected);
         EXPECT_EQ(norm(expected, s.measurement(k), NORM_INF), 0.0);
     }
-    EXPECT_TRUE(throwsWith([] { Scene::fromFrames(randomFrames(Size(8, 8), 5, 1), Mask::slmRandom(Size(8, 8), 3), "x"); },
-                           "multiple of the mask's T"));
+    EXPECT_TRUE(throwsWith(
+        [] { Scene::fromFrames(randomFrames(Size(8, 8), 5, 1), Mask::slmRandom(Size(8, 8), 3), "x"); },
+        "multiple of the mask's T"));
 }
 
 TEST(CactiScene, folder_round_trip_is_exact_for_binary_masks_and_8_bit_frames)

@@ -105,7 +105,8 @@ TEST(CactiSensing, bad_input_names_the_problem)
     EXPECT_TRUE(throwsWith([&] { sense(x, Mask(), y); }, "mask is empty"));
     EXPECT_TRUE(throwsWith([&] { senseAdjoint(Mat(12, 15, CV_32F, Scalar(0)), m, out); }, "mask's size"));
     EXPECT_TRUE(throwsWith([&] { senseAdjoint(Mat(12, 16, CV_8U, Scalar(0)), m, out); }, "CV_32FC1"));
-    EXPECT_TRUE(throwsWith([&] { senseAdjoint(Mat(12, 16, CV_32FC3, Scalar(0)), m, out); }, "single-channel"));
+    EXPECT_TRUE(
+        throwsWith([&] { senseAdjoint(Mat(12, 16, CV_32FC3, Scalar(0)), m, out); }, "single-channel"));
     EXPECT_TRUE(throwsWith([&] { senseAdjoint(Mat(), m, out); }, "coded image is empty"));
     Mat bad(12, 16, CV_32F, Scalar(1));
     bad.at<float>(3, 4) = std::numeric_limits<float>::quiet_NaN();

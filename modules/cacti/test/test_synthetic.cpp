@@ -28,8 +28,10 @@ TEST(CactiSynthetic, the_card_moves_the_requested_pixels_per_exposure)
     std::vector<Mat> still;
     renderPlayingCardScene(Size(64, 64), 3, 3, 0.0, 1, still);
     EXPECT_EQ(norm(still[0], still[2], NORM_INF), 0.0);
-    EXPECT_TRUE(throwsWith([&] { renderPlayingCardScene(Size(16, 64), 3, 3, 1.0, 1, still); }, "32 pixels wide"));
-    EXPECT_TRUE(throwsWith([&] { renderPlayingCardScene(Size(64, 64), 3, 3, -1.0, 1, still); }, "pixelsPerExposure"));
+    EXPECT_TRUE(
+        throwsWith([&] { renderPlayingCardScene(Size(16, 64), 3, 3, 1.0, 1, still); }, "32 pixels wide"));
+    EXPECT_TRUE(
+        throwsWith([&] { renderPlayingCardScene(Size(64, 64), 3, 3, -1.0, 1, still); }, "pixelsPerExposure"));
 }
 
 }  // namespace

@@ -5,12 +5,12 @@
 #ifndef OPENCV_CACTI_HPP
 #define OPENCV_CACTI_HPP
 
-#include <opencv2/cacti/mask.hpp>
-#include <opencv2/cacti/sensing.hpp>
-#include <opencv2/cacti/solver.hpp>
 #include <opencv2/cacti/cls.hpp>
+#include <opencv2/cacti/mask.hpp>
 #include <opencv2/cacti/quality.hpp>
 #include <opencv2/cacti/scene.hpp>
+#include <opencv2/cacti/sensing.hpp>
+#include <opencv2/cacti/solver.hpp>
 #include <opencv2/cacti/synthetic.hpp>
 
 /** @defgroup cacti Coded aperture compressive temporal imaging

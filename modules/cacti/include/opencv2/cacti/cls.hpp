@@ -31,8 +31,7 @@ and an update pass; see doc/solvers.md.
 class CV_EXPORTS_W CLSSolver : public Solver
 {
 public:
-    enum Regularizer
-    {
+    enum Regularizer {
         //! Θ = the spatio-temporal Laplacian: penalises curvature, keeps edges sharper.
         REGULARIZER_LAPLACIAN = 0,
         //! Θ = the spatio-temporal gradient (ΘᵀΘ = −Laplacian): one stencil per iteration, smoother.

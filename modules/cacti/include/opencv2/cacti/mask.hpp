@@ -29,8 +29,7 @@ class CV_EXPORTS_W Mask
 {
 public:
     //! The designs of the reference paper (Koller et al., Opt. Express 23(12), 2015).
-    enum Design
-    {
+    enum Design {
         SLM_RANDOM = 0,         //!< T independent thresholded Gaussian patterns
         SLM_NORMALIZED = 1,     //!< each pixel open in exactly P of T sub-frames, chosen at random
         SHIFTED_RANDOM = 2,     //!< one thresholded Gaussian pattern, translated

@@ -25,7 +25,8 @@ struct CV_EXPORTS_W_SIMPLE StopCriteria
 
     //! Iteration limit; 0 means none.
     CV_PROP_RW int maxIterations;
-    //! Stop once the relative change of the estimate, ||x_k - x_{k-1}|| / ||x_k||, is below this; 0 means never.
+    //! Stop once the relative change of the estimate, ||x_k - x_{k-1}|| / ||x_k||, is below this; 0 means
+    //! never.
     CV_PROP_RW double tolerance;
     //! Wall-clock budget in seconds, checked after every iteration; 0 means none.
     CV_PROP_RW double timeBudget;
@@ -35,8 +36,7 @@ struct CV_EXPORTS_W_SIMPLE StopCriteria
 };
 
 //! Why a solve ended.
-enum StopReason
-{
+enum StopReason {
     STOP_MAX_ITERATIONS = 0,  //!< StopCriteria::maxIterations reached
     STOP_TOLERANCE = 1,       //!< the estimate changed less than StopCriteria::tolerance
     STOP_TIME_BUDGET = 2,     //!< StopCriteria::timeBudget spent
@@ -47,11 +47,11 @@ enum StopReason
 //! What a solver reports after each iteration.
 struct CV_EXPORTS_W_SIMPLE IterationInfo
 {
-    CV_PROP_RW int iteration;         //!< 1 for the first iteration
-    CV_PROP_RW double elapsedSeconds; //!< since reconstruct() was called, including set-up
-    CV_PROP_RW double residual;       //!< data misfit ||y - Φx|| / ||y|| (0 when y = 0)
-    CV_PROP_RW double change;         //!< ||x_k - x_{k-1}|| / ||x_k||
-    CV_PROP_RW double psnr;           //!< mean PSNR against the ground truth, or NaN when none was given
+    CV_PROP_RW int iteration;          //!< 1 for the first iteration
+    CV_PROP_RW double elapsedSeconds;  //!< since reconstruct() was called, including set-up
+    CV_PROP_RW double residual;        //!< data misfit ||y - Φx|| / ||y|| (0 when y = 0)
+    CV_PROP_RW double change;          //!< ||x_k - x_{k-1}|| / ||x_k||
+    CV_PROP_RW double psnr;            //!< mean PSNR against the ground truth, or NaN when none was given
 };
 
 //! Called after each iteration; return false to stop the solve (the estimate so far is kept).

@@ -29,8 +29,7 @@ never passes pixel-level detail at full contrast.
 @param frames the rendered frames.
 */
 CV_EXPORTS_W void renderPlayingCardScene(Size size, int frameCount, int framesPerExposure,
-                                         double pixelsPerExposure, uint64 seed,
-                                         OutputArrayOfArrays frames);
+                                         double pixelsPerExposure, uint64 seed, OutputArrayOfArrays frames);
 
 //! @}
 
