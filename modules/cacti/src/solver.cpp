@@ -111,10 +111,26 @@ SolveReport IterationMonitor::report() const
 
 }  // namespace detail
 
+namespace {
+
+// Every solver Solver::create knows, by its short lower-case name, in the order names() lists them.
+struct RegisteredSolver
+{
+    const char* name;
+    Ptr<Solver> (*create)();
+};
+
+const RegisteredSolver kSolvers[] = {
+    {"cls", [] { return Ptr<Solver>(CLSSolver::create()); }},
+};
+
+}  // namespace
+
 Ptr<Solver> Solver::create(const String& name)
 {
-    if (name == "cls")
-        return CLSSolver::create();
+    for (const RegisteredSolver& s : kSolvers)
+        if (name == s.name)
+            return s.create();
     String known;
     for (const String& n : names())
         known += (known.empty() ? "" : ", ") + n;
@@ -123,7 +139,10 @@ Ptr<Solver> Solver::create(const String& name)
 
 std::vector<String> Solver::names()
 {
-    return {"cls"};
+    std::vector<String> out;
+    for (const RegisteredSolver& s : kSolvers)
+        out.push_back(s.name);
+    return out;
 }
 
 }  // namespace cacti
