@@ -7,10 +7,13 @@
 #    tested with GoogleTest directly, since Debian ships no opencv_ts.
 
 set(CACTI_DEPS opencv_core opencv_imgproc opencv_imgcodecs opencv_quality)
+include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_dictionaries.cmake)
+cacti_embed_dictionaries(cacti_embedded_sources)
 
 if(DEFINED OPENCV_INITIAL_PASS)
   set(the_description "Coded aperture compressive temporal imaging (compressive high-speed video)")
   ocv_define_module(cacti ${CACTI_DEPS} WRAP python)
+  target_sources(${the_module} PRIVATE ${cacti_embedded_sources})
   return()
 endif()
 
@@ -18,7 +21,7 @@ find_package(OpenCV 4.5 REQUIRED COMPONENTS core imgproc imgcodecs quality)
 
 file(GLOB cacti_sources CONFIGURE_DEPENDS src/*.cpp)
 file(GLOB cacti_headers CONFIGURE_DEPENDS include/opencv2/*.hpp include/opencv2/cacti/*.hpp)
-add_library(opencv_cacti SHARED ${cacti_sources} ${cacti_headers})
+add_library(opencv_cacti SHARED ${cacti_sources} ${cacti_headers} ${cacti_embedded_sources})
 target_include_directories(opencv_cacti
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include/opencv4>
   PRIVATE src)
@@ -30,7 +33,8 @@ set_target_properties(opencv_cacti PROPERTIES
   VISIBILITY_INLINES_HIDDEN ON
   VERSION ${PROJECT_VERSION}
   SOVERSION ${PROJECT_VERSION_MAJOR})
-target_compile_options(opencv_cacti PRIVATE ${CACTI_WARNINGS})
+# sqrt must not set errno, or GCC will not vectorise the TV and norm loops. Nothing here reads errno.
+target_compile_options(opencv_cacti PRIVATE ${CACTI_WARNINGS} -fno-math-errno)
 install(TARGETS opencv_cacti LIBRARY DESTINATION lib)
 install(DIRECTORY include/opencv2 DESTINATION include/opencv4)
 

@@ -117,7 +117,7 @@ public:
         /* x0: every frame y / Σ_t m_t, the still-scene estimate. CG is slowest on smooth error, and
            this start has none where the scene is static, unlike the normalised adjoint, which is 0
            wherever the mask is shut. r0 = Φᵀy − A x0. */
-        stillSceneEstimate(x_);
+        detail::stillSceneEstimate(y_, m_, x_);
         detail::adjoint(y_, m_, r_);
         applyNormal(x_, false, 0, nullptr, p_, Ap_);
         double rz = initialResidual();
@@ -267,27 +267,6 @@ private:
             dot += detail::dotRow(vt, zt, W);
         }
         return dot;
-    }
-
-    void stillSceneEstimate(Volume& x) const
-    {
-        const int W = size_.width;
-        detail::forEachStripe(size_.height, [&](int, const Range& rows) {
-            std::vector<F> open(W);
-            for (int r = rows.start; r < rows.end; r++) {
-                std::fill(open.begin(), open.end(), F(0));
-                for (int t = 0; t < T_; t++) {
-                    const float* mt = m_.row(t, r);
-                    for (int c = 0; c < W; c++)
-                        open[c] += mt[c];
-                }
-                const F* yr = y_.ptr<F>(r);
-                for (int c = 0; c < W; c++)
-                    open[c] = open[c] > 0 ? yr[c] / open[c] : F(0);
-                for (int t = 0; t < T_; t++)
-                    std::copy(open.begin(), open.end(), x.row<F>(t, r));
-            }
-        });
     }
 
     // r = Φᵀy − Ap (Ap holds A x0); returns <r, P⁻¹r>.

@@ -94,6 +94,10 @@ void forward(const Volume& x, const MaskRows& m, Mat& y);
 void adjoint(const Mat& y, const MaskRows& m, Volume& x);
 //! x_t = M_t y / Σ M² (0 where Σ M² = 0).
 void normalizedAdjoint(const Mat& y, const MaskRows& m, Volume& x);
+/* x_t = y / Σ_s M_s for every t (0 where never open): the estimate that is exact for a scene that
+   does not move, and agrees with y (Φx = y). Iterative solvers start from it, since their slowest
+   error is the smooth one and this start has none where the scene is static. x must be created. */
+void stillSceneEstimate(const Mat& y, const MaskRows& m, Volume& x);
 //! Σ_t M_t² as H×W CV_32F.
 Mat gramDiagonal(const MaskRows& m, Size size);
 

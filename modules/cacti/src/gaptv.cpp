@@ -1,0 +1,135 @@
+// This file is part of the cacti project.
+// It is subject to the license terms in the LICENSE file found in the top-level directory
+// of this distribution.
+
+#include "precomp.hpp"
+
+#include "gap.hpp"
+#include "iteration_monitor.hpp"
+#include "tv.hpp"
+
+namespace cv {
+namespace cacti {
+
+GAPTVSolver::Params::Params()
+    : tvWeight(0.3), tvIterations(3), temporalWeight(0.5), accelerated(true), stop(15, 0.0, 0.0)
+{
+}
+
+void GAPTVSolver::Params::read(const FileNode& node)
+{
+    if (!node["tv_weight"].empty())
+        node["tv_weight"] >> tvWeight;
+    if (!node["tv_iterations"].empty())
+        node["tv_iterations"] >> tvIterations;
+    if (!node["temporal_weight"].empty())
+        node["temporal_weight"] >> temporalWeight;
+    if (!node["accelerated"].empty())
+        accelerated = (int)node["accelerated"] != 0;
+    if (!node["stop"].empty())
+        stop.read(node["stop"]);
+}
+
+void GAPTVSolver::Params::write(FileStorage& fs) const
+{
+    fs << "tv_weight" << tvWeight << "tv_iterations" << tvIterations;
+    fs << "temporal_weight" << temporalWeight << "accelerated" << (int)accelerated;
+    fs << "stop" << "{";
+    stop.write(fs);
+    fs << "}";
+}
+
+namespace {
+
+void checkParams(const GAPTVSolver::Params& p)
+{
+    CV_Check(p.tvWeight, p.tvWeight > 0 && std::isfinite(p.tvWeight), "GAP-TV tvWeight must be finite and > 0");
+    CV_CheckGE(p.tvIterations, 1, "GAP-TV tvIterations must be at least 1");
+    CV_Check(p.temporalWeight, p.temporalWeight >= 0 && std::isfinite(p.temporalWeight),
+             "GAP-TV temporalWeight must be finite and >= 0");
+    detail::checkStopCriteria(p.stop);
+}
+
+class GAPTVSolverImpl CV_FINAL : public detail::SolverCommon<GAPTVSolver>
+{
+public:
+    explicit GAPTVSolverImpl(const Params& p) { setParams(p); }
+
+    void reconstruct(InputArray coded, const Mask& mask, OutputArrayOfArrays frames) CV_OVERRIDE
+    {
+        const Mat y = coded.getMat();
+        detail::checkCoded(y, mask);
+        detail::IterationMonitor monitor(params_.stop, callback_, groundTruthFor(mask), peak_);
+        detail::Volume x;
+        if (y.depth() == CV_64F)
+            run<double>(y, mask, monitor, x);
+        else
+            run<float>(y, mask, monitor, x);
+        report_ = monitor.report();
+        detail::fromVolume(x, frames);
+    }
+
+    StopCriteria getStopCriteria() const CV_OVERRIDE { return params_.stop; }
+    void setStopCriteria(const StopCriteria& c) CV_OVERRIDE
+    {
+        detail::checkStopCriteria(c);
+        params_.stop = c;
+    }
+    Params getParams() const CV_OVERRIDE { return params_; }
+    void setParams(const Params& p) CV_OVERRIDE
+    {
+        checkParams(p);
+        params_ = p;
+    }
+    String getName() const CV_OVERRIDE { return "gaptv"; }
+    String getDefaultName() const CV_OVERRIDE { return "cacti_GAPTVSolver"; }
+    void write(FileStorage& fs) const CV_OVERRIDE
+    {
+        writeFormat(fs);
+        fs << "name" << getDefaultName();
+        params_.write(fs);
+    }
+    void read(const FileNode& fn) CV_OVERRIDE
+    {
+        Params p = params_;
+        p.read(fn);
+        setParams(p);
+    }
+
+private:
+    template <typename F>
+    void run(const Mat& y, const Mask& mask, detail::IterationMonitor& monitor, detail::Volume& x)
+    {
+        const int T = mask.frames(), depth = y.depth();
+        detail::MeasurementProjection<F> gap(y, mask);
+        detail::Volume projected(T, mask.size(), depth);
+        x.create(T, mask.size(), depth);
+        detail::stillSceneEstimate(y, detail::MaskRows(mask), x);
+        const double weight = params_.tvWeight * gap.intensityScale(x);
+        detail::TVDenoising tv(T, mask.size(), depth, params_.temporalWeight);
+        gap.progress(x);  // the change of the first iteration is measured from x0
+        for (;;) {
+            gap.project(x, projected, params_.accelerated);
+            /* Each TV step starts its dual from zero, as in the reference GAP-TV. A few dual steps
+               from zero are a milder, edge-keeping smoothing than the converged ROF a warm start
+               tends to: on drop40, warm starts lost about 1 dB at any weight. */
+            tv.reset();
+            tv.run(projected, x, weight, params_.tvIterations);
+            const Vec2d p = gap.progress(x);
+            if (!monitor.next(p[0], p[1], x))
+                return;
+        }
+    }
+
+    Params params_;
+};
+
+}  // namespace
+
+Ptr<GAPTVSolver> GAPTVSolver::create(const GAPTVSolver::Params& parameters)
+{
+    return makePtr<GAPTVSolverImpl>(parameters);
+}
+
+}  // namespace cacti
+}  // namespace cv
