@@ -122,6 +122,7 @@ struct RegisteredSolver
 
 const RegisteredSolver kSolvers[] = {
     {"cls", [] { return Ptr<Solver>(CLSSolver::create()); }},
+    {"gaptv", [] { return Ptr<Solver>(GAPTVSolver::create()); }},
 };
 
 }  // namespace

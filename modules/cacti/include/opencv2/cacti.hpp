@@ -6,6 +6,7 @@
 #define OPENCV_CACTI_HPP
 
 #include <opencv2/cacti/cls.hpp>
+#include <opencv2/cacti/gaptv.hpp>
 #include <opencv2/cacti/mask.hpp>
 #include <opencv2/cacti/quality.hpp>
 #include <opencv2/cacti/scene.hpp>
