@@ -123,6 +123,7 @@ struct RegisteredSolver
 const RegisteredSolver kSolvers[] = {
     {"cls", [] { return Ptr<Solver>(CLSSolver::create()); }},
     {"gaptv", [] { return Ptr<Solver>(GAPTVSolver::create()); }},
+    {"admmtv", [] { return Ptr<Solver>(ADMMTVSolver::create()); }},
 };
 
 }  // namespace
