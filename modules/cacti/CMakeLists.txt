@@ -17,7 +17,7 @@ if(DEFINED OPENCV_INITIAL_PASS)
   return()
 endif()
 
-find_package(OpenCV 4.5 REQUIRED COMPONENTS core imgproc imgcodecs quality)
+find_package(OpenCV 4.5 REQUIRED COMPONENTS core imgproc imgcodecs photo quality)
 
 file(GLOB cacti_sources CONFIGURE_DEPENDS src/*.cpp)
 file(GLOB cacti_headers CONFIGURE_DEPENDS include/opencv2/*.hpp include/opencv2/cacti/*.hpp)

@@ -16,6 +16,9 @@ namespace detail {
 
 void checkStopCriteria(const StopCriteria& stop);
 
+//! A plug-and-play GAP solver with @p denoiser, reporting @p name (pnp.cpp).
+Ptr<Solver> createPnPSolver(const Ptr<Denoiser>& denoiser, const String& name);
+
 class IterationMonitor
 {
 public:

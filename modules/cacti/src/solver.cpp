@@ -124,6 +124,8 @@ const RegisteredSolver kSolvers[] = {
     {"cls", [] { return Ptr<Solver>(CLSSolver::create()); }},
     {"gaptv", [] { return Ptr<Solver>(GAPTVSolver::create()); }},
     {"admmtv", [] { return Ptr<Solver>(ADMMTVSolver::create()); }},
+    {"pnp-nlm", [] { return detail::createPnPSolver(NLMDenoiser::create(), "pnp-nlm"); }},
+    {"pnp-tv", [] { return detail::createPnPSolver(TVDenoiser::create(), "pnp-tv"); }},
 };
 
 }  // namespace

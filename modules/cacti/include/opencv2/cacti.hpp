@@ -8,6 +8,8 @@
 #include <opencv2/cacti/cls.hpp>
 #include <opencv2/cacti/gaptv.hpp>
 #include <opencv2/cacti/admmtv.hpp>
+#include <opencv2/cacti/denoiser.hpp>
+#include <opencv2/cacti/pnp.hpp>
 #include <opencv2/cacti/mask.hpp>
 #include <opencv2/cacti/quality.hpp>
 #include <opencv2/cacti/scene.hpp>

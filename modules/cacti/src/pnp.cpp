@@ -1,0 +1,170 @@
+// This file is part of the cacti project.
+// It is subject to the license terms in the LICENSE file found in the top-level directory
+// of this distribution.
+
+#include "precomp.hpp"
+
+#include "gap.hpp"
+#include "iteration_monitor.hpp"
+#include "tv.hpp"
+
+namespace cv {
+namespace cacti {
+
+PnPGAPSolver::Params::Params()
+    : denoiser(NLMDenoiser::create()), tvIterations(15), sigmaStart(0.05), sigmaEnd(0.01), sigmaDecay(0.7),
+      accelerated(true), stop(20, 0.0, 0.0)
+{
+}
+
+void PnPGAPSolver::Params::read(const FileNode& node)
+{
+    if (!node["tv_iterations"].empty())
+        node["tv_iterations"] >> tvIterations;
+    if (!node["sigma_start"].empty())
+        node["sigma_start"] >> sigmaStart;
+    if (!node["sigma_end"].empty())
+        node["sigma_end"] >> sigmaEnd;
+    if (!node["sigma_decay"].empty())
+        node["sigma_decay"] >> sigmaDecay;
+    if (!node["accelerated"].empty())
+        accelerated = (int)node["accelerated"] != 0;
+    if (!node["stop"].empty())
+        stop.read(node["stop"]);
+}
+
+void PnPGAPSolver::Params::write(FileStorage& fs) const
+{
+    fs << "tv_iterations" << tvIterations;
+    fs << "sigma_start" << sigmaStart << "sigma_end" << sigmaEnd << "sigma_decay" << sigmaDecay;
+    fs << "accelerated" << (int)accelerated;
+    fs << "stop" << "{";
+    stop.write(fs);
+    fs << "}";
+}
+
+namespace {
+
+void checkParams(const PnPGAPSolver::Params& p)
+{
+    CV_Check(p.denoiser.empty(), !p.denoiser.empty(), "PnP-GAP needs a denoiser");
+    CV_CheckGE(p.tvIterations, 0, "PnP-GAP tvIterations must be >= 0");
+    CV_Check(p.sigmaStart, p.sigmaStart > 0 && std::isfinite(p.sigmaStart), "PnP-GAP sigmaStart must be > 0");
+    CV_Check(p.sigmaEnd, p.sigmaEnd > 0 && p.sigmaEnd <= p.sigmaStart,
+             "PnP-GAP sigmaEnd must be > 0 and <= sigmaStart");
+    CV_Check(p.sigmaDecay, p.sigmaDecay > 0 && p.sigmaDecay <= 1, "PnP-GAP sigmaDecay must be in (0, 1]");
+    detail::checkStopCriteria(p.stop);
+}
+
+class PnPGAPSolverImpl CV_FINAL : public detail::SolverCommon<PnPGAPSolver>
+{
+public:
+    PnPGAPSolverImpl(const Params& p, const String& name) : name_(name) { setParams(p); }
+
+    void reconstruct(InputArray coded, const Mask& mask, OutputArrayOfArrays frames) CV_OVERRIDE
+    {
+        const Mat y = coded.getMat();
+        detail::checkCoded(y, mask);
+        detail::IterationMonitor monitor(params_.stop, callback_, groundTruthFor(mask), peak_);
+        detail::Volume x;
+        if (y.depth() == CV_64F)
+            run<double>(y, mask, monitor, x);
+        else
+            run<float>(y, mask, monitor, x);
+        report_ = monitor.report();
+        detail::fromVolume(x, frames);
+    }
+
+    StopCriteria getStopCriteria() const CV_OVERRIDE { return params_.stop; }
+    void setStopCriteria(const StopCriteria& c) CV_OVERRIDE
+    {
+        detail::checkStopCriteria(c);
+        params_.stop = c;
+    }
+    Params getParams() const CV_OVERRIDE { return params_; }
+    void setParams(const Params& p) CV_OVERRIDE
+    {
+        checkParams(p);
+        params_ = p;
+    }
+    String getName() const CV_OVERRIDE { return name_; }
+    String getDefaultName() const CV_OVERRIDE { return "cacti_PnPGAPSolver"; }
+    void write(FileStorage& fs) const CV_OVERRIDE
+    {
+        writeFormat(fs);
+        fs << "name" << getDefaultName();
+        params_.write(fs);
+    }
+    void read(const FileNode& fn) CV_OVERRIDE
+    {
+        Params p = params_;
+        p.read(fn);
+        setParams(p);
+    }
+
+private:
+    template <typename F>
+    void run(const Mat& y, const Mask& mask, detail::IterationMonitor& monitor, detail::Volume& x)
+    {
+        const int T = mask.frames(), depth = y.depth();
+        detail::MeasurementProjection<F> gap(y, mask);
+        detail::Volume projected(T, mask.size(), depth);
+        x.create(T, mask.size(), depth);
+        detail::stillSceneEstimate(y, detail::MaskRows(mask), x);
+        const double scale = gap.intensityScale(x);
+        gap.progress(x);
+        /* The first iterations are GAP-TV's (default settings): TV removes the mask's imprint, which
+           a patch-based denoiser would otherwise keep as texture. */
+        const GAPTVSolver::Params tvParams;
+        detail::TVDenoising tv(T, mask.size(), depth, tvParams.temporalWeight);
+        std::vector<Mat> in(T), out;
+        double sigma = params_.sigmaStart;
+        for (int iteration = 0;; iteration++) {
+            gap.project(x, projected, params_.accelerated);
+            if (iteration < params_.tvIterations) {
+                tv.reset();
+                tv.run(projected, x, tvParams.tvWeight * scale, tvParams.tvIterations);
+                const Vec2d p = gap.progress(x);
+                if (!monitor.next(p[0], p[1], x))
+                    return;
+                continue;
+            }
+            for (int t = 0; t < T; t++)
+                in[t] = projected.frame(t);
+            params_.denoiser->denoise(in, out, scale * std::max(sigma, params_.sigmaEnd));
+            CV_CheckEQ((int)out.size(), T, "the denoiser must return as many frames as it was given");
+            for (int t = 0; t < T; t++) {
+                CV_CheckEQ(out[t].size(), mask.size(), "the denoiser must keep the frame size");
+                out[t].convertTo(x.frame(t), depth);
+            }
+            sigma *= params_.sigmaDecay;
+            const Vec2d p = gap.progress(x);
+            if (!monitor.next(p[0], p[1], x))
+                return;
+        }
+    }
+
+    Params params_;
+    String name_;
+};
+
+}  // namespace
+
+Ptr<PnPGAPSolver> PnPGAPSolver::create(const PnPGAPSolver::Params& parameters)
+{
+    return makePtr<PnPGAPSolverImpl>(parameters, "pnp");
+}
+
+namespace detail {
+
+Ptr<Solver> createPnPSolver(const Ptr<Denoiser>& denoiser, const String& name)
+{
+    PnPGAPSolver::Params p;
+    p.denoiser = denoiser;
+    return makePtr<PnPGAPSolverImpl>(p, name);
+}
+
+}  // namespace detail
+
+}  // namespace cacti
+}  // namespace cv
