@@ -117,7 +117,7 @@ private:
            a patch-based denoiser would otherwise keep as texture. */
         const GAPTVSolver::Params tvParams;
         detail::TVDenoising tv(T, mask.size(), depth, tvParams.temporalWeight);
-        std::vector<Mat> in(T), out;
+        std::vector<Mat> in(T), out(T);  // sized, so that denoisers may also assign() to it
         double sigma = params_.sigmaStart;
         for (int iteration = 0;; iteration++) {
             gap.project(x, projected, params_.accelerated);

@@ -1,0 +1,193 @@
+// This file is part of the cacti project.
+// It is subject to the license terms in the LICENSE file found in the top-level directory
+// of this distribution.
+
+// Properties every solver that Solver::create knows must have. A new solver is picked up from
+// Solver::names() and fails here until it is given its expected quality below.
+
+#include <map>
+
+#include "test_precomp.hpp"
+
+namespace opencv_test {
+namespace {
+
+struct Expected
+{
+    double staticPsnr;    //!< dB on the still card scene
+    double movingMargin;  //!< dB above the normalized adjoint on the moving card scene
+};
+
+// Measured values (64×64 card scenes, T = 8, Shifted-Normalized P = 3, default parameters) are in
+// the comments; the thresholds leave a margin below them.
+const std::map<std::string, Expected> kExpected = {
+    {"cls", {30.0, 15.0}},      // 34.5 dB still; moving 28.8 dB against the adjoint's 9.6 dB
+    {"gaptv", {29.0, 15.0}},    // 32.0; 28.5
+    {"admmtv", {29.0, 15.0}},   // 32.0; 28.5
+    {"pnp-nlm", {28.0, 15.0}},  // 30.7; 28.0
+    {"pnp-tv", {29.0, 15.0}},   // 31.7; 28.2
+};
+struct Case
+{
+    std::vector<Mat> truth;
+    Mask mask;
+    Mat coded;
+};
+
+Case cardCase(double motion, Size size = Size(64, 64), int T = 8)
+{
+    Case c;
+    renderPlayingCardScene(size, T, T, motion, 5, c.truth);
+    c.mask = Mask::shiftedNormalized(size, T, 3, 2);
+    sense(c.truth, c.mask, c.coded);
+    return c;
+}
+
+class CactiAllSolvers : public ::testing::TestWithParam<std::string>
+{
+};
+
+TEST_P(CactiAllSolvers, has_expectations)
+{
+    EXPECT_TRUE(kExpected.count(GetParam())) << "add the expected quality of '" << GetParam() << "' to kExpected";
+}
+
+TEST_P(CactiAllSolvers, recovers_a_static_scene)
+{
+    if (!kExpected.count(GetParam()))
+        GTEST_SKIP();
+    const Case c = cardCase(0.0);
+    std::vector<Mat> x;
+    Solver::create(GetParam())->reconstruct(c.coded, c.mask, x);
+    const double psnr = videoPSNR(c.truth, x);
+    std::cout << GetParam() << ": still scene " << psnr << " dB" << std::endl;
+    EXPECT_GE(psnr, kExpected.at(GetParam()).staticPsnr);
+}
+
+TEST_P(CactiAllSolvers, beats_the_normalized_adjoint_on_a_moving_scene)
+{
+    if (!kExpected.count(GetParam()))
+        GTEST_SKIP();
+    const Case c = cardCase(8.0);
+    std::vector<Mat> x, baseline;
+    Solver::create(GetParam())->reconstruct(c.coded, c.mask, x);
+    normalizedAdjoint(c.coded, c.mask, baseline);
+    const double psnr = videoPSNR(c.truth, x), base = videoPSNR(c.truth, baseline);
+    std::cout << GetParam() << ": moving scene " << psnr << " dB, adjoint " << base << " dB" << std::endl;
+    EXPECT_GE(psnr - base, kExpected.at(GetParam()).movingMargin);
+}
+
+TEST_P(CactiAllSolvers, time_budget_stops_within_one_iteration_of_the_budget)
+{
+    const Case c = cardCase(8.0, Size(128, 128));
+    Ptr<Solver> solver = Solver::create(GetParam());
+    const double budget = 0.02;
+    solver->setStopCriteria(StopCriteria(0, 0.0, budget));
+    std::vector<double> elapsed;
+    solver->setIterationCallback([&](const IterationInfo& info) {
+        elapsed.push_back(info.elapsedSeconds);
+        return true;
+    });
+    std::vector<Mat> x;
+    solver->reconstruct(c.coded, c.mask, x);
+    const SolveReport report = solver->getLastReport();
+    EXPECT_EQ(report.stopReason, STOP_TIME_BUDGET);
+    ASSERT_EQ((int)elapsed.size(), report.iterations);
+    ASSERT_FALSE(elapsed.empty());
+    EXPECT_GE(elapsed.back(), budget);
+    if (elapsed.size() > 1) {
+        EXPECT_LT(elapsed[elapsed.size() - 2], budget);
+    }
+    EXPECT_TRUE(allFinite(x));
+}
+
+TEST_P(CactiAllSolvers, stays_finite_on_degenerate_valid_input)
+{
+    const Size size(40, 36);
+    const int T = 8;
+    std::vector<Mat> holes;
+    Mask::shiftedNormalized(size, T, 3, 4).patterns(holes);
+    for (Mat& m : holes) {
+        m = m.clone();
+        m(Rect(4, 6, 12, 9)).setTo(0);  // pixels never open
+    }
+    const Mask withHoles = Mask::fromPatterns(holes);
+    const Mask binary = Mask::shiftedNormalized(size, T, 3, 4);
+    Mat saturated(size, CV_32F);
+    sense(std::vector<Mat>(T, Mat(size, CV_32F, Scalar(255))), binary, saturated);
+    Mat random(size, CV_32F);
+    RNG(3).fill(random, RNG::UNIFORM, 0, 255 * 3);
+    const struct
+    {
+        const char* what;
+        Mat coded;
+        Mask mask;
+    } cases[] = {{"all-zero coded image", Mat::zeros(size, CV_32F), binary},
+                 {"saturated coded image", saturated, binary},
+                 {"never-open pixels", random, withHoles},
+                 {"all-zero with never-open pixels", Mat::zeros(size, CV_32F), withHoles},
+                 {"float (calibrated) mask", random, allMaskKinds(size, T).back().second}};
+    for (const auto& c : cases) {
+        Ptr<Solver> solver = Solver::create(GetParam());
+        solver->setStopCriteria(StopCriteria(5));
+        std::vector<Mat> x;
+        solver->reconstruct(c.coded, c.mask, x);
+        ASSERT_EQ((int)x.size(), T) << c.what;
+        EXPECT_TRUE(allFinite(x)) << c.what;
+    }
+}
+
+TEST_P(CactiAllSolvers, float32_agrees_with_the_float64_reference)
+{
+    const Case c = cardCase(6.0, Size(48, 40));
+    Mat coded64;
+    c.coded.convertTo(coded64, CV_64F);
+    Ptr<Solver> solver = Solver::create(GetParam());
+    solver->setStopCriteria(StopCriteria(6));
+    std::vector<Mat> x32, x64;
+    solver->reconstruct(c.coded, c.mask, x32);
+    solver->reconstruct(coded64, c.mask, x64);
+    ASSERT_EQ(x64[0].depth(), CV_64F);
+    EXPECT_NEAR(videoPSNR(c.truth, x32), videoPSNR(c.truth, x64), 0.05);
+    EXPECT_GE(videoPSNR(x64, x32), 50.0) << "float32 and float64 estimates differ";
+}
+
+TEST_P(CactiAllSolvers, parameters_round_trip_through_FileStorage)
+{
+    Ptr<Solver> solver = Solver::create(GetParam());
+    FileStorage out(".yml", FileStorage::WRITE | FileStorage::MEMORY);
+    solver->write(out);
+    const std::string text = out.releaseAndGetString();
+    Ptr<Solver> back = Solver::create(GetParam());
+    FileStorage in(text, FileStorage::READ | FileStorage::MEMORY);
+    back->read(in.root());
+    FileStorage again(".yml", FileStorage::WRITE | FileStorage::MEMORY);
+    back->write(again);
+    EXPECT_EQ(again.releaseAndGetString(), text);
+    EXPECT_NE(text.find("max_iterations"), std::string::npos);
+}
+
+TEST_P(CactiAllSolvers, rejects_stop_criteria_that_never_stop)
+{
+    Ptr<Solver> solver = Solver::create(GetParam());
+    EXPECT_TRUE(throwsWith([&] { solver->setStopCriteria(StopCriteria(0, 1e-3, 0)); }, "would never stop"));
+    EXPECT_TRUE(throwsWith([&] { solver->setStopCriteria(StopCriteria(-1)); }, "maxIterations must be >= 0"));
+    std::vector<Mat> x;
+    const Mask mask = Mask::shiftedNormalized(Size(16, 16), 4, 2, 1);
+    EXPECT_TRUE(throwsWith([&] { solver->reconstruct(Mat(16, 15, CV_32F, Scalar(1)), mask, x); }, "mask's size"));
+}
+
+INSTANTIATE_TEST_CASE_P(Registered, CactiAllSolvers, ::testing::ValuesIn([] {
+                            std::vector<std::string> names;
+                            for (const String& n : Solver::names())
+                                names.push_back(n);
+                            return names;
+                        }()),
+                        [](const ::testing::TestParamInfo<std::string>& info) {
+                            std::string name = info.param;
+                            std::replace(name.begin(), name.end(), '-', '_');
+                            return name;
+                        });
+
+}  // namespace
+}  // namespace opencv_test
