@@ -126,6 +126,7 @@ const RegisteredSolver kSolvers[] = {
     {"admmtv", [] { return Ptr<Solver>(ADMMTVSolver::create()); }},
     {"pnp-nlm", [] { return detail::createPnPSolver(NLMDenoiser::create(), "pnp-nlm"); }},
     {"pnp-tv", [] { return detail::createPnPSolver(TVDenoiser::create(), "pnp-tv"); }},
+    {"omp", [] { return Ptr<Solver>(OMPSolver::create()); }},
 };
 
 }  // namespace

@@ -26,6 +26,7 @@ const std::map<std::string, Expected> kExpected = {
     {"admmtv", {29.0, 15.0}},   // 32.0; 28.5
     {"pnp-nlm", {28.0, 15.0}},  // 30.7; 28.0
     {"pnp-tv", {29.0, 15.0}},   // 31.7; 28.2
+    {"omp", {33.0, 16.0}},      // 37.4; 29.5
 };
 struct Case
 {

@@ -10,6 +10,8 @@
 #include <opencv2/cacti/admmtv.hpp>
 #include <opencv2/cacti/denoiser.hpp>
 #include <opencv2/cacti/pnp.hpp>
+#include <opencv2/cacti/dictionary.hpp>
+#include <opencv2/cacti/omp.hpp>
 #include <opencv2/cacti/mask.hpp>
 #include <opencv2/cacti/quality.hpp>
 #include <opencv2/cacti/scene.hpp>
