@@ -1,6 +1,6 @@
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 
-set(cacti_samples cacti_demo cacti_reconstruct cacti_train_dictionary)
+set(cacti_samples cacti_demo cacti_reconstruct cacti_benchmark cacti_train_dictionary)
 if(CACTI_BUILD_PERF)
   list(APPEND cacti_samples cacti_perf)
 endif()

@@ -92,6 +92,30 @@ bad-input)
     expect_error "both inputs" "not both" "$r" --scene "$s" --coded "$s/meas_00.png"
     expect_error "demo P > T" "must not exceed T" "$bin/cacti_demo" -P 12 --out "$work/x"
     ;;
+benchmark)
+    "$bin/cacti_demo" --size 64 --measurements 1 --out "$work/demo" >"$work/demo.log" 2>&1 ||
+        { cat "$work/demo.log" >&2; fail "cacti_demo failed"; }
+    "$bin/cacti_benchmark" --scene "$work/demo/scene" --solvers cls --iterations 2,8 --repeats 1 \
+        --out "$work/bench" >"$work/bench.log" 2>&1 || { cat "$work/bench.log" >&2; fail "cacti_benchmark failed"; }
+    cat "$work/bench.log"
+    b="$work/bench"
+    head -1 "$b/results.csv" | grep -qx 'scene,solver,setting,iterations,psnr_db,ssim,seconds_per_measurement' ||
+        fail "results.csv header"
+    [ "$(wc -l <"$b/results.csv")" -eq 3 ] || fail "results.csv should hold a header and 2 rows"
+    # psnr_at N: the PSNR column of the cls row with N iterations done.
+    psnr_at() { awk -F, -v n="$1" '$2 == "cls" && $3 == n " it" && $4 == n { print $5 }' "$b/results.csv"; }
+    p2=$(psnr_at 2) p8=$(psnr_at 8)
+    at_least "$p2" 10 || fail "PSNR at 2 iterations '$p2'"
+    awk -v a="$p8" -v b="$p2" 'BEGIN { exit !(a != "" && a + 0 >= b - 0.5) }' ||
+        fail "PSNR at 8 iterations ($p8) is below PSNR at 2 ($p2) by more than 0.5 dB"
+    grep -q '^| playing-card | cls | 8 it | 8 |' "$b/results.md" || fail "results.md lacks the 8-iteration row"
+    [ "$(grep -c '^playing-card,cls,' "$b/trajectories.csv")" -eq 8 ] || fail "trajectories.csv should hold 8 iterations"
+    [ -s "$b/psnr_vs_time.png" ] || fail "no psnr_vs_time.png"
+    grep -q "wrote $b/results.csv" "$work/bench.log" || fail "does not say where it wrote the files"
+    expect_error "unknown solver" "unknown solver 'magic'" "$bin/cacti_benchmark" --scene "$work/demo/scene" \
+        --solvers magic --out "$work/x"
+    "$bin/cacti_benchmark" --help 2>&1 | grep -q -- '--time-budgets' || fail "cacti_benchmark --help lacks --time-budgets"
+    ;;
 drop40)
     [ -d "$data/drop40" ] || { echo "SKIP: no $data/drop40"; exit 77; }
     "$bin/cacti_reconstruct" --scene "$data/drop40" --solver cls >"$work/log" 2>&1 || { cat "$work/log" >&2; fail "failed"; }
