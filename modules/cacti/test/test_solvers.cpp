@@ -27,6 +27,7 @@ const std::map<std::string, Expected> kExpected = {
     {"pnp-nlm", {28.0, 15.0}},  // 30.7; 28.0
     {"pnp-tv", {29.0, 15.0}},   // 31.7; 28.2
     {"omp", {33.0, 16.0}},      // 37.4; 29.5
+    {"fista", {36.0, 14.0}},    // 40.6; 26.0
 };
 struct Case
 {
