@@ -122,10 +122,10 @@ struct RegisteredSolver
 
 const RegisteredSolver kSolvers[] = {
     {"cls", [] { return Ptr<Solver>(CLSSolver::create()); }},
-    {"fista", [] { return Ptr<Solver>(FISTASolver::create()); }},
     {"gaptv", [] { return Ptr<Solver>(GAPTVSolver::create()); }},
-    {"omp", [] { return Ptr<Solver>(OMPSolver::create()); }},
     {"admmtv", [] { return Ptr<Solver>(ADMMTVSolver::create()); }},
+    {"fista", [] { return Ptr<Solver>(FISTASolver::create()); }},
+    {"omp", [] { return Ptr<Solver>(OMPSolver::create()); }},
     {"pnp-nlm", [] { return detail::createPnPSolver(NLMDenoiser::create(), "pnp-nlm"); }},
     {"pnp-tv", [] { return detail::createPnPSolver(TVDenoiser::create(), "pnp-tv"); }},
 };
