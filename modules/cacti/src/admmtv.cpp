@@ -66,7 +66,7 @@ template <typename F> void addScaled(const detail::Volume& a, F s, const detail:
     });
 }
 
-class ADMMTVSolverImpl CV_FINAL : public detail::SolverCommon<ADMMTVSolver>
+class ADMMTVSolverImpl CV_FINAL : public detail::ParametrizedSolver<ADMMTVSolver, checkParams>
 {
 public:
     explicit ADMMTVSolverImpl(const Params& p) { setParams(p); }
@@ -85,32 +85,8 @@ public:
         detail::fromVolume(theta, frames);
     }
 
-    StopCriteria getStopCriteria() const CV_OVERRIDE { return params_.stop; }
-    void setStopCriteria(const StopCriteria& c) CV_OVERRIDE
-    {
-        detail::checkStopCriteria(c);
-        params_.stop = c;
-    }
-    Params getParams() const CV_OVERRIDE { return params_; }
-    void setParams(const Params& p) CV_OVERRIDE
-    {
-        checkParams(p);
-        params_ = p;
-    }
     String getName() const CV_OVERRIDE { return "admmtv"; }
     String getDefaultName() const CV_OVERRIDE { return "cacti_ADMMTVSolver"; }
-    void write(FileStorage& fs) const CV_OVERRIDE
-    {
-        writeFormat(fs);
-        fs << "name" << getDefaultName();
-        params_.write(fs);
-    }
-    void read(const FileNode& fn) CV_OVERRIDE
-    {
-        Params p = params_;
-        p.read(fn);
-        setParams(p);
-    }
 
 private:
     template <typename F>
@@ -139,7 +115,6 @@ private:
         }
     }
 
-    Params params_;
 };
 
 }  // namespace

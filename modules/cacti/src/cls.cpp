@@ -361,7 +361,7 @@ private:
     Volume &r_, &p_, &pOld_, &Ap_;
 };
 
-class CLSSolverImpl CV_FINAL : public detail::SolverCommon<CLSSolver>
+class CLSSolverImpl CV_FINAL : public detail::ParametrizedSolver<CLSSolver, checkParams>
 {
 public:
     explicit CLSSolverImpl(const Params& p) { setParams(p); }
@@ -378,34 +378,10 @@ public:
         report_ = monitor.report();
     }
 
-    StopCriteria getStopCriteria() const CV_OVERRIDE { return params_.stop; }
-    void setStopCriteria(const StopCriteria& c) CV_OVERRIDE
-    {
-        detail::checkStopCriteria(c);
-        params_.stop = c;
-    }
-    Params getParams() const CV_OVERRIDE { return params_; }
-    void setParams(const Params& p) CV_OVERRIDE
-    {
-        checkParams(p);
-        params_ = p;
-    }
     String getName() const CV_OVERRIDE { return "cls"; }
     // Algorithm::save() uses it as a FileStorage key, which must not hold a dot.
     String getDefaultName() const CV_OVERRIDE { return "cacti_CLSSolver"; }
 
-    void write(FileStorage& fs) const CV_OVERRIDE
-    {
-        writeFormat(fs);
-        fs << "name" << getDefaultName();
-        params_.write(fs);
-    }
-    void read(const FileNode& fn) CV_OVERRIDE
-    {
-        Params p = params_;
-        p.read(fn);
-        setParams(p);
-    }
 
 private:
     template <typename F>
@@ -413,18 +389,15 @@ private:
     {
         /* The problem is linear in y, so it is solved for y / max|y| and scaled back: float32 then
            neither overflows in L² nor loses precision in subnormals, whatever the data's units. */
-        const double scale = norm(y, NORM_INF);
-        const Mat unit = scale > 0 ? Mat(y / scale) : y;
-        monitor.setOutputScale(scale > 0 ? scale : 1.0);
+        double scale;
+        const Mat unit = detail::unitScaleCoded(y, monitor, scale);
         ConjugateGradients<F> cg(unit, mask, params_, workspace_);
         cg.solve(monitor);
         Volume x = cg.estimate();
-        if (scale > 0 && scale != 1.0)
-            x.data *= scale;
+        detail::restoreScale(x, scale);
         detail::fromVolume(x, frames);
     }
 
-    Params params_;
     Workspace workspace_;
 };
 

@@ -618,7 +618,7 @@ private:
     int result_ = 0;
 };
 
-class FISTASolverImpl CV_FINAL : public detail::SolverCommon<FISTASolver>
+class FISTASolverImpl CV_FINAL : public detail::ParametrizedSolver<FISTASolver, checkParams>
 {
 public:
     explicit FISTASolverImpl(const Params& p) { setParams(p); }
@@ -635,34 +635,10 @@ public:
         report_ = monitor.report();
     }
 
-    StopCriteria getStopCriteria() const CV_OVERRIDE { return params_.stop; }
-    void setStopCriteria(const StopCriteria& c) CV_OVERRIDE
-    {
-        detail::checkStopCriteria(c);
-        params_.stop = c;
-    }
-    Params getParams() const CV_OVERRIDE { return params_; }
-    void setParams(const Params& p) CV_OVERRIDE
-    {
-        checkParams(p);
-        params_ = p;
-    }
     String getName() const CV_OVERRIDE { return "fista"; }
     // Algorithm::save() uses it as a FileStorage key, which must not hold a dot.
     String getDefaultName() const CV_OVERRIDE { return "cacti_FISTASolver"; }
 
-    void write(FileStorage& fs) const CV_OVERRIDE
-    {
-        writeFormat(fs);
-        fs << "name" << getDefaultName();
-        params_.write(fs);
-    }
-    void read(const FileNode& fn) CV_OVERRIDE
-    {
-        Params p = params_;
-        p.read(fn);
-        setParams(p);
-    }
 
 private:
     template <typename F>
@@ -670,18 +646,15 @@ private:
     {
         // Solved for y / max|y| and scaled back (the problem is 1-homogeneous in y, since the
         // threshold scales with it), so float32 neither overflows nor underflows in ‖·‖².
-        const double scale = norm(y, NORM_INF);
-        const Mat unit = scale > 0 ? Mat(y / scale) : y;
-        monitor.setOutputScale(scale > 0 ? scale : 1.0);
+        double scale;
+        const Mat unit = detail::unitScaleCoded(y, monitor, scale);
         FISTA<F> fista(unit, mask, params_, workspace_);
         fista.solve(monitor);
         Volume x = fista.estimate();
-        if (scale > 0 && scale != 1.0)
-            x.data *= scale;
+        detail::restoreScale(x, scale);
         detail::fromVolume(x, frames);
     }
 
-    Params params_;
     Workspace workspace_;
 };
 

@@ -50,7 +50,7 @@ void checkParams(const GAPTVSolver::Params& p)
     detail::checkStopCriteria(p.stop);
 }
 
-class GAPTVSolverImpl CV_FINAL : public detail::SolverCommon<GAPTVSolver>
+class GAPTVSolverImpl CV_FINAL : public detail::ParametrizedSolver<GAPTVSolver, checkParams>
 {
 public:
     explicit GAPTVSolverImpl(const Params& p) { setParams(p); }
@@ -69,32 +69,8 @@ public:
         detail::fromVolume(x, frames);
     }
 
-    StopCriteria getStopCriteria() const CV_OVERRIDE { return params_.stop; }
-    void setStopCriteria(const StopCriteria& c) CV_OVERRIDE
-    {
-        detail::checkStopCriteria(c);
-        params_.stop = c;
-    }
-    Params getParams() const CV_OVERRIDE { return params_; }
-    void setParams(const Params& p) CV_OVERRIDE
-    {
-        checkParams(p);
-        params_ = p;
-    }
     String getName() const CV_OVERRIDE { return "gaptv"; }
     String getDefaultName() const CV_OVERRIDE { return "cacti_GAPTVSolver"; }
-    void write(FileStorage& fs) const CV_OVERRIDE
-    {
-        writeFormat(fs);
-        fs << "name" << getDefaultName();
-        params_.write(fs);
-    }
-    void read(const FileNode& fn) CV_OVERRIDE
-    {
-        Params p = params_;
-        p.read(fn);
-        setParams(p);
-    }
 
 private:
     template <typename F>
@@ -121,7 +97,6 @@ private:
         }
     }
 
-    Params params_;
 };
 
 }  // namespace

@@ -90,6 +90,59 @@ protected:
     SolveReport report_ = SolveReport();
 };
 
+/* The parameter plumbing of a solver whose public class has a nested Params (with a `stop` member,
+   read() and write()) and getParams/setParams: @p Check validates a whole Params and throws. */
+template <class Interface, void (*Check)(const typename Interface::Params&)>
+class ParametrizedSolver : public SolverCommon<Interface>
+{
+public:
+    using Params = typename Interface::Params;
+
+    StopCriteria getStopCriteria() const CV_OVERRIDE { return params_.stop; }
+    void setStopCriteria(const StopCriteria& c) CV_OVERRIDE
+    {
+        checkStopCriteria(c);
+        params_.stop = c;
+    }
+    Params getParams() const CV_OVERRIDE { return params_; }
+    void setParams(const Params& p) CV_OVERRIDE
+    {
+        Check(p);
+        params_ = p;
+    }
+    void write(FileStorage& fs) const CV_OVERRIDE
+    {
+        this->writeFormat(fs);
+        fs << "name" << this->getDefaultName();
+        params_.write(fs);
+    }
+    void read(const FileNode& fn) CV_OVERRIDE
+    {
+        Params p = params_;
+        p.read(fn);
+        setParams(p);
+    }
+
+protected:
+    Params params_;
+};
+
+/* Solvers whose result is linear (or 1-homogeneous) in y solve for y / max|y| and scale back, so
+   that float32 neither overflows nor underflows in squared norms whatever the data's units.
+   Returns that unit-scale y, tells @p monitor the scale, and sets @p scale for restoreScale(). */
+inline Mat unitScaleCoded(const Mat& y, IterationMonitor& monitor, double& scale)
+{
+    scale = norm(y, NORM_INF);
+    monitor.setOutputScale(scale > 0 ? scale : 1.0);
+    return scale > 0 ? Mat(y / scale) : y;
+}
+
+inline void restoreScale(Volume& x, double scale)
+{
+    if (scale > 0 && scale != 1.0)
+        x.data *= scale;
+}
+
 }  // namespace detail
 }  // namespace cacti
 }  // namespace cv

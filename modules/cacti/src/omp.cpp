@@ -400,7 +400,7 @@ private:
     std::vector<double> rowResidual_, rowEnergy_;
 };
 
-class OMPSolverImpl CV_FINAL : public detail::SolverCommon<OMPSolver>
+class OMPSolverImpl CV_FINAL : public detail::ParametrizedSolver<OMPSolver, checkParams>
 {
 public:
     explicit OMPSolverImpl(const Params& p) { setParams(p); }
@@ -431,34 +431,10 @@ public:
         report_ = monitor.report();
     }
 
-    StopCriteria getStopCriteria() const CV_OVERRIDE { return params_.stop; }
-    void setStopCriteria(const StopCriteria& c) CV_OVERRIDE
-    {
-        detail::checkStopCriteria(c);
-        params_.stop = c;
-    }
-    Params getParams() const CV_OVERRIDE { return params_; }
-    void setParams(const Params& p) CV_OVERRIDE
-    {
-        checkParams(p);
-        params_ = p;
-    }
     String getName() const CV_OVERRIDE { return "omp"; }
     // Algorithm::save() uses it as a FileStorage key, which must not hold a dot.
     String getDefaultName() const CV_OVERRIDE { return "cacti_OMPSolver"; }
 
-    void write(FileStorage& fs) const CV_OVERRIDE
-    {
-        writeFormat(fs);
-        fs << "name" << getDefaultName();
-        params_.write(fs);
-    }
-    void read(const FileNode& fn) CV_OVERRIDE
-    {
-        Params p = params_;
-        p.read(fn);
-        setParams(p);
-    }
 
 private:
     template <typename F>
@@ -478,7 +454,6 @@ private:
         detail::fromVolume(x, frames);
     }
 
-    Params params_;
 };
 
 }  // namespace

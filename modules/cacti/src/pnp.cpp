@@ -56,7 +56,7 @@ void checkParams(const PnPGAPSolver::Params& p)
     detail::checkStopCriteria(p.stop);
 }
 
-class PnPGAPSolverImpl CV_FINAL : public detail::SolverCommon<PnPGAPSolver>
+class PnPGAPSolverImpl CV_FINAL : public detail::ParametrizedSolver<PnPGAPSolver, checkParams>
 {
 public:
     PnPGAPSolverImpl(const Params& p, const String& name) : name_(name) { setParams(p); }
@@ -75,32 +75,8 @@ public:
         detail::fromVolume(x, frames);
     }
 
-    StopCriteria getStopCriteria() const CV_OVERRIDE { return params_.stop; }
-    void setStopCriteria(const StopCriteria& c) CV_OVERRIDE
-    {
-        detail::checkStopCriteria(c);
-        params_.stop = c;
-    }
-    Params getParams() const CV_OVERRIDE { return params_; }
-    void setParams(const Params& p) CV_OVERRIDE
-    {
-        checkParams(p);
-        params_ = p;
-    }
     String getName() const CV_OVERRIDE { return name_; }
     String getDefaultName() const CV_OVERRIDE { return "cacti_PnPGAPSolver"; }
-    void write(FileStorage& fs) const CV_OVERRIDE
-    {
-        writeFormat(fs);
-        fs << "name" << getDefaultName();
-        params_.write(fs);
-    }
-    void read(const FileNode& fn) CV_OVERRIDE
-    {
-        Params p = params_;
-        p.read(fn);
-        setParams(p);
-    }
 
 private:
     template <typename F>
@@ -144,7 +120,6 @@ private:
         }
     }
 
-    Params params_;
     String name_;
 };
 
