@@ -169,30 +169,7 @@ TEST(CactiCLS, no_nan_or_inf_for_degenerate_valid_input)
     }
 }
 
-TEST(CactiCLS, time_budget_stops_within_one_iteration_of_the_budget)
-{
-    const Mask mask = Mask::shiftedNormalized(Size(256, 256), 8, 3, 1);
-    const CodedScene s = cardScene(Size(256, 256), 8, 10.0, mask);
-    Ptr<CLSSolver> solver = CLSSolver::create();
-    const double budget = 0.03;
-    solver->setStopCriteria(StopCriteria(0, 0.0, budget));
-    std::vector<double> elapsed;
-    solver->setIterationCallback([&](const IterationInfo& info) {
-        elapsed.push_back(info.elapsedSeconds);
-        return true;
-    });
-    const std::vector<Mat> x = solve(solver, s.coded, mask);
-    const SolveReport report = solver->getLastReport();
-    EXPECT_EQ(report.stopReason, STOP_TIME_BUDGET);
-    ASSERT_EQ((int)elapsed.size(), report.iterations);
-    ASSERT_FALSE(elapsed.empty());
-    // The budget is checked after every iteration: the last one crossed it, the one before had not.
-    EXPECT_GE(elapsed.back(), budget);
-    if (elapsed.size() > 1) {
-        EXPECT_LT(elapsed[elapsed.size() - 2], budget);
-    }
-    EXPECT_TRUE(allFinite(x));
-}
+// The time budget is tested for every solver in test_solvers.cpp.
 
 TEST(CactiCLS, callback_reports_every_iteration_and_can_stop_the_solve)
 {
