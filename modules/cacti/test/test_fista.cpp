@@ -11,29 +11,6 @@
 namespace opencv_test {
 namespace {
 
-struct CodedScene
-{
-    std::vector<Mat> truth;
-    Mask mask;
-    Mat coded;
-};
-
-CodedScene cardScene(Size size, int T, double motion, const Mask& mask, uint64 seed = 3)
-{
-    CodedScene s;
-    renderPlayingCardScene(size, T, T, motion, seed, s.truth);
-    s.mask = mask;
-    sense(s.truth, mask, s.coded);
-    return s;
-}
-
-std::vector<Mat> solve(Ptr<Solver> solver, const Mat& coded, const Mask& mask)
-{
-    std::vector<Mat> x;
-    solver->reconstruct(coded, mask, x);
-    return x;
-}
-
 FISTASolver::Params framewise()
 {
     FISTASolver::Params p;

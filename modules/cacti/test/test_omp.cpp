@@ -52,29 +52,6 @@ OMPSolver::Params testParams(int sparsity = 5, int stride = 1)
     return p;
 }
 
-struct CodedScene
-{
-    std::vector<Mat> truth;
-    Mask mask;
-    Mat coded;
-};
-
-CodedScene cardScene(Size size, int T, double motion, const Mask& mask, uint64 seed = 7)
-{
-    CodedScene s;
-    renderPlayingCardScene(size, T, T, motion, seed, s.truth);
-    s.mask = mask;
-    sense(s.truth, mask, s.coded);
-    return s;
-}
-
-std::vector<Mat> solve(Ptr<Solver> solver, const Mat& coded, const Mask& mask)
-{
-    std::vector<Mat> x;
-    solver->reconstruct(coded, mask, x);
-    return x;
-}
-
 // The still-scene estimate y / Σ_t M_t (0 where never open), which OMP starts from.
 Mat stillScene(const Mat& coded, const Mask& mask)
 {
@@ -228,7 +205,7 @@ TEST(CactiDictionary, shipped_dictionaries_are_compiled_in)
 TEST(CactiOMP, moving_card_beats_the_normalized_adjoint)
 {
     const Mask mask = Mask::shiftedNormalized(Size(96, 80), kT, 2, 5);
-    const CodedScene s = cardScene(Size(96, 80), kT, 6.0, mask);
+    const CodedScene s = cardScene(Size(96, 80), kT, 6.0, mask, 7);
     std::vector<Mat> baseline;
     normalizedAdjoint(s.coded, mask, baseline);
     const std::vector<Mat> x = solve(OMPSolver::create(testParams()), s.coded, mask);
@@ -256,7 +233,7 @@ TEST(CactiOMP, recovers_a_static_scene)
 TEST(CactiOMP, shipped_dictionary_is_the_default)
 {
     const Mask mask = Mask::shiftedRandom(Size(48, 40), 8, 0.0, 2);
-    const CodedScene s = cardScene(Size(48, 40), 8, 6.0, mask);
+    const CodedScene s = cardScene(Size(48, 40), 8, 6.0, mask, 7);
     Ptr<Solver> solver = Solver::create("omp");
     ASSERT_FALSE(solver.empty());
     EXPECT_EQ(solver->getName(), "omp");
@@ -277,7 +254,7 @@ TEST(CactiOMP, shipped_dictionary_is_the_default)
 TEST(CactiOMP, time_budget_stops_within_one_row_of_patches)
 {
     const Mask mask = Mask::shiftedRandom(Size(256, 256), 8, 0.0, 1);
-    const CodedScene s = cardScene(Size(256, 256), 8, 10.0, mask);
+    const CodedScene s = cardScene(Size(256, 256), 8, 10.0, mask, 7);
     Ptr<OMPSolver> solver = OMPSolver::create();
     // Small enough that even many fast cores do not finish the 125 rows within it.
     const double budget = 0.01;
@@ -306,7 +283,7 @@ TEST(CactiOMP, time_budget_stops_within_one_row_of_patches)
 TEST(CactiOMP, a_solve_cut_short_is_usable_everywhere)
 {
     const Mask mask = Mask::shiftedNormalized(Size(40, 32), kT, 2, 1);
-    const CodedScene s = cardScene(Size(40, 32), kT, 4.0, mask);
+    const CodedScene s = cardScene(Size(40, 32), kT, 4.0, mask, 7);
     const Mat still = stillScene(s.coded, mask);
     Ptr<OMPSolver> solver = OMPSolver::create(testParams(5, 2));
     // After one row of patches (the top, rows 0..4), every other pixel holds the still-scene estimate.
@@ -328,7 +305,7 @@ TEST(CactiOMP, a_solve_cut_short_is_usable_everywhere)
 TEST(CactiOMP, callback_reports_every_row_and_can_stop_the_solve)
 {
     const Mask mask = Mask::shiftedNormalized(Size(40, 32), kT, 2, 1);
-    const CodedScene s = cardScene(Size(40, 32), kT, 4.0, mask);
+    const CodedScene s = cardScene(Size(40, 32), kT, 4.0, mask, 7);
     Ptr<OMPSolver> solver = OMPSolver::create(testParams(5, 2));
     std::vector<IterationInfo> seen;
     solver->setIterationCallback([&](const IterationInfo& info) {
@@ -425,7 +402,7 @@ TEST(CactiOMP, no_nan_or_inf_for_degenerate_valid_input)
 TEST(CactiOMP, float32_agrees_with_the_float64_reference)
 {
     const Mask mask = Mask::shiftedNormalized(Size(48, 40), kT, 2, 9);
-    const CodedScene s = cardScene(Size(48, 40), kT, 5.0, mask);
+    const CodedScene s = cardScene(Size(48, 40), kT, 5.0, mask, 7);
     Mat coded64;
     s.coded.convertTo(coded64, CV_64F);
     Ptr<OMPSolver> solver = OMPSolver::create(testParams());
@@ -439,7 +416,7 @@ TEST(CactiOMP, float32_agrees_with_the_float64_reference)
 TEST(CactiOMP, output_scales_with_the_input)
 {
     const Mask mask = Mask::shiftedNormalized(Size(40, 32), kT, 2, 2);
-    const CodedScene s = cardScene(Size(40, 32), kT, 4.0, mask);
+    const CodedScene s = cardScene(Size(40, 32), kT, 4.0, mask, 7);
     Ptr<OMPSolver> solver = OMPSolver::create(testParams());
     const std::vector<Mat> x = solve(solver, s.coded, mask);
     for (double scale : {1e-30, 1e-6, 1e6, 1e30}) {
@@ -455,7 +432,7 @@ TEST(CactiOMP, output_scales_with_the_input)
 TEST(CactiOMP, results_do_not_depend_on_the_thread_count)
 {
     const Mask mask = Mask::shiftedNormalized(Size(90, 70), kT, 2, 1);
-    const CodedScene s = cardScene(Size(90, 70), kT, 6.0, mask);
+    const CodedScene s = cardScene(Size(90, 70), kT, 6.0, mask, 7);
     const int threads = getNumThreads();
     setNumThreads(1);
     const std::vector<Mat> one = solve(OMPSolver::create(testParams(5, 2)), s.coded, mask);

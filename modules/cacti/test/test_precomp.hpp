@@ -79,6 +79,30 @@ inline std::vector<std::pair<std::string, Mask>> allMaskKinds(Size size, int T)
             {"measured", Mask::fromPatterns(measured)}};
 }
 
+//! T frames of the built-in card scene, coded with @p mask.
+struct CodedScene
+{
+    std::vector<Mat> truth;
+    Mask mask;
+    Mat coded;
+};
+
+inline CodedScene cardScene(Size size, int T, double motion, const Mask& mask, uint64 seed = 3)
+{
+    CodedScene s;
+    renderPlayingCardScene(size, T, T, motion, seed, s.truth);
+    s.mask = mask;
+    sense(s.truth, mask, s.coded);
+    return s;
+}
+
+inline std::vector<Mat> solve(Ptr<Solver> solver, const Mat& coded, const Mask& mask)
+{
+    std::vector<Mat> x;
+    solver->reconstruct(coded, mask, x);
+    return x;
+}
+
 inline bool allFinite(const std::vector<Mat>& frames)
 {
     for (const Mat& f : frames)
