@@ -26,17 +26,14 @@ void ADMMTVSolver::Params::read(const FileNode& node)
         node["temporal_weight"] >> temporalWeight;
     if (!node["rho"].empty())
         node["rho"] >> rho;
-    if (!node["stop"].empty())
-        stop.read(node["stop"]);
+    cacti::read(node["stop"], stop, stop);
 }
 
 void ADMMTVSolver::Params::write(FileStorage& fs) const
 {
     fs << "tv_weight" << tvWeight << "tv_iterations" << tvIterations;
     fs << "temporal_weight" << temporalWeight << "rho" << rho;
-    fs << "stop" << "{";
-    stop.write(fs);
-    fs << "}";
+    fs << "stop" << stop;
 }
 
 namespace {

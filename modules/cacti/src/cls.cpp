@@ -35,8 +35,7 @@ void CLSSolver::Params::read(const FileNode& node)
             CV_Error_(Error::StsParseError,
                       ("CLS 'regularizer' is '%s'; expected 'laplacian' or 'gradient'", r.c_str()));
     }
-    if (!node["stop"].empty())
-        stop.read(node["stop"]);
+    cacti::read(node["stop"], stop, stop);
 }
 
 void CLSSolver::Params::write(FileStorage& fs) const
@@ -45,10 +44,7 @@ void CLSSolver::Params::write(FileStorage& fs) const
     fs << "temporal_weight" << temporalWeight;
     fs << "still_weight" << stillWeight;
     fs << "regularizer" << (regularizer == REGULARIZER_GRADIENT ? "gradient" : "laplacian");
-    fs << "stop"
-       << "{";
-    stop.write(fs);
-    fs << "}";
+    fs << "stop" << stop;
 }
 
 namespace {

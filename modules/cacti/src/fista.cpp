@@ -37,8 +37,7 @@ void FISTASolver::Params::read(const FileNode& node)
     // FileStorage has no boolean type: flags are stored as 0 / 1.
     if (!node["temporal_dct"].empty())
         temporalDCT = (int)node["temporal_dct"] != 0;
-    if (!node["stop"].empty())
-        stop.read(node["stop"]);
+    cacti::read(node["stop"], stop, stop);
 }
 
 void FISTASolver::Params::write(FileStorage& fs) const
@@ -47,10 +46,7 @@ void FISTASolver::Params::write(FileStorage& fs) const
     fs << "dct_mode" << (dctMode == DCT_FRAMEWISE ? "framewise" : "blockwise");
     fs << "block_size" << blockSize;
     fs << "temporal_dct" << (int)temporalDCT;
-    fs << "stop"
-       << "{";
-    stop.write(fs);
-    fs << "}";
+    fs << "stop" << stop;
 }
 
 namespace {

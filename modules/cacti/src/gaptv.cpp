@@ -26,17 +26,14 @@ void GAPTVSolver::Params::read(const FileNode& node)
         node["temporal_weight"] >> temporalWeight;
     if (!node["accelerated"].empty())
         accelerated = (int)node["accelerated"] != 0;
-    if (!node["stop"].empty())
-        stop.read(node["stop"]);
+    cacti::read(node["stop"], stop, stop);
 }
 
 void GAPTVSolver::Params::write(FileStorage& fs) const
 {
     fs << "tv_weight" << tvWeight << "tv_iterations" << tvIterations;
     fs << "temporal_weight" << temporalWeight << "accelerated" << (int)accelerated;
-    fs << "stop" << "{";
-    stop.write(fs);
-    fs << "}";
+    fs << "stop" << stop;
 }
 
 namespace {

@@ -26,8 +26,7 @@ void OMPSolver::Params::read(const FileNode& node)
         node["stride"] >> stride;
     if (!node["dictionary"].empty())
         dictionary.read(node["dictionary"]);
-    if (!node["stop"].empty())
-        stop.read(node["stop"]);
+    cacti::read(node["stop"], stop, stop);
 }
 
 void OMPSolver::Params::write(FileStorage& fs) const
@@ -42,10 +41,7 @@ void OMPSolver::Params::write(FileStorage& fs) const
         dictionary.write(fs);
         fs << "}";
     }
-    fs << "stop"
-       << "{";
-    stop.write(fs);
-    fs << "}";
+    fs << "stop" << stop;
 }
 
 namespace {

@@ -29,8 +29,7 @@ void PnPGAPSolver::Params::read(const FileNode& node)
         node["sigma_decay"] >> sigmaDecay;
     if (!node["accelerated"].empty())
         accelerated = (int)node["accelerated"] != 0;
-    if (!node["stop"].empty())
-        stop.read(node["stop"]);
+    cacti::read(node["stop"], stop, stop);
 }
 
 void PnPGAPSolver::Params::write(FileStorage& fs) const
@@ -38,9 +37,7 @@ void PnPGAPSolver::Params::write(FileStorage& fs) const
     fs << "tv_iterations" << tvIterations;
     fs << "sigma_start" << sigmaStart << "sigma_end" << sigmaEnd << "sigma_decay" << sigmaDecay;
     fs << "accelerated" << (int)accelerated;
-    fs << "stop" << "{";
-    stop.write(fs);
-    fs << "}";
+    fs << "stop" << stop;
 }
 
 namespace {

@@ -31,6 +31,20 @@ void StopCriteria::write(FileStorage& fs) const
     fs << "time_budget" << timeBudget;
 }
 
+void write(FileStorage& fs, const String& name, const StopCriteria& stop)
+{
+    fs.startWriteStruct(name, FileNode::MAP);
+    stop.write(fs);
+    fs.endWriteStruct();
+}
+
+void read(const FileNode& node, StopCriteria& stop, const StopCriteria& defaultValue)
+{
+    stop = defaultValue;
+    if (!node.empty())
+        stop.read(node);
+}
+
 namespace detail {
 
 void checkStopCriteria(const StopCriteria& stop)
