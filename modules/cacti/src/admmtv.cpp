@@ -40,7 +40,8 @@ namespace {
 
 void checkParams(const ADMMTVSolver::Params& p)
 {
-    CV_Check(p.tvWeight, p.tvWeight > 0 && std::isfinite(p.tvWeight), "ADMM-TV tvWeight must be finite and > 0");
+    CV_Check(p.tvWeight, p.tvWeight > 0 && std::isfinite(p.tvWeight),
+             "ADMM-TV tvWeight must be finite and > 0");
     CV_CheckGE(p.tvIterations, 1, "ADMM-TV tvIterations must be at least 1");
     CV_Check(p.temporalWeight, p.temporalWeight >= 0 && std::isfinite(p.temporalWeight),
              "ADMM-TV temporalWeight must be finite and >= 0");
@@ -49,7 +50,8 @@ void checkParams(const ADMMTVSolver::Params& p)
 }
 
 // out = a + s·b, elementwise over two volumes.
-template <typename F> void addScaled(const detail::Volume& a, F s, const detail::Volume& b, detail::Volume& out)
+template <typename F>
+void addScaled(const detail::Volume& a, F s, const detail::Volume& b, detail::Volume& out)
 {
     const int n = a.frames * a.size.width;
     detail::forEachStripe(a.size.height, [&](int, const Range& rows) {
@@ -70,15 +72,10 @@ public:
 
     void reconstruct(InputArray coded, const Mask& mask, OutputArrayOfArrays frames) CV_OVERRIDE
     {
-        const Mat y = coded.getMat();
-        detail::checkCoded(y, mask);
-        detail::IterationMonitor monitor(params_.stop, callback_, groundTruthFor(mask), peak_);
         detail::Volume theta;
-        if (y.depth() == CV_64F)
-            run<double>(y, mask, monitor, theta);
-        else
-            run<float>(y, mask, monitor, theta);
-        report_ = monitor.report();
+        solveChecked(coded, mask, [&](auto precision, const Mat& y, detail::IterationMonitor& monitor) {
+            run<decltype(precision)>(y, mask, monitor, theta);
+        });
         detail::fromVolume(theta, frames);
     }
 
@@ -111,7 +108,6 @@ private:
                 return;
         }
     }
-
 };
 
 }  // namespace

@@ -621,20 +621,14 @@ public:
 
     void reconstruct(InputArray coded, const Mask& mask, OutputArrayOfArrays frames) CV_OVERRIDE
     {
-        const Mat y = coded.getMat();
-        detail::checkCoded(y, mask);
-        detail::IterationMonitor monitor(params_.stop, callback_, groundTruthFor(mask), peak_);
-        if (y.depth() == CV_64F)
-            run<double>(y, mask, monitor, frames);
-        else
-            run<float>(y, mask, monitor, frames);
-        report_ = monitor.report();
+        solveChecked(coded, mask, [&](auto precision, const Mat& y, detail::IterationMonitor& monitor) {
+            run<decltype(precision)>(y, mask, monitor, frames);
+        });
     }
 
     String getName() const CV_OVERRIDE { return "fista"; }
     // Algorithm::save() uses it as a FileStorage key, which must not hold a dot.
     String getDefaultName() const CV_OVERRIDE { return "cacti_FISTASolver"; }
-
 
 private:
     template <typename F>

@@ -40,7 +40,8 @@ namespace {
 
 void checkParams(const GAPTVSolver::Params& p)
 {
-    CV_Check(p.tvWeight, p.tvWeight > 0 && std::isfinite(p.tvWeight), "GAP-TV tvWeight must be finite and > 0");
+    CV_Check(p.tvWeight, p.tvWeight > 0 && std::isfinite(p.tvWeight),
+             "GAP-TV tvWeight must be finite and > 0");
     CV_CheckGE(p.tvIterations, 1, "GAP-TV tvIterations must be at least 1");
     CV_Check(p.temporalWeight, p.temporalWeight >= 0 && std::isfinite(p.temporalWeight),
              "GAP-TV temporalWeight must be finite and >= 0");
@@ -54,15 +55,10 @@ public:
 
     void reconstruct(InputArray coded, const Mask& mask, OutputArrayOfArrays frames) CV_OVERRIDE
     {
-        const Mat y = coded.getMat();
-        detail::checkCoded(y, mask);
-        detail::IterationMonitor monitor(params_.stop, callback_, groundTruthFor(mask), peak_);
         detail::Volume x;
-        if (y.depth() == CV_64F)
-            run<double>(y, mask, monitor, x);
-        else
-            run<float>(y, mask, monitor, x);
-        report_ = monitor.report();
+        solveChecked(coded, mask, [&](auto precision, const Mat& y, detail::IterationMonitor& monitor) {
+            run<decltype(precision)>(y, mask, monitor, x);
+        });
         detail::fromVolume(x, frames);
     }
 
@@ -93,7 +89,6 @@ private:
                 return;
         }
     }
-
 };
 
 }  // namespace

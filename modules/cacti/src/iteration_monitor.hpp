@@ -124,6 +124,21 @@ public:
     }
 
 protected:
+    /* What every reconstruct() does around the solver's own work: validates the input, calls
+       body(F(), y, monitor) with F the coded image's precision (float, or double for a CV_64F
+       reference), and keeps the report. */
+    template <typename Body> void solveChecked(InputArray coded, const Mask& mask, const Body& body)
+    {
+        const Mat y = coded.getMat();
+        checkCoded(y, mask);
+        IterationMonitor monitor(params_.stop, this->callback_, this->groundTruthFor(mask), this->peak_);
+        if (y.depth() == CV_64F)
+            body(double(), y, monitor);
+        else
+            body(float(), y, monitor);
+        this->report_ = monitor.report();
+    }
+
     Params params_;
 };
 

@@ -60,15 +60,10 @@ public:
 
     void reconstruct(InputArray coded, const Mask& mask, OutputArrayOfArrays frames) CV_OVERRIDE
     {
-        const Mat y = coded.getMat();
-        detail::checkCoded(y, mask);
-        detail::IterationMonitor monitor(params_.stop, callback_, groundTruthFor(mask), peak_);
         detail::Volume x;
-        if (y.depth() == CV_64F)
-            run<double>(y, mask, monitor, x);
-        else
-            run<float>(y, mask, monitor, x);
-        report_ = monitor.report();
+        solveChecked(coded, mask, [&](auto precision, const Mat& y, detail::IterationMonitor& monitor) {
+            run<decltype(precision)>(y, mask, monitor, x);
+        });
         detail::fromVolume(x, frames);
     }
 

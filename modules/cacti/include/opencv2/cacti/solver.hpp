@@ -38,7 +38,8 @@ struct CV_EXPORTS_W_SIMPLE StopCriteria
 //! `fs << "stop" << stop`, as a map of the three limits.
 CV_EXPORTS void write(FileStorage& fs, const String& name, const StopCriteria& stop);
 //! Reads a map written by write(); keys it lacks keep @p defaultValue's limits.
-CV_EXPORTS void read(const FileNode& node, StopCriteria& stop, const StopCriteria& defaultValue = StopCriteria());
+CV_EXPORTS void read(const FileNode& node, StopCriteria& stop,
+                     const StopCriteria& defaultValue = StopCriteria());
 
 //! Why a solve ended.
 enum StopReason {
