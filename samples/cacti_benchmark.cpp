@@ -701,12 +701,7 @@ int main(int argc, char** argv)
         "  cacti_benchmark --scene DIR [--scene DIR2] [--solvers a,b] [--iterations 5,10,20,40]\n"
         "                  [--time-budgets 0.01,0.05] [--repeats 3] [--threads N] [--out DIR]\n"
         "Solvers: " +
-        [] {
-            String s;
-            for (const String& n : cacti::Solver::names())
-                s += n + " ";
-            return s;
-        }());
+        solverList());
     if (parser.has("help")) {
         parser.printMessage();
         return 0;

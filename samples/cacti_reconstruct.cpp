@@ -28,7 +28,8 @@ static const char* const keys =
     "{temporal-weight |      | cls: weight of the time axis in the high-pass (default 0.5)}"
     "{still-weight    |      | cls: weight of static content in the regulariser, 0..1 (default 0.5)}"
     "{regularizer     |      | cls: laplacian (default) or gradient}"
-    "{params          |      | solver parameters: a .yml file, or key=value pairs, e.g. tv_weight=0.05,tv_iterations=2}"
+    "{params          |      | solver parameters: a .yml file, or key=value pairs, e.g. "
+    "tv_weight=0.05,tv_iterations=2}"
     "{out             |      | write the reconstructed frames (frame_NNN.png) and strips here}"
     "{threads         | -1   | worker threads (cv::setNumThreads; -1 = OpenCV's default)}";
 
@@ -135,12 +136,7 @@ int main(int argc, char** argv)
                  "  cacti_reconstruct --scene DIR [--solver cls] [options] [--out DIR]\n"
                  "  cacti_reconstruct --coded FILE --masks PATTERN -T N [options] [--out DIR]\n"
                  "Solvers: " +
-                 [] {
-                     String s;
-                     for (const String& n : cacti::Solver::names())
-                         s += n + " ";
-                     return s;
-                 }());
+                 solverList());
     if (parser.has("help")) {
         parser.printMessage();
         return 0;

@@ -80,6 +80,15 @@ template <typename T> T option(const cv::CommandLineParser& parser, const std::s
     return value;
 }
 
+//! The names Solver::create knows, separated by spaces, for --help.
+inline std::string solverList()
+{
+    std::string s;
+    for (const cv::String& n : cv::cacti::Solver::names())
+        s += n + " ";
+    return s;
+}
+
 inline double median(std::vector<double> v)
 {
     if (v.empty())
