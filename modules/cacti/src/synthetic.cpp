@@ -104,5 +104,24 @@ void renderPlayingCardScene(Size size, int frameCount, int framesPerExposure, do
     }
 }
 
+std::vector<String> syntheticSceneNames()
+{
+    return {"playing_card", "falling_balls", "thrown_cards", "static"};
+}
+
+void renderSyntheticScene(const String& name, Size size, int frameCount, int framesPerExposure,
+                          double pixelsPerExposure, uint64 seed, OutputArrayOfArrays frames)
+{
+    if (name == "playing_card")
+        return renderPlayingCardScene(size, frameCount, framesPerExposure, pixelsPerExposure, seed, frames);
+    if (name == "static")
+        return renderPlayingCardScene(size, frameCount, framesPerExposure, 0.0, seed, frames);
+    String known;
+    for (const String& n : syntheticSceneNames())
+        known += (known.empty() ? "" : ", ") + n;
+    CV_Error_(Error::StsBadArg, ("unknown synthetic scene '%s'; the built-in scenes are %s", name.c_str(),
+                                 known.c_str()));
+}
+
 }  // namespace cacti
 }  // namespace cv

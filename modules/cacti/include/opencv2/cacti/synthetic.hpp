@@ -5,6 +5,8 @@
 #ifndef OPENCV_CACTI_SYNTHETIC_HPP
 #define OPENCV_CACTI_SYNTHETIC_HPP
 
+#include <vector>
+
 #include <opencv2/core.hpp>
 
 namespace cv {
@@ -30,6 +32,24 @@ never passes pixel-level detail at full contrast.
 */
 CV_EXPORTS_W void renderPlayingCardScene(Size size, int frameCount, int framesPerExposure,
                                          double pixelsPerExposure, uint64 seed, OutputArrayOfArrays frames);
+
+/** @brief Renders a built-in scene by name.
+
+| name | what moves |
+| --- | --- |
+| `playing_card` | renderPlayingCardScene: a card on a metronome, translation (paper: about 15 px per exposure) |
+| `falling_balls` | renderFallingBallsScene: balls falling fast (about 60 px per exposure), blurred within a frame |
+| `thrown_cards` | renderThrownCardsScene: a deck of cards thrown apart, rotating and translating |
+| `static` | the playing-card scene with nothing moving (@p pixelsPerExposure is ignored) |
+
+The other parameters are those of the scene functions. Throws cv::Exception listing the names when
+@p name is none of them.
+*/
+CV_EXPORTS_W void renderSyntheticScene(const String& name, Size size, int frameCount, int framesPerExposure,
+                                       double pixelsPerExposure, uint64 seed, OutputArrayOfArrays frames);
+
+//! The names renderSyntheticScene accepts, in the order of its table.
+CV_EXPORTS_W std::vector<String> syntheticSceneNames();
 
 //! @}
 
