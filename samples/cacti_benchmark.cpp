@@ -6,13 +6,9 @@
 // writes a table of mean PSNR/SSIM and median time per measurement, each solver's whole
 // PSNR-against-time trajectory, and a plot of it.
 
-#include <cmath>
-#include <cstdlib>
-#include <fstream>
 #include <limits>
-#include <sstream>
 
-#include "sample_utils.hpp"
+#include "plot_utils.hpp"
 
 using namespace cv;
 using namespace cacti_samples;
@@ -33,30 +29,6 @@ static const char* const keys =
 // clang-format on
 
 namespace {
-
-std::vector<std::string> splitList(const std::string& text)
-{
-    std::vector<std::string> items;
-    std::stringstream in(text);
-    std::string item;
-    while (std::getline(in, item, ',')) {
-        const size_t a = item.find_first_not_of(" \t"), b = item.find_last_not_of(" \t");
-        if (a == std::string::npos)
-            CV_Error_(Error::StsBadArg, ("empty item in the list '%s'", text.c_str()));
-        items.push_back(item.substr(a, b - a + 1));
-    }
-    return items;
-}
-
-// A whole item must parse: strtod alone would read "5x" as 5, and "nan" as a valid budget.
-double parseNumber(const std::string& option, const std::string& item)
-{
-    char* end = nullptr;
-    const double v = std::strtod(item.c_str(), &end);
-    if (end == item.c_str() || *end != '\0' || !std::isfinite(v))
-        CV_Error_(Error::StsBadArg, ("--%s: '%s' is not a number", option.c_str(), item.c_str()));
-    return v;
-}
 
 /* CommandLineParser keeps one value per key, so every --scene is folded into one comma-separated
    --scene before it sees the arguments. */
@@ -124,21 +96,12 @@ Options readOptions(const CommandLineParser& parser)
         CV_Error(Error::StsBadArg, "give at least one --scene DIR (see --help)");
     o.scenes = splitList(parser.get<String>("scene"));
 
-    const std::vector<String> known = cacti::Solver::names();
     if (parser.has("solvers"))
-        o.solvers = splitList(parser.get<String>("solvers"));
-    else
+        o.solvers = parseSolverNames("solvers", parser.get<String>("solvers"));
+    else {
+        const std::vector<String> known = cacti::Solver::names();
         o.solvers.assign(known.begin(), known.end());
-    for (const std::string& s : o.solvers)
-        if (std::find(known.begin(), known.end(), s) == known.end()) {
-            std::string list;
-            for (const String& n : known)
-                list += (list.empty() ? "" : ", ") + n;
-            CV_Error_(Error::StsBadArg, ("unknown solver '%s'; known solvers: %s", s.c_str(), list.c_str()));
-        }
-    for (size_t i = 0; i < o.solvers.size(); i++)
-        if (std::find(o.solvers.begin(), o.solvers.begin() + i, o.solvers[i]) != o.solvers.begin() + i)
-            CV_Error_(Error::StsBadArg, ("--solvers lists '%s' twice", o.solvers[i].c_str()));
+    }
 
     const bool iterationsGiven = parser.has("iterations"), budgetsGiven = parser.has("time-budgets");
     const std::string iterations =
@@ -409,12 +372,6 @@ std::vector<SolverRuns> benchmarkScene(const cacti::Scene& scene, const Options&
 
 // ---- the plot ----------------------------------------------------------------------------------
 
-const Scalar kPalette[] = {
-    {180, 119, 31}, {14, 127, 255},  {44, 160, 44},   {40, 39, 214},  {189, 103, 148},
-    {75, 86, 140},  {194, 119, 227}, {127, 127, 127}, {34, 189, 188}, {207, 190, 23},
-};
-const int kPaletteSize = (int)(sizeof(kPalette) / sizeof(kPalette[0]));
-
 std::string secondsLabel(double s)
 {
     if (s >= 1)
@@ -422,15 +379,6 @@ std::string secondsLabel(double s)
     if (s >= 1e-3)
         return format("%g ms", std::round(s * 1e6) / 1e3);
     return format("%g us", std::round(s * 1e9) / 1e3);
-}
-
-void putTextCentered(Mat& img, const std::string& text, Point at, double scale, const Scalar& color,
-                     int thickness = 1)
-{
-    int baseline = 0;
-    const Size sz = getTextSize(text, FONT_HERSHEY_SIMPLEX, scale, thickness, &baseline);
-    putText(img, text, at - Point(sz.width / 2, -sz.height / 2), FONT_HERSHEY_SIMPLEX, scale, color,
-            thickness, LINE_AA);
 }
 
 void drawMarker(Mat& img, Point p, bool timed, const Scalar& color)
@@ -477,26 +425,13 @@ Mat plotScene(const std::string& sceneName, const std::vector<Curve>& curves, co
     double lx0 = std::log10(xmin), lx1 = std::log10(xmax);
     const double padX = std::max(0.06 * (lx1 - lx0), 0.5 * std::max(0.0, 1.0 - (lx1 - lx0)));
     lx0 -= padX, lx1 += padX;
-    if (ymax - ymin < 2) {
-        const double mid = 0.5 * (ymax + ymin);
-        ymin = mid - 1, ymax = mid + 1;
-    }
-    double step = 0.5;
-    for (double s : {0.5, 1.0, 2.0, 5.0, 10.0, 20.0})
-        if ((ymax - ymin) / s <= 10) {
-            step = s;
-            break;
-        }
-    ymin = std::floor(ymin / step) * step, ymax = std::ceil(ymax / step) * step;
-    if (ymax - ymin < step * 2)
-        ymax = ymin + 2 * step;
+    const LinearAxis yAxis = niceAxis(ymin, ymax);
 
     auto toPixel = [&](double s, double p) {
-        const double fx = (std::log10(s) - lx0) / (lx1 - lx0), fy = (p - ymin) / (ymax - ymin);
-        return Point(cvRound(area.x + fx * area.width), cvRound(area.y + (1 - fy) * area.height));
+        const double fx = (std::log10(s) - lx0) / (lx1 - lx0);
+        return Point(cvRound(area.x + fx * area.width), axisRow(area, yAxis, p));
     };
 
-    const Scalar grid(225, 225, 225), minorGrid(242, 242, 242), ink(0, 0, 0), dim(90, 90, 90);
     const double xDecades = lx1 - lx0;
     for (int e = (int)std::floor(lx0); e <= (int)std::ceil(lx1); e++)
         for (int m = 1; m <= 9; m++) {
@@ -507,24 +442,15 @@ Mat plotScene(const std::string& sceneName, const std::vector<Curve>& curves, co
             const bool major = m == 1;
             // Label 2 and 5 as well when few decades are shown, else the axis has one or two labels.
             const bool labelled = major || (xDecades < 2.5 && (m == 2 || m == 5));
-            line(img, Point(x, area.y), Point(x, area.y + area.height), major ? grid : minorGrid, 1);
-            line(img, Point(x, area.y + area.height), Point(x, area.y + area.height + (major ? 7 : 4)), ink,
+            line(img, Point(x, area.y), Point(x, area.y + area.height), major ? kGrid : kMinorGrid, 1);
+            line(img, Point(x, area.y + area.height), Point(x, area.y + area.height + (major ? 7 : 4)), kInk,
                  1);
             if (labelled)
                 putTextCentered(img, secondsLabel(s), Point(x, area.y + area.height + 20), major ? 0.5 : 0.42,
-                                major ? ink : dim);
+                                major ? kInk : kDimInk);
         }
-    for (double p = ymin; p <= ymax + 1e-9; p += step) {
-        const int y = toPixel(std::pow(10.0, lx0), p).y;
-        line(img, Point(area.x, y), Point(area.x + area.width, y), grid, 1);
-        line(img, Point(area.x - 6, y), Point(area.x, y), ink, 1);
-        const std::string t = step < 1 ? format("%.1f", p) : format("%.0f", p);
-        int baseline = 0;
-        const Size sz = getTextSize(t, FONT_HERSHEY_SIMPLEX, 0.5, 1, &baseline);
-        putText(img, t, Point(area.x - 10 - sz.width, y + sz.height / 2), FONT_HERSHEY_SIMPLEX, 0.5, ink, 1,
-                LINE_AA);
-    }
-    rectangle(img, area, ink, 1);
+    drawYAxis(img, area, yAxis);
+    rectangle(img, area, kInk, 1);
 
     // By the registry's order, so that a solver keeps its colour whichever --solvers are chosen.
     const std::vector<String> registry = cacti::Solver::names();
@@ -570,7 +496,7 @@ Mat plotScene(const std::string& sceneName, const std::vector<Curve>& curves, co
                 return (t & box).area() > 0 && t != Rect(p.x - 9, p.y - 9, 19, 19);
             });
             if (inside && free) {
-                putText(img, label, origin, FONT_HERSHEY_SIMPLEX, 0.45, ink, 1, LINE_AA);
+                putText(img, label, origin, FONT_HERSHEY_SIMPLEX, 0.45, kInk, 1, LINE_AA);
                 taken.push_back(box);
                 break;
             }
@@ -578,24 +504,15 @@ Mat plotScene(const std::string& sceneName, const std::vector<Curve>& curves, co
     }
 
     putTextCentered(img, "mean PSNR against time per measurement: " + sceneName,
-                    Point(area.x + area.width / 2, 30), 0.7, ink, 2);
+                    Point(area.x + area.width / 2, 30), 0.7, kInk, 2);
     putTextCentered(img, "time per measurement (log scale)", Point(area.x + area.width / 2, height - 25),
-                    0.55, ink);
-    {
-        const std::string t = "mean PSNR (dB)";
-        int baseline = 0;
-        const Size sz = getTextSize(t, FONT_HERSHEY_SIMPLEX, 0.55, 1, &baseline);
-        Mat label(sz.height + baseline + 4, sz.width + 4, CV_8UC3, Scalar(255, 255, 255));
-        putText(label, t, Point(2, sz.height + 2), FONT_HERSHEY_SIMPLEX, 0.55, ink, 1, LINE_AA);
-        rotate(label, label, ROTATE_90_COUNTERCLOCKWISE);
-        const int y0 = area.y + area.height / 2 - label.rows / 2;
-        label.copyTo(img(Rect(18, y0, label.cols, label.rows)));
-    }
+                    0.55, kInk);
+    putVerticalLabel(img, "mean PSNR (dB)", area, 18);
 
     // The legend sits beside the plot so that it never hides a curve.
     int y = area.y + 10;
     const int lx = area.x + area.width + 20;
-    putText(img, "solver", Point(lx, y + 5), FONT_HERSHEY_SIMPLEX, 0.55, ink, 1, LINE_AA);
+    putText(img, "solver", Point(lx, y + 5), FONT_HERSHEY_SIMPLEX, 0.55, kInk, 1, LINE_AA);
     y += 28;
     for (const std::string& s : solvers) {
         const bool present =
@@ -604,53 +521,35 @@ Mat plotScene(const std::string& sceneName, const std::vector<Curve>& curves, co
         if (!present)
             continue;
         line(img, Point(lx, y), Point(lx + 34, y), colorOf(s), 3, LINE_AA);
-        putText(img, s, Point(lx + 44, y + 6), FONT_HERSHEY_SIMPLEX, 0.6, ink, 1, LINE_AA);
+        putText(img, s, Point(lx + 44, y + 6), FONT_HERSHEY_SIMPLEX, 0.6, kInk, 1, LINE_AA);
         y += 28;
     }
     y += 16;
     const bool anyIt = std::any_of(rows.begin(), rows.end(), [](const Row& r) { return !r.setting.timed; });
     const bool anyTime = std::any_of(rows.begin(), rows.end(), [](const Row& r) { return r.setting.timed; });
-    putText(img, "marks: table rows", Point(lx, y), FONT_HERSHEY_SIMPLEX, 0.5, ink, 1, LINE_AA);
+    putText(img, "marks: table rows", Point(lx, y), FONT_HERSHEY_SIMPLEX, 0.5, kInk, 1, LINE_AA);
     y += 26;
     if (anyIt) {
         drawMarker(img, Point(lx + 17, y - 4), false, Scalar(200, 200, 200));
-        putText(img, "iteration budget", Point(lx + 44, y + 1), FONT_HERSHEY_SIMPLEX, 0.45, ink, 1, LINE_AA);
+        putText(img, "iteration budget", Point(lx + 44, y + 1), FONT_HERSHEY_SIMPLEX, 0.45, kInk, 1, LINE_AA);
         y += 24;
     }
     if (anyTime) {
         drawMarker(img, Point(lx + 17, y - 4), true, Scalar(200, 200, 200));
-        putText(img, "time budget", Point(lx + 44, y + 1), FONT_HERSHEY_SIMPLEX, 0.45, ink, 1, LINE_AA);
+        putText(img, "time budget", Point(lx + 44, y + 1), FONT_HERSHEY_SIMPLEX, 0.45, kInk, 1, LINE_AA);
         y += 24;
     }
     y += 10;
     // Says why a mark may sit a little right of its curve: the two clocks stop at different points.
     for (const char* note : {"lines: PSNR after each", "iteration (dots) against",
                              "the solver's time so far;", "marks: the whole", "reconstruct() call"}) {
-        putText(img, note, Point(lx, y), FONT_HERSHEY_SIMPLEX, 0.45, dim, 1, LINE_AA);
+        putText(img, note, Point(lx, y), FONT_HERSHEY_SIMPLEX, 0.45, kDimInk, 1, LINE_AA);
         y += 18;
     }
     return img;
 }
 
 // ---- output files --------------------------------------------------------------------------------
-
-std::string csvField(const std::string& s)
-{
-    if (s.find_first_of(",\"\n") == std::string::npos)
-        return s;
-    std::string q = "\"";
-    for (char c : s)
-        q += c == '"' ? std::string("\"\"") : std::string(1, c);
-    return q + "\"";
-}
-
-std::ofstream openFile(const std::string& path)
-{
-    std::ofstream f(path);
-    if (!f)
-        CV_Error_(Error::StsError, ("cannot write '%s'", path.c_str()));
-    return f;
-}
 
 void writeResults(const std::string& dir, const std::vector<Row>& rows,
                   const std::vector<std::pair<std::string, Curve>>& curves, int threads, int repeats)
@@ -762,9 +661,7 @@ int main(int argc, char** argv)
         Mat plot;
         vconcat(panels, plot);
         // The highest level halves the file (262 to 127 kB on drop40); the plot is written once.
-        const std::string plotPath = o.out + "/psnr_vs_time.png";
-        if (!imwrite(plotPath, plot, {IMWRITE_PNG_COMPRESSION, 9}))
-            CV_Error_(Error::StsError, ("cannot write '%s'", plotPath.c_str()));
+        writePlot(o.out + "/psnr_vs_time.png", plot);
         std::printf("wrote %s/results.csv, %s/results.md, %s/trajectories.csv and %s/psnr_vs_time.png\n",
                     o.out.c_str(), o.out.c_str(), o.out.c_str(), o.out.c_str());
         std::fflush(stdout);
