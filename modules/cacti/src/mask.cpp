@@ -184,6 +184,27 @@ Mask Mask::fromPatterns(InputArrayOfArrays patterns, double scale)
     return asShiftedIfTranslated(m);
 }
 
+Mask Mask::withFiducials(int spacing, int arm) const
+{
+    CV_Check(frames_, !empty(), "cannot add fiducials to an empty mask");
+    CV_CheckGE(spacing, 4, "fiducial spacing must be at least 4 rows");
+    CV_Check(arm, arm >= 0 && 2 * arm + 1 < spacing, "the fiducial cross arm must be >= 0 and shorter than the spacing");
+    Mask marked = *this;
+    marked.data_ = data_.clone();
+    // A stack holds T patterns of H rows one above the other; mark each the same way.
+    const int rows = size().height, planes = shifted_ ? 1 : frames_;
+    const int cols = marked.data_.cols;
+    for (int p = 0; p < planes; p++) {
+        Mat plane = marked.data_.rowRange(p * rows, (p + 1) * rows);
+        for (int r = spacing / 2; r < rows; r += spacing) {
+            plane.row(r).setTo(1.f);
+            for (int c = spacing / 2; c < cols; c += spacing)
+                plane(Range(std::max(0, r - arm), std::min(rows, r + arm + 1)), Range(c, c + 1)).setTo(1.f);
+        }
+    }
+    return marked;
+}
+
 Mask Mask::fromNativePattern(InputArray native, int frames, double scale)
 {
     CV_CheckGE(frames, 1, "the number of sub-frames T must be at least 1");

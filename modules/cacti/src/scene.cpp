@@ -47,6 +47,12 @@ Mat readFloat(const String& filename, const char* what, Size expected)
     return f;
 }
 
+bool isBinary(const Mask& mask)
+{
+    const Mat data = mask.data();
+    return countNonZero((data != 0) & (data != 1)) == 0;
+}
+
 }  // namespace
 
 Scene::Scene() : peak(255.0) {}
@@ -113,6 +119,16 @@ Scene Scene::load(const String& directory)
         CV_Error_(Error::StsBadSize,
                   ("the masks of '%s' are %dx%d, but the manifest says %dx%d", directory.c_str(),
                    s.mask.size().width, s.mask.size().height, cols, rows));
+    // Per-measurement masks are optional: only a capture whose masks change between exposures has them.
+    const String measurementMaskPattern =
+        root["measurement_mask_pattern"].empty() ? String() : (String)root["measurement_mask_pattern"];
+    for (int k = 0; !measurementMaskPattern.empty() && k < measurements; k++) {
+        std::vector<Mat> patterns;
+        for (int t = 0; t < T; t++)
+            patterns.push_back(readFloat(
+                joinPath(directory, detail::formatIndexed(measurementMaskPattern, k * T + t)), "mask", size));
+        s.measurementMasks.push_back(Mask::fromPatterns(patterns, maskScale));
+    }
     const String measPattern = requiredKey<String>(root, "meas_pattern", manifest);
     for (int k = 0; k < measurements; k++)
         s.coded.push_back(
@@ -132,6 +148,13 @@ Scene Scene::load(const String& directory)
 void Scene::save(const String& directory) const
 {
     CV_Check(coded.size(), !empty(), "cannot save an empty scene");
+    CV_Check(measurementMasks.size(), measurementMasks.empty() || (int)measurementMasks.size() == measurements(),
+             "a scene needs no measurement masks or one per measurement");
+    // Binary masks fit 8 bits exactly; measured or simulated ones keep 16 bits of transmission.
+    bool binary = isBinary(mask);
+    for (const Mask& m : measurementMasks)
+        binary = binary && isBinary(m);
+    const double maskScale = binary ? 255.0 : 65535.0;
     utils::fs::createDirectories(directory);
     const int T = framesPerMeasurement();
     {
@@ -148,9 +171,21 @@ void Scene::save(const String& directory) const
                << "orig_%03d.png";
         fs << "meas_pattern"
            << "meas_%02d.png";
-        fs << "mask_scale" << 255.0 << "peak" << peak;
+        if (!measurementMasks.empty())
+            fs << "measurement_mask_pattern"
+               << "meas_mask_%04d.png";
+        fs << "mask_scale" << maskScale << "peak" << peak;
     }
-    mask.saveImages(joinPath(directory, "mask_%02d.png"), 255.0);
+    mask.saveImages(joinPath(directory, "mask_%02d.png"), maskScale);
+    for (size_t k = 0; k < measurementMasks.size(); k++) {
+        CV_Check(k, measurementMasks[k].size() == size() && measurementMasks[k].frames() == T,
+                 "every measurement mask must have the scene's size and T");
+        for (int t = 0; t < T; t++) {
+            Mat out;
+            measurementMasks[k].pattern(t).convertTo(out, CV_16U, maskScale);
+            detail::writeImage(joinPath(directory, format("meas_mask_%04d.png", (int)k * T + t)), out);
+        }
+    }
     const int frameDepth = peak <= 255 ? CV_8U : CV_16U;  // 16-bit for e.g. a 12-bit sensor
     for (size_t i = 0; i < frames.size(); i++) {
         Mat out;
@@ -183,6 +218,12 @@ int Scene::framesPerMeasurement() const
 Size Scene::size() const
 {
     return mask.size();
+}
+
+Mask Scene::maskOf(int k) const
+{
+    CV_Check(k, k >= 0 && k < measurements(), "measurement index out of range");
+    return measurementMasks.empty() ? mask : measurementMasks[k];
 }
 
 Mat Scene::measurement(int k) const

@@ -13,10 +13,12 @@
 #include <opencv2/cacti/denoiser.hpp>
 #include <opencv2/cacti/fista.hpp>
 #include <opencv2/cacti/mask.hpp>
+#include <opencv2/cacti/mask_projection.hpp>
 #include <opencv2/cacti/omp.hpp>
 #include <opencv2/cacti/quality.hpp>
 #include <opencv2/cacti/scene.hpp>
 #include <opencv2/cacti/sensing.hpp>
+#include <opencv2/cacti/simulation.hpp>
 #include <opencv2/cacti/solver.hpp>
 #include <opencv2/cacti/synthetic.hpp>
 

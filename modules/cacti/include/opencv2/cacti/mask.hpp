@@ -66,6 +66,18 @@ public:
     the mask is stored in the shifted layout (isShifted() is then true). */
     CV_WRAP static Mask fromPatterns(InputArrayOfArrays patterns, double scale = 1.0);
 
+    /** @brief This design with fiducial marks printed on it, for locating the mask on the sensor.
+
+    Every @p spacing rows (rows r with r mod spacing = spacing/2) one row is fully open: a line that a
+    capture of a white scene shows, whose centre is found to sub-pixel precision across its blur. On
+    each line, every @p spacing columns (native columns for a shifted mask), a vertical open bar of
+    2·@p arm + 1 rows crosses it, which fixes the position along the line too. Open rows still
+    carry scene light (the sum of the sub-frames), so the marks cost little reconstruction quality.
+    @param spacing rows (and columns) between marks, at least 4.
+    @param arm half the height of a cross's vertical bar, in rows; 0 gives lines only.
+    */
+    CV_WRAP Mask withFiducials(int spacing, int arm = 2) const;
+
     //! A shifted mask from its native H×(W+T-1) pattern (float 0..1, or integer divided by @p scale).
     CV_WRAP static Mask fromNativePattern(InputArray native, int frames, double scale = 1.0);
 

@@ -49,6 +49,8 @@ public:
 
     //! Coded image k, CV_32F.
     CV_WRAP Mat measurement(int k) const;
+    //! The masks that coded measurement k: measurementMasks[k] when there are any, else mask.
+    CV_WRAP Mask maskOf(int k) const;
     //! The T ground-truth frames of measurement k (views).
     CV_WRAP std::vector<Mat> groundTruth(int k) const;
 
@@ -57,6 +59,9 @@ public:
     //! The data range used for PSNR and SSIM.
     CV_PROP_RW double peak;
     CV_PROP_RW Mask mask;
+    /** Empty, or one mask per measurement, for a capture whose masks change from one exposure to the
+    next (the stage's timing jitter); mask is then the nominal one. */
+    CV_PROP_RW std::vector<Mask> measurementMasks;
     //! measurements() coded images, CV_32F.
     CV_PROP_RW std::vector<Mat> coded;
     //! measurements()·T ground-truth frames in time order, CV_32F; empty for a real capture.

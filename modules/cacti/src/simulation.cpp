@@ -1,0 +1,835 @@
+// This file is part of the cacti project.
+// It is subject to the license terms in the LICENSE file found in the top-level directory
+// of this distribution.
+
+#include "precomp.hpp"
+
+#include <mutex>
+
+#include <opencv2/videoio.hpp>
+
+#include "mask_projection.hpp"
+
+namespace cv {
+namespace cacti {
+
+namespace {
+
+// ---- reading a description, with errors that name the key ------------------------------------
+
+const char* const kWhat = "simulation description";
+
+String keyPath(const String& where, const String& key)
+{
+    return where.empty() ? key : where + "." + key;
+}
+
+void checkKeys(const FileNode& map, const String& where, std::initializer_list<const char*> allowed)
+{
+    if (!map.isMap())
+        CV_Error_(Error::StsParseError, ("%s: '%s' must be a map of keys", kWhat, where.c_str()));
+    for (FileNodeIterator it = map.begin(); it != map.end(); ++it) {
+        const String name = (*it).name();
+        if (std::find_if(allowed.begin(), allowed.end(), [&](const char* a) { return name == a; }) == allowed.end()) {
+            String known;
+            for (const char* a : allowed)
+                known += (known.empty() ? "" : ", ") + String(a);
+            CV_Error_(Error::StsParseError, ("%s: unknown key '%s'; '%s' takes %s", kWhat,
+                                             keyPath(where, name).c_str(), where.empty() ? "the top level" : where.c_str(),
+                                             known.empty() ? "no keys" : known.c_str()));
+        }
+    }
+}
+
+double readNumber(const FileNode& map, const char* key, const String& where, double fallback)
+{
+    const FileNode n = map[key];
+    if (n.empty() || n.isNone())
+        return fallback;
+    if (!n.isInt() && !n.isReal())
+        CV_Error_(Error::StsParseError, ("%s: '%s' must be a number", kWhat, keyPath(where, key).c_str()));
+    const double v = (double)n;
+    if (!std::isfinite(v))
+        CV_Error_(Error::StsParseError, ("%s: '%s' must be finite", kWhat, keyPath(where, key).c_str()));
+    return v;
+}
+
+// A number in [lo, hi] (hi may be HUGE_VAL); lo itself is excluded when @p openBelow.
+double readNumber(const FileNode& map, const char* key, const String& where, double fallback, double lo,
+                  double hi, bool openBelow = false)
+{
+    const double v = readNumber(map, key, where, fallback);
+    if (v < lo || v > hi || (openBelow && v == lo)) {
+        const String range = hi == HUGE_VAL ? format(openBelow ? "> %g" : ">= %g", lo)
+                                            : format(openBelow ? "in (%g, %g]" : "in [%g, %g]", lo, hi);
+        CV_Error_(Error::StsOutOfRange,
+                  ("%s: '%s' must be %s, not %g", kWhat, keyPath(where, key).c_str(), range.c_str(), v));
+    }
+    return v;
+}
+
+int readInteger(const FileNode& map, const char* key, const String& where, int fallback, int lo, int hi)
+{
+    const double v = readNumber(map, key, where, fallback, lo, hi);
+    if (v != std::floor(v))
+        CV_Error_(Error::StsParseError, ("%s: '%s' must be an integer, not %g", kWhat, keyPath(where, key).c_str(), v));
+    return (int)v;
+}
+
+String readString(const FileNode& map, const char* key, const String& where, const String& fallback)
+{
+    const FileNode n = map[key];
+    if (n.empty() || n.isNone())
+        return fallback;
+    if (!n.isString())
+        CV_Error_(Error::StsParseError, ("%s: '%s' must be a string", kWhat, keyPath(where, key).c_str()));
+    return (String)n;
+}
+
+// [x, y], or one number for both.
+Point2d readPair(const FileNode& map, const char* key, const String& where, Point2d fallback)
+{
+    const FileNode n = map[key];
+    if (n.empty() || n.isNone())
+        return fallback;
+    if (n.isInt() || n.isReal()) {
+        const double v = readNumber(map, key, where, 0);
+        return Point2d(v, v);
+    }
+    if (!n.isSeq() || n.size() != 2 || !(n[0].isInt() || n[0].isReal()) || !(n[1].isInt() || n[1].isReal()))
+        CV_Error_(Error::StsParseError, ("%s: '%s' must be a number or a pair [x, y]", kWhat, keyPath(where, key).c_str()));
+    const Point2d p((double)n[0], (double)n[1]);
+    if (!std::isfinite(p.x) || !std::isfinite(p.y))
+        CV_Error_(Error::StsParseError, ("%s: '%s' must be finite", kWhat, keyPath(where, key).c_str()));
+    return p;
+}
+
+template <typename T> int indexOf(const std::vector<T>& list, const T& value)
+{
+    const auto it = std::find(list.begin(), list.end(), value);
+    return it == list.end() ? -1 : (int)(it - list.begin());
+}
+
+String joined(const std::vector<String>& names)
+{
+    String s;
+    for (const String& n : names)
+        s += (s.empty() ? "" : ", ") + n;
+    return s;
+}
+
+// ---- randomness --------------------------------------------------------------------------------
+
+uint64 splitmix64(uint64 x)
+{
+    x += 0x9E3779B97F4A7C15ull;
+    x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+    x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+    return x ^ (x >> 31);
+}
+
+// Each exposure and each effect draws from its own stream, so that adding an effect, or simulating
+// the exposures in another order, leaves every other draw as it was.
+enum Stream { STREAM_JITTER = 1, STREAM_SHOT = 2, STREAM_READ = 3 };
+
+RNG streamFor(uint64 seed, int exposure, Stream stream)
+{
+    const uint64 state = splitmix64(seed ^ splitmix64(((uint64)exposure << 8) | (uint64)stream));
+    return RNG(state ? state : 1);  // cv::RNG treats 0 as "use the default state"
+}
+
+// Poisson(mean) draws, written here so that a seed gives the same image on every platform:
+// multiplication of uniforms for small means, Hörmann's transformed rejection (PTRS) above.
+double poisson(double mean, RNG& rng)
+{
+    if (mean <= 0)
+        return 0;
+    if (mean < 10) {
+        const double limit = std::exp(-mean);
+        double product = rng.uniform(0.0, 1.0);
+        int k = 0;
+        while (product > limit) {
+            product *= rng.uniform(0.0, 1.0);
+            k++;
+        }
+        return k;
+    }
+    const double root = std::sqrt(mean), logMean = std::log(mean);
+    const double b = 0.931 + 2.53 * root, a = -0.059 + 0.02483 * b;
+    const double inverseAlpha = 1.1239 + 1.1328 / (b - 3.4), vr = 0.9277 - 3.6224 / (b - 2);
+    for (;;) {
+        const double u = rng.uniform(0.0, 1.0) - 0.5, v = rng.uniform(0.0, 1.0);
+        const double us = 0.5 - std::abs(u);
+        const double k = std::floor((2 * a / us + b) * u + mean + 0.43);
+        if (us >= 0.07 && v <= vr)
+            return k;
+        if (k < 0 || (us < 0.013 && v > us))
+            continue;
+        if (std::log(v) + std::log(inverseAlpha) - std::log(a / (us * us) + b) <=
+            -mean + k * logMean - std::lgamma(k + 1))
+            return k;
+    }
+}
+
+// ---- the description ---------------------------------------------------------------------------
+
+const std::vector<String>& builtinSources()
+{
+    static const std::vector<String> names = syntheticSceneNames();
+    return names;
+}
+
+std::vector<String> sourceTypes()
+{
+    std::vector<String> types = builtinSources();
+    types.push_back("video");
+    types.push_back("scene_folder");
+    return types;
+}
+
+const std::vector<String>& designNames()
+{
+    // In the order of Mask::Design.
+    static const std::vector<String> names = {"slm_random", "slm_normalized", "shifted_random", "shifted_normalized"};
+    return names;
+}
+
+double defaultMotion(const String& source)
+{
+    if (source == "falling_balls")
+        return 60;
+    if (source == "thrown_cards")
+        return 30;
+    if (source == "playing_card")
+        return 15;
+    return 0;
+}
+
+// Listed effects, in the order they act.
+enum Effect {
+    FIDUCIALS,
+    MASK_MISREGISTRATION,
+    MASK_FABRICATION_BLUR,
+    MASK_MOTION_BLUR,
+    STAGE_JITTER,
+    SHOT_NOISE,
+    SATURATION,
+    READ_NOISE,
+    QUANTIZATION,
+    EFFECT_COUNT
+};
+
+const std::vector<String>& effectList()
+{
+    static const std::vector<String> names = {"fiducials",         "mask_misregistration", "mask_fabrication_blur",
+                                              "mask_motion_blur",  "stage_jitter",         "shot_noise",
+                                              "saturation",        "read_noise",           "quantization"};
+    return names;
+}
+
+struct Description
+{
+    String name = "playing_card";
+    String source = "playing_card";
+    Size size = Size(256, 256);
+    bool sizeGiven = true;
+    double motion = 15;  // pixels per exposure, built-in scenes
+    uint64 sourceSeed = 1;
+    String path;
+    int firstFrame = 0;
+
+    int exposures = 4;
+    int T = 10;
+    double exposureMs = 13.456;
+    double peak = 255;
+
+    String design = "shifted_normalized";
+    int open = 4;
+    double threshold = 0;
+    uint64 maskSeed = 7;
+    int areaSamples = 4;
+
+    double pixelPitchUm = 4.5;
+    int bitDepth = 12;
+    double fullWellE = 10000;
+    double signalE = 10000;  // collected in one exposure by an always-open pixel that sees `peak`
+
+    uint64 seed = 1;
+
+    bool on[EFFECT_COUNT] = {};
+    int fiducialSpacing = 32, fiducialArm = 2;
+    double rotationDeg = 0.2;
+    Point2d shiftUm = Point2d(2.0, -1.0);
+    Point2d magnification = Point2d(1.004, 0.997);
+    double fabricationSigmaUm = 1.0;
+    int motionSamples = 8;
+    double jitterSigmaUs = 30;
+    double readSigmaE = 3;
+
+    bool any(std::initializer_list<Effect> effects) const
+    {
+        for (Effect e : effects)
+            if (on[e])
+                return true;
+        return false;
+    }
+    bool projectsMask() const
+    {
+        return any({MASK_MISREGISTRATION, MASK_FABRICATION_BLUR, MASK_MOTION_BLUR, STAGE_JITTER});
+    }
+    bool touchesSignal() const { return any({SHOT_NOISE, SATURATION, READ_NOISE, QUANTIZATION}); }
+    bool builtin() const { return indexOf(builtinSources(), source) >= 0; }
+};
+
+uint64 readSeed(const FileNode& map, const char* key, const String& where, uint64 fallback)
+{
+    return (uint64)readNumber(map, key, where, (double)fallback, 0, 9007199254740992.0);  // 2^53
+}
+
+void readEffect(Description& d, const FileNode& item, int index)
+{
+    const String where = format("effects[%d]", index);
+    String type;
+    if (item.isString())
+        type = (String)item;
+    else if (item.isMap())
+        type = readString(item, "type", where, "");
+    else
+        CV_Error_(Error::StsParseError,
+                  ("%s: '%s' must be an effect name or a map with a 'type'", kWhat, where.c_str()));
+    const int e = indexOf(effectList(), type);
+    if (e < 0)
+        CV_Error_(Error::StsParseError, ("%s: unknown effect '%s' in '%s.type'; the effects are %s", kWhat,
+                                         type.c_str(), where.c_str(), joined(effectList()).c_str()));
+    if (d.on[e])
+        CV_Error_(Error::StsParseError, ("%s: effect '%s' is listed twice (again in '%s')", kWhat, type.c_str(), where.c_str()));
+    d.on[e] = true;
+    const FileNode p = item.isMap() ? item : FileNode();
+    auto keys = [&](std::initializer_list<const char*> allowed) {
+        if (item.isMap())
+            checkKeys(item, where, allowed);
+    };
+    switch (e) {
+    case FIDUCIALS:
+        keys({"type", "every_rows", "arm"});
+        d.fiducialSpacing = readInteger(p, "every_rows", where, d.fiducialSpacing, 4, 1 << 20);
+        d.fiducialArm = readInteger(p, "arm", where, std::min(d.fiducialArm, (d.fiducialSpacing - 2) / 2), 0,
+                                    (d.fiducialSpacing - 2) / 2);
+        break;
+    case MASK_MISREGISTRATION:
+        keys({"type", "rotation_deg", "shift_um", "magnification"});
+        d.rotationDeg = readNumber(p, "rotation_deg", where, d.rotationDeg, -45, 45);
+        d.shiftUm = readPair(p, "shift_um", where, d.shiftUm);
+        d.magnification = readPair(p, "magnification", where, d.magnification);
+        if (d.magnification.x < 0.5 || d.magnification.x > 2 || d.magnification.y < 0.5 || d.magnification.y > 2)
+            CV_Error_(Error::StsOutOfRange, ("%s: '%s.magnification' must be in [0.5, 2], not [%g, %g]", kWhat,
+                                             where.c_str(), d.magnification.x, d.magnification.y));
+        break;
+    case MASK_FABRICATION_BLUR:
+        keys({"type", "sigma_um"});
+        d.fabricationSigmaUm = readNumber(p, "sigma_um", where, d.fabricationSigmaUm, 0, 1e3);
+        break;
+    case MASK_MOTION_BLUR:
+        keys({"type", "samples_per_subframe"});
+        d.motionSamples = readInteger(p, "samples_per_subframe", where, d.motionSamples, 1, 64);
+        break;
+    case STAGE_JITTER:
+        keys({"type", "sigma_us"});
+        d.jitterSigmaUs = readNumber(p, "sigma_us", where, d.jitterSigmaUs, 0, HUGE_VAL);
+        break;
+    case READ_NOISE:
+        keys({"type", "sigma_e"});
+        d.readSigmaE = readNumber(p, "sigma_e", where, d.readSigmaE, 0, HUGE_VAL);
+        break;
+    default:  // shot_noise, saturation and quantization take their parameters from `sensor`
+        keys({"type"});
+    }
+}
+
+Description parseDescription(const FileNode& root)
+{
+    Description d;
+    if (root.empty() || root.isNone())
+        return d;  // an empty description is the default one
+    checkKeys(root, "", {"name", "source", "measurements", "frames_per_exposure", "exposure_ms", "peak", "mask",
+                         "sensor", "seed", "effects"});
+    const FileNode source = root["source"];
+    if (!source.empty()) {
+        checkKeys(source, "source", {"type", "width", "height", "motion_px", "seed", "path", "first_frame"});
+        d.source = readString(source, "type", "source", d.source);
+        if (indexOf(sourceTypes(), d.source) < 0)
+            CV_Error_(Error::StsParseError, ("%s: unknown 'source.type' '%s'; the sources are %s", kWhat,
+                                             d.source.c_str(), joined(sourceTypes()).c_str()));
+        d.sizeGiven = d.builtin() || (!source["width"].empty() && !source["height"].empty());
+        if (!d.builtin() && (source["width"].empty() != source["height"].empty()))
+            CV_Error_(Error::StsParseError, ("%s: give both 'source.width' and 'source.height', or neither", kWhat));
+        d.size.width = readInteger(source, "width", "source", d.size.width, d.builtin() ? 32 : 1, 1 << 15);
+        d.size.height = readInteger(source, "height", "source", d.size.height, d.builtin() ? 32 : 1, 1 << 15);
+        d.motion = readNumber(source, "motion_px", "source", defaultMotion(d.source), 0, 1e4);
+        d.sourceSeed = readSeed(source, "seed", "source", d.sourceSeed);
+        d.path = readString(source, "path", "source", "");
+        d.firstFrame = readInteger(source, "first_frame", "source", 0, 0, 1 << 30);
+        if (!d.builtin() && d.path.empty())
+            CV_Error_(Error::StsParseError, ("%s: a '%s' source needs 'source.path'", kWhat, d.source.c_str()));
+    }
+    d.name = readString(root, "name", "", d.source);
+    d.exposures = readInteger(root, "measurements", "", d.exposures, 1, 1 << 20);
+    d.T = readInteger(root, "frames_per_exposure", "", d.T, 1, 1024);
+    d.exposureMs = readNumber(root, "exposure_ms", "", d.exposureMs, 0, HUGE_VAL, true);
+    d.peak = readNumber(root, "peak", "", d.peak, 0, HUGE_VAL, true);
+
+    d.open = std::max(1, (int)std::lround(0.4 * d.T));
+    const FileNode mask = root["mask"];
+    if (!mask.empty()) {
+        checkKeys(mask, "mask", {"design", "open", "threshold", "seed", "area_samples"});
+        d.design = readString(mask, "design", "mask", d.design);
+        if (indexOf(designNames(), d.design) < 0)
+            CV_Error_(Error::StsParseError, ("%s: unknown 'mask.design' '%s'; the designs are %s", kWhat,
+                                             d.design.c_str(), joined(designNames()).c_str()));
+        d.open = readInteger(mask, "open", "mask", d.open, 1, d.T);
+        d.threshold = readNumber(mask, "threshold", "mask", d.threshold, -10, 10);
+        d.maskSeed = readSeed(mask, "seed", "mask", d.maskSeed);
+        d.areaSamples = readInteger(mask, "area_samples", "mask", d.areaSamples, 1, 16);
+    }
+    const FileNode sensor = root["sensor"];
+    if (!sensor.empty()) {
+        checkKeys(sensor, "sensor", {"pixel_pitch_um", "bit_depth", "full_well_e", "signal_e"});
+        d.pixelPitchUm = readNumber(sensor, "pixel_pitch_um", "sensor", d.pixelPitchUm, 0, 1e3, true);
+        d.bitDepth = readInteger(sensor, "bit_depth", "sensor", d.bitDepth, 1, 24);
+        d.fullWellE = readNumber(sensor, "full_well_e", "sensor", d.fullWellE, 0, 1e9, true);
+    }
+    d.signalE = readNumber(sensor, "signal_e", "sensor", d.fullWellE, 0, 1e12, true);
+    d.seed = readSeed(root, "seed", "", d.seed);
+
+    const FileNode effects = root["effects"];
+    if (!effects.empty() && !effects.isNone()) {
+        if (!effects.isSeq())
+            CV_Error_(Error::StsParseError, ("%s: 'effects' must be a list", kWhat));
+        for (int i = 0; i < (int)effects.size(); i++)
+            readEffect(d, effects[i], i);
+    }
+    if (d.on[MASK_MOTION_BLUR] && d.design.compare(0, 3, "slm") == 0)
+        CV_Error_(Error::StsParseError, ("%s: effect 'mask_motion_blur' needs a translating mask, but 'mask.design' "
+                                         "is '%s', an SLM, which switches patterns without moving",
+                                         kWhat, d.design.c_str()));
+    return d;
+}
+
+// FileStorage has no 64-bit integers: seeds that fit are written as int, the rest as exact doubles.
+void writeSeed(FileStorage& fs, const char* key, uint64 seed)
+{
+    fs << key;
+    if (seed <= (uint64)std::numeric_limits<int>::max())
+        fs << (int)seed;
+    else
+        fs << (double)seed;
+}
+
+void writeDescription(FileStorage& fs, const Description& d)
+{
+    fs << "name" << d.name;
+    fs << "source"
+       << "{"
+       << "type" << d.source;
+    if (d.sizeGiven)
+        fs << "width" << d.size.width << "height" << d.size.height;
+    if (d.builtin())
+        {
+        fs << "motion_px" << d.motion;
+        writeSeed(fs, "seed", d.sourceSeed);
+    }
+    else
+        fs << "path" << d.path << "first_frame" << d.firstFrame;
+    fs << "}";
+    fs << "measurements" << d.exposures << "frames_per_exposure" << d.T << "exposure_ms" << d.exposureMs
+       << "peak" << d.peak;
+    fs << "mask"
+       << "{"
+       << "design" << d.design << "open" << d.open << "threshold" << d.threshold;
+    writeSeed(fs, "seed", d.maskSeed);
+    fs << "area_samples" << d.areaSamples << "}";
+    fs << "sensor"
+       << "{"
+       << "pixel_pitch_um" << d.pixelPitchUm << "bit_depth" << d.bitDepth << "full_well_e" << d.fullWellE
+       << "signal_e" << d.signalE << "}";
+    writeSeed(fs, "seed", d.seed);
+    fs << "effects"
+       << "[";
+    for (int e = 0; e < EFFECT_COUNT; e++) {
+        if (!d.on[e])
+            continue;
+        fs << "{"
+           << "type" << effectList()[e];
+        switch (e) {
+        case FIDUCIALS: fs << "every_rows" << d.fiducialSpacing << "arm" << d.fiducialArm; break;
+        case MASK_MISREGISTRATION:
+            fs << "rotation_deg" << d.rotationDeg << "shift_um" << std::vector<double>{d.shiftUm.x, d.shiftUm.y}
+               << "magnification" << std::vector<double>{d.magnification.x, d.magnification.y};
+            break;
+        case MASK_FABRICATION_BLUR: fs << "sigma_um" << d.fabricationSigmaUm; break;
+        case MASK_MOTION_BLUR: fs << "samples_per_subframe" << d.motionSamples; break;
+        case STAGE_JITTER: fs << "sigma_us" << d.jitterSigmaUs; break;
+        case READ_NOISE: fs << "sigma_e" << d.readSigmaE; break;
+        default: break;
+        }
+        fs << "}";
+    }
+    fs << "]";
+}
+
+}  // namespace
+
+// ---- the simulation ----------------------------------------------------------------------------
+
+struct Simulation::Impl
+{
+    explicit Impl(const Description& description) : d(description) {}
+
+    Description d;
+
+    // Derived lazily, once; copies of a Simulation share them, so they are guarded.
+    std::mutex lock;
+    Size sourceSize;
+    std::vector<Mat> folderFrames;  // a scene_folder source, read once for its size
+    Mask ideal;
+    Mask printed;  // the whole printed design, larger than the sensor
+    Point origin;  // the printed cell under sensor pixel (0,0) in sub-frame 0
+    Ptr<detail::MaskRenderer> renderer;
+    Mask steadySeen;  // what the sensor sees without jitter
+
+    Size size()
+    {
+        std::lock_guard<std::mutex> guard(lock);
+        return sizeLocked();
+    }
+
+    Size sizeLocked()
+    {
+        if (d.sizeGiven)
+            return d.size;
+        if (sourceSize.empty()) {
+            if (d.source == "video") {
+                VideoCapture capture(d.path);
+                Mat first;
+                if (!capture.isOpened() || !capture.read(first) || first.empty())
+                    CV_Error_(Error::StsObjectNotFound,
+                              ("simulation source: cannot read a frame from video '%s'", d.path.c_str()));
+                sourceSize = first.size();
+            } else {
+                folderFrames = Scene::load(d.path).frames;
+                if (folderFrames.empty())
+                    CV_Error_(Error::StsBadArg, ("simulation source: scene folder '%s' has no ground-truth frames",
+                                                 d.path.c_str()));
+                sourceSize = folderFrames[0].size();
+            }
+        }
+        return sourceSize;
+    }
+
+    /* The printed mask is larger than the sensor, so that a misregistered or moving mask still
+       covers it; the ideal mask is its part that sits on the sensor when everything is nominal. The
+       design does not depend on which effects are listed, so that switching one on changes only
+       what that effect changes. */
+    void designMasksLocked()
+    {
+        if (!ideal.empty())
+            return;
+        const Size sensor = sizeLocked();
+        const int T = d.T;
+        const int margin = 8 + (int)std::ceil(0.04 * std::max(sensor.width, sensor.height));
+        const int kind = indexOf(designNames(), d.design);
+        const bool random = kind == Mask::SLM_RANDOM || kind == Mask::SHIFTED_RANDOM;
+        printed = Mask::design(kind, sensor + Size(2 * margin, 2 * margin), T, random ? d.threshold : d.open,
+                               d.maskSeed);
+        if (d.on[FIDUCIALS])
+            printed = printed.withFiducials(d.fiducialSpacing, d.fiducialArm);
+        if (printed.isShifted()) {
+            origin = Point(margin + T - 1, margin);
+            ideal = Mask::fromNativePattern(printed.data()(Rect(margin, margin, sensor.width + T - 1, sensor.height)),
+                                            T);
+        } else {
+            origin = Point(margin, margin);
+            std::vector<Mat> patterns;
+            for (int t = 0; t < T; t++)
+                patterns.push_back(printed.pattern(t)(Rect(origin, sensor)));
+            ideal = Mask::fromPatterns(patterns);
+        }
+    }
+
+    Mask idealMask()
+    {
+        std::lock_guard<std::mutex> guard(lock);
+        designMasksLocked();
+        return ideal;
+    }
+
+    StageMotion motionFor(int exposure) const
+    {
+        StageMotion motion;
+        motion.continuous = d.on[MASK_MOTION_BLUR];
+        motion.samplesPerSubframe = d.motionSamples;
+        if (exposure >= 0 && d.on[STAGE_JITTER]) {
+            const double subframeUs = d.exposureMs * 1e3 / d.T;
+            RNG rng = streamFor(d.seed, exposure, STREAM_JITTER);
+            for (int k = 0; k <= d.T; k++)
+                motion.triggerDelays.push_back(rng.gaussian(d.jitterSigmaUs / subframeUs));
+        }
+        return motion;
+    }
+
+    // exposure < 0: the masks without jitter.
+    Mask seenMask(int exposure)
+    {
+        std::lock_guard<std::mutex> guard(lock);
+        designMasksLocked();
+        if (!d.projectsMask())
+            return ideal;
+        if (!renderer) {
+            MaskGeometry geometry;
+            if (d.on[MASK_MISREGISTRATION]) {
+                geometry.rotation = d.rotationDeg;
+                geometry.shift = d.shiftUm / d.pixelPitchUm;
+                geometry.magnification = d.magnification;
+            }
+            const double blur = d.on[MASK_FABRICATION_BLUR] ? d.fabricationSigmaUm / d.pixelPitchUm : 0.0;
+            renderer = makePtr<detail::MaskRenderer>(printed, sizeLocked(), origin, geometry, blur, d.areaSamples);
+        }
+        if (exposure < 0 || !d.on[STAGE_JITTER]) {
+            if (steadySeen.empty())
+                steadySeen = renderer->expose(motionFor(-1));
+            return steadySeen;
+        }
+        return renderer->expose(motionFor(exposure));
+    }
+
+    void renderFrames(std::vector<Mat>& frames)
+    {
+        std::lock_guard<std::mutex> guard(lock);
+        const int count = d.exposures * d.T;
+        const Size size = sizeLocked();
+        if (d.builtin()) {
+            renderSyntheticScene(d.source, size, count, d.T, d.motion, d.sourceSeed, frames);
+            return;
+        }
+        frames.clear();
+        if (d.source == "video") {
+            // Any video or image sequence (a printf pattern such as frame_%04d.png) VideoCapture opens.
+            VideoCapture capture(d.path);
+            if (!capture.isOpened())
+                CV_Error_(Error::StsObjectNotFound, ("simulation source: cannot open video '%s'", d.path.c_str()));
+            Mat frame;
+            for (int i = 0; i < d.firstFrame + count; i++) {
+                if (!capture.read(frame) || frame.empty())
+                    CV_Error_(Error::StsOutOfRange,
+                              ("simulation source: video '%s' has %d frames, but frames %d..%d are needed "
+                               "(source.first_frame + measurements x frames_per_exposure)",
+                               d.path.c_str(), i, d.firstFrame, d.firstFrame + count - 1));
+                if (i >= d.firstFrame)
+                    frames.push_back(toGrayFloat(frame, size));
+            }
+            return;
+        }
+        if ((int)folderFrames.size() < d.firstFrame + count)  // sizeLocked() read them unless a size was given
+            folderFrames = Scene::load(d.path).frames;
+        if ((int)folderFrames.size() < d.firstFrame + count)
+            CV_Error_(Error::StsOutOfRange, ("simulation source: scene folder '%s' has %d ground-truth frames, but "
+                                             "frames %d..%d are needed",
+                                             d.path.c_str(), (int)folderFrames.size(), d.firstFrame,
+                                             d.firstFrame + count - 1));
+        for (int i = 0; i < count; i++)
+            frames.push_back(toGrayFloat(folderFrames[d.firstFrame + i], size));
+    }
+
+    static Mat toGrayFloat(const Mat& frame, Size size)
+    {
+        Mat gray = frame;
+        if (frame.channels() == 3)
+            cvtColor(frame, gray, COLOR_BGR2GRAY);
+        else if (frame.channels() == 4)
+            cvtColor(frame, gray, COLOR_BGRA2GRAY);
+        Mat f;
+        gray.convertTo(f, CV_32F);
+        if (f.size() != size)
+            resize(f, f, size, 0, 0, INTER_AREA);
+        return f;
+    }
+
+    /* The sensor, in electrons: photons arrive as a Poisson process, the well holds at most
+       full_well_e, the readout adds Gaussian noise, and the ADC maps the full well onto 2^bits codes.
+       Only what is listed is computed; with nothing listed the coded image is left untouched. */
+    void code(const std::vector<Mat>& frames, const Mask& seen, int exposure, Mat& coded) const
+    {
+        CV_CheckEQ((int)frames.size(), d.T, "capture() codes exactly T = frames_per_exposure frames");
+        std::vector<Mat> input = frames;
+        for (Mat& f : input)
+            if (f.depth() != CV_32F)
+                f.convertTo(f, CV_32F);
+        sense(input, seen, coded);
+        applySensor(coded, exposure);
+    }
+
+    void applySensor(Mat& coded, int exposure) const
+    {
+        if (!d.touchesSignal())
+            return;
+        const double electronsPerUnit = d.signalE / (d.T * d.peak);
+        const double codes = std::ldexp(1.0, d.bitDepth) - 1;
+        const double lsb = d.fullWellE / codes;
+        RNG shot = streamFor(d.seed, exposure, STREAM_SHOT);
+        RNG read = streamFor(d.seed, exposure, STREAM_READ);
+        for (int r = 0; r < coded.rows; r++) {
+            float* row = coded.ptr<float>(r);
+            for (int c = 0; c < coded.cols; c++) {
+                double e = row[c] * electronsPerUnit;
+                if (d.on[SHOT_NOISE])
+                    e = poisson(e, shot);
+                if (d.on[SATURATION])
+                    e = std::min(e, d.fullWellE);
+                if (d.on[READ_NOISE])
+                    e += read.gaussian(d.readSigmaE);
+                if (d.on[QUANTIZATION])
+                    e = std::min(std::max(std::round(e / lsb), 0.0), codes) * lsb;
+                row[c] = (float)(e / electronsPerUnit);
+            }
+        }
+    }
+};
+
+Simulation::Simulation() : impl_(makePtr<Impl>(Description())) {}
+
+Simulation Simulation::load(const String& filename)
+{
+    FileStorage fs;
+    try {
+        fs.open(filename, FileStorage::READ);
+    } catch (const cv::Exception& e) {
+        CV_Error_(Error::StsParseError, ("cannot parse simulation description '%s': %s", filename.c_str(), e.err.c_str()));
+    }
+    if (!fs.isOpened())
+        CV_Error_(Error::StsObjectNotFound, ("cannot open simulation description '%s'", filename.c_str()));
+    Simulation s;
+    s.read(fs.root());
+    return s;
+}
+
+Simulation Simulation::parse(const String& description)
+{
+    // FileStorage tells YAML from XML and JSON by the first characters; plain YAML has no header.
+    const bool headed = !description.empty() && (description[0] == '%' || description[0] == '<' || description[0] == '{');
+    FileStorage fs;
+    try {
+        fs.open(headed ? description : "%YAML:1.0\n---\n" + description, FileStorage::READ | FileStorage::MEMORY);
+    } catch (const cv::Exception& e) {
+        CV_Error_(Error::StsParseError, ("cannot parse the simulation description: %s", e.err.c_str()));
+    }
+    Simulation s;
+    s.read(fs.root());
+    return s;
+}
+
+void Simulation::read(const FileNode& node)
+{
+    impl_ = makePtr<Impl>(parseDescription(node));
+}
+
+void Simulation::write(FileStorage& fs) const
+{
+    writeDescription(fs, impl_->d);
+}
+
+void write(FileStorage& fs, const String& name, const Simulation& simulation)
+{
+    fs << name << "{";
+    simulation.write(fs);
+    fs << "}";
+}
+
+std::vector<String> Simulation::effectNames()
+{
+    return effectList();
+}
+
+std::vector<String> Simulation::effects() const
+{
+    std::vector<String> listed;
+    for (int e = 0; e < EFFECT_COUNT; e++)
+        if (impl_->d.on[e])
+            listed.push_back(effectList()[e]);
+    return listed;
+}
+
+String Simulation::name() const
+{
+    return impl_->d.name;
+}
+Size Simulation::size() const
+{
+    return impl_->size();
+}
+int Simulation::framesPerExposure() const
+{
+    return impl_->d.T;
+}
+int Simulation::exposures() const
+{
+    return impl_->d.exposures;
+}
+double Simulation::peak() const
+{
+    return impl_->d.peak;
+}
+
+Mask Simulation::idealMask() const
+{
+    return impl_->idealMask();
+}
+
+Mask Simulation::seenMask(int exposure) const
+{
+    CV_CheckGE(exposure, 0, "the exposure index must be >= 0");
+    return impl_->seenMask(exposure);
+}
+
+void Simulation::renderFrames(OutputArrayOfArrays frames) const
+{
+    CV_Check(frames.kind(), frames.isMatVector(), "frames are rendered into a std::vector<cv::Mat>");
+    impl_->renderFrames(*static_cast<std::vector<Mat>*>(frames.getObj()));
+}
+
+void Simulation::capture(InputArrayOfArrays frames, int exposure, OutputArray coded) const
+{
+    CV_CheckGE(exposure, 0, "the exposure index must be >= 0");
+    std::vector<Mat> input;
+    frames.getMatVector(input);
+    Mat y;
+    impl_->code(input, impl_->seenMask(exposure), exposure, y);
+    coded.assign(y);
+}
+
+Scene Simulation::run() const
+{
+    std::vector<Mat> frames;
+    renderFrames(frames);
+    const int T = impl_->d.T;
+    Scene scene;
+    scene.name = impl_->d.name;
+    const std::vector<String> listed = effects();
+    scene.source = "simulated by cv::cacti::Simulation (" + impl_->d.source + "; effects: " +
+                   (listed.empty() ? String("none") : joined(listed)) + ")";
+    scene.peak = impl_->d.peak;
+    scene.frames = frames;
+    scene.mask = impl_->seenMask(-1);
+    for (int k = 0; k < impl_->d.exposures; k++) {
+        Mat coded;
+        const std::vector<Mat> group(frames.begin() + k * T, frames.begin() + (k + 1) * T);
+        const Mask seen = impl_->d.on[STAGE_JITTER] ? impl_->seenMask(k) : scene.mask;
+        impl_->code(group, seen, k, coded);
+        scene.coded.push_back(coded);
+        if (impl_->d.on[STAGE_JITTER])
+            scene.measurementMasks.push_back(seen);
+    }
+    return scene;
+}
+
+}  // namespace cacti
+}  // namespace cv
