@@ -18,6 +18,7 @@
 
 #include <opencv2/cacti.hpp>
 #include <opencv2/core.hpp>
+#include <opencv2/core/utils/filesystem.hpp>
 #include <opencv2/imgproc.hpp>
 
 namespace opencv_test {
@@ -40,6 +41,14 @@ inline ::testing::AssertionResult throwsWith(const std::function<void()>& f, con
         return ::testing::AssertionFailure() << "threw a non-cv exception: " << e.what();
     }
     return ::testing::AssertionFailure() << "did not throw (expected a message with '" << needle << "')";
+}
+
+//! An empty directory @p name under the working directory (ctest runs each test in the build tree).
+inline std::string scratchDir(const std::string& name)
+{
+    const std::string dir = utils::fs::join(utils::fs::getcwd(), name);
+    utils::fs::remove_all(dir);
+    return dir;
 }
 
 //! T random frames in 0..255, CV_32F.

@@ -13,13 +13,6 @@
 namespace opencv_test {
 namespace {
 
-std::string scratchDir(const std::string& name)
-{
-    const std::string dir = utils::fs::join(utils::fs::getcwd(), name);
-    utils::fs::remove_all(dir);
-    return dir;
-}
-
 Scene smallScene()
 {
     std::vector<Mat> frames;
