@@ -19,6 +19,8 @@ static const char* const keys =
     "{masks           |      | with --coded: printf pattern of the T mask images, e.g. mask_%02d.png}"
     "{T frames        |      | with --masks: the number of sub-frames T}"
     "{mask-scale      | 255  | with --masks: the pixel value that means fully open}"
+    "{mask            |      | with --scene: assume this mask (Mask YAML, e.g. the ideal_mask.yml cacti_simulate "
+    "writes) instead of the scene's, to measure model mismatch}"
     "{peak            | 255  | data range of the frames (PSNR peak, and the scale of written PNGs)}"
     "{solver          | cls  | reconstruction algorithm; one of the names Solver::names() lists}"
     "{iterations      |      | iteration limit (solver default if not given)}"
@@ -108,8 +110,21 @@ static cacti::Scene loadInput(const CommandLineParser& parser)
     if (parser.has("scene")) {
         if (parser.has("coded") || parser.has("masks"))
             CV_Error(Error::StsBadArg, "give either --scene, or --coded with --masks, not both");
-        return cacti::Scene::load(parser.get<String>("scene"));
+        cacti::Scene scene = cacti::Scene::load(parser.get<String>("scene"));
+        if (parser.has("mask")) {
+            const cacti::Mask assumed = cacti::Mask::load(parser.get<String>("mask"));
+            if (assumed.size() != scene.size() || assumed.frames() != scene.framesPerMeasurement())
+                CV_Error_(Error::StsBadSize, ("--mask '%s' is %dx%d with T = %d, but the scene is %dx%d with T = %d",
+                                              parser.get<String>("mask").c_str(), assumed.size().width,
+                                              assumed.size().height, assumed.frames(), scene.size().width,
+                                              scene.size().height, scene.framesPerMeasurement()));
+            scene.mask = assumed;
+            scene.measurementMasks.clear();
+        }
+        return scene;
     }
+    if (parser.has("mask"))
+        CV_Error(Error::StsBadArg, "--mask goes with --scene; with --coded, give --masks");
     if (!parser.has("coded") || !parser.has("masks") || !parser.has("T"))
         CV_Error(Error::StsBadArg, "give --scene DIR, or --coded FILE --masks PATTERN -T N (see --help)");
     cacti::Scene scene;
@@ -168,7 +183,7 @@ int main(int argc, char** argv)
             std::vector<Mat> frames;
             TickMeter timer;
             timer.start();
-            solver->reconstruct(scene.measurement(k), scene.mask, frames);
+            solver->reconstruct(scene.measurement(k), scene.maskOf(k), frames);
             timer.stop();
             seconds.push_back(timer.getTimeSec());
             const cacti::SolveReport report = solver->getLastReport();

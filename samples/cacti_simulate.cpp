@@ -1,0 +1,176 @@
+// This file is part of the cacti project.
+// It is subject to the license terms in the LICENSE file found in the top-level directory
+// of this distribution.
+
+// Simulates a coded-exposure camera from a scene description (doc/simulation.md) and writes a
+// scene folder: the ground truth, the masks as the sensor saw them and the coded images, plus the
+// ideal mask a reconstruction would assume, so that model mismatch is one cacti_reconstruct away.
+
+#include <iostream>
+
+#include "sample_utils.hpp"
+
+using namespace cv;
+using namespace cacti_samples;
+
+static const char* const keys =
+    "{help h usage ?  |          | print this help}"
+    "{description d   |          | scene description (OpenCV YAML, see doc/simulation.md); or the quick options below}"
+    "{scene           | playing_card | quick: built-in scene (playing_card falling_balls thrown_cards static)}"
+    "{size            | 256      | quick: frame width and height in pixels}"
+    "{measurements    | 4        | quick: exposures to simulate}"
+    "{T frames        | 10       | quick: sub-frames per exposure}"
+    "{P open          |          | quick: sub-frames each pixel is open (default round(0.4 T))}"
+    "{design          | shifted_normalized | quick: mask design (slm_random slm_normalized shifted_random "
+    "shifted_normalized)}"
+    "{motion          |          | quick: fastest motion per exposure in pixels (default: the scene's)}"
+    "{effects         | none     | quick: comma-separated effects with their default parameters, or none}"
+    "{seed            | 1        | quick: seed of the noise and jitter}"
+    "{out             | cacti_simulation | output scene folder}"
+    "{repeat          | 1        | time the coding this many times and report medians}"
+    "{threads         | -1       | worker threads (cv::setNumThreads; -1 = OpenCV's default)}";
+
+static std::string quickDescription(const CommandLineParser& parser)
+{
+    std::string d = format("name: %s\nsource: { type: %s, width: %d, height: %d",
+                           parser.get<String>("scene").c_str(), parser.get<String>("scene").c_str(),
+                           option<int>(parser, "size"), option<int>(parser, "size"));
+    if (parser.has("motion"))
+        d += format(", motion_px: %g", option<double>(parser, "motion"));
+    d += " }\n";
+    d += format("measurements: %d\nframes_per_exposure: %d\n", option<int>(parser, "measurements"),
+                option<int>(parser, "T"));
+    d += "mask: { design: " + parser.get<String>("design");
+    if (parser.has("P"))
+        d += format(", open: %d", option<int>(parser, "P"));
+    d += " }\n";
+    d += format("seed: %d\n", option<int>(parser, "seed"));
+    const std::string effects = parser.get<String>("effects");
+    if (effects != "none" && !effects.empty())
+        d += "effects: [ " + effects + " ]\n";
+    return d;
+}
+
+template <typename F> static double timed(F f)
+{
+    TickMeter timer;
+    timer.start();
+    f();
+    timer.stop();
+    return timer.getTimeSec();
+}
+
+int main(int argc, char** argv)
+{
+    ArgumentParser arguments(argc, argv, keys);
+    CommandLineParser& parser = *arguments;
+    parser.about("cacti_simulate: simulates a coded-exposure camera and writes a scene folder.\n"
+                 "  cacti_simulate --description scene.yml --out DIR\n"
+                 "  cacti_simulate --scene falling_balls --effects shot_noise,read_noise --out DIR\n"
+                 "Effects: " +
+                 [] {
+                     std::string s;
+                     for (const String& e : cacti::Simulation::effectNames())
+                         s += e + " ";
+                     return s;
+                 }() +
+                 "\nThen: cacti_reconstruct --scene DIR (true masks) or add --mask DIR/ideal_mask.yml "
+                 "(the design, as an uncalibrated camera would assume).");
+    if (parser.has("help")) {
+        parser.printMessage();
+        return 0;
+    }
+    try {
+        const int threads = option<int>(parser, "threads");
+        const int repeat = option<int>(parser, "repeat");
+        CV_Check(repeat, repeat >= 1, "--repeat must be at least 1");
+        if (threads >= 0)
+            setNumThreads(threads);
+        const bool quick = !parser.has("description");
+        // CommandLineParser::has() is true for any key with a default, so look at what was typed.
+        auto typed = [&](const std::string& key) {
+            for (int i = 1; i < argc; i++) {
+                std::string a = argv[i];
+                a = a.substr(0, a.find('='));
+                if (a == "-" + key || a == "--" + key)
+                    return true;
+            }
+            return false;
+        };
+        if (!quick)
+            for (const char* k : {"scene", "size", "measurements", "T", "frames", "P", "open", "design", "motion",
+                                  "effects", "seed"})
+                if (typed(k))
+                    CV_Error_(Error::StsBadArg, ("--%s is a quick option; with --description, set it in the file", k));
+        const cacti::Simulation sim = quick ? cacti::Simulation::parse(quickDescription(parser))
+                                            : cacti::Simulation::load(parser.get<String>("description"));
+        const String outDir = parser.get<String>("out");
+        const std::vector<String> effects = sim.effects();
+        std::string effectText;
+        for (const String& e : effects)
+            effectText += (effectText.empty() ? "" : ", ") + e;
+        const Size size = sim.size();
+        const int K = sim.exposures(), T = sim.framesPerExposure();
+        std::printf("%s: %d exposure(s) of %dx%d, T = %d; effects: %s\n", sim.name().c_str(), K, size.width,
+                    size.height, T, effects.empty() ? "none" : effectText.c_str());
+
+        std::vector<Mat> frames;
+        const double sourceSeconds = timed([&] { sim.renderFrames(frames); });
+        cacti::Mask ideal;
+        std::vector<cacti::Mask> seen(K);
+        const double maskSeconds = timed([&] {
+            ideal = sim.idealMask();
+            for (int k = 0; k < K; k++)
+                seen[k] = sim.seenMask(k);
+        });
+        // The coding, and the bare sensing operator on the same frames and masks, alternately in
+        // the same run, so that both see the same caches and the same machine load.
+        std::vector<Mat> coded(K);
+        std::vector<double> codingTimes, senseTimes;
+        for (int i = 0; i < repeat; i++) {
+            codingTimes.push_back(timed([&] {
+                for (int k = 0; k < K; k++)
+                    sim.capture(std::vector<Mat>(frames.begin() + k * T, frames.begin() + (k + 1) * T), k, coded[k]);
+            }));
+            senseTimes.push_back(timed([&] {
+                Mat y;
+                for (int k = 0; k < K; k++)
+                    cacti::sense(std::vector<Mat>(frames.begin() + k * T, frames.begin() + (k + 1) * T), seen[k], y);
+            }));
+        }
+        const double codingSeconds = median(codingTimes), senseSeconds = median(senseTimes);
+
+        cacti::Scene scene;
+        const double writeSeconds = timed([&] {
+            scene = sim.run();
+            makeDirectory(outDir);
+            scene.save(outDir);
+            ideal.save(outDir + "/ideal_mask.yml");
+            FileStorage fs(outDir + "/description.yml", FileStorage::WRITE);
+            sim.write(fs);
+        });
+        for (int k = 0; k < K; k++) {
+            if (norm(scene.coded[k], coded[k], NORM_INF) != 0)
+                CV_Error(Error::StsInternal, "run() and capture() disagree on a coded image");
+            double maxCoded = 0;
+            minMaxLoc(coded[k], nullptr, &maxCoded);
+            writeImage(format("%s/preview_%02d.png", outDir.c_str(), k), toDisplay(coded[k], std::max(maxCoded, 1e-9)));
+        }
+        double lo, hi;
+        minMaxLoc(scene.mask.data(), &lo, &hi);
+        std::printf("ideal mask: %s, density %.3f; seen mask density %.3f, transmissions %.3f..%.3f%s\n",
+                    ideal.isShifted() ? "shifted" : "stack", ideal.density(), scene.mask.density(), lo, hi,
+                    scene.measurementMasks.empty() ? "" : " (changes every exposure)");
+        std::printf("source: %.1f ms; masks: %.1f ms; coding: %.2f ms (bare sense(): %.2f ms, ratio %.2f); "
+                    "run() + writing: %.1f ms\n",
+                    1e3 * sourceSeconds, 1e3 * maskSeconds, 1e3 * codingSeconds, 1e3 * senseSeconds,
+                    codingSeconds / std::max(senseSeconds, 1e-12), 1e3 * writeSeconds);
+        std::printf("wrote the scene folder %s/ (scene.yml, orig_*, mask_* as seen, meas_*), ideal_mask.yml, "
+                    "description.yml and preview_NN.png\n",
+                    outDir.c_str());
+    } catch (const cv::Exception& e) {
+        std::fprintf(stderr, "cacti_simulate: error: %s\n", e.err.c_str());
+        return 1;
+    }
+    return 0;
+}
