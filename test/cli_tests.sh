@@ -22,7 +22,7 @@ expect_error() {
     local what=$1 needle=$2
     shift 2
     if "$@" >"$work/out" 2>"$work/err"; then fail "$what: exited 0"; fi
-    grep -q -- "$needle" "$work/err" || { cat "$work/err" >&2; fail "$what: stderr lacks '$needle'"; }
+    grep -qF -- "$needle" "$work/err" || { cat "$work/err" >&2; fail "$what: stderr lacks '$needle'"; }
 }
 
 demo_scene() {
@@ -122,6 +122,66 @@ drop40)
     cat "$work/log"
     psnr=$(psnr_of "$work/log")
     at_least "$psnr" 32.5 || fail "drop40 CLS PSNR '$psnr' below 32.5 dB"
+    ;;
+simulate)
+    # Every built-in scene without effects and with each effect alone; each run writes a whole folder.
+    effects=$("$bin/cacti_simulate" --help 2>&1 | sed -n 's/^Effects: //p')
+    [ "$(echo $effects | wc -w)" -eq 9 ] || fail "cacti_simulate --help should list 9 effects, lists '$effects'"
+    quick=(--size 64 --measurements 1 -T 8)
+    for scene in playing_card falling_balls thrown_cards static; do
+        base="$work/$scene-none"
+        "$bin/cacti_simulate" --scene $scene "${quick[@]}" --out "$base" >"$work/log" 2>&1 ||
+            { cat "$work/log" >&2; fail "$scene without effects"; }
+        for f in scene.yml orig_007.png mask_07.png meas_00.png ideal_mask.yml description.yml preview_00.png; do
+            [ -s "$base/$f" ] || fail "$scene: no $f"
+        done
+        grep -q "effects: none" "$work/log" || fail "$scene: the run without effects lists effects"
+        for effect in $effects; do
+            out="$work/$scene-$effect"
+            "$bin/cacti_simulate" --scene $scene "${quick[@]}" --effects $effect --out "$out" >"$work/log" 2>&1 ||
+                { cat "$work/log" >&2; fail "$scene with $effect"; }
+            grep -q "type: $effect" "$out/description.yml" || fail "$scene: description.yml lacks $effect"
+            cmp -s "$base/orig_007.png" "$out/orig_007.png" || fail "$scene: $effect changed the scene itself"
+            # The effect must show in what the sensor recorded or in the masks it saw. Saturation is
+            # the exception: at the default exposure nothing reaches the full well (unit tests
+            # check the clipping).
+            [ "$effect" = saturation ] && continue
+            changed=no
+            for f in meas_00.png mask_0{0..7}.png; do cmp -s "$base/$f" "$out/$f" || changed=yes; done
+            [ $changed = yes ] || fail "$scene: $effect changed neither the coded image nor the masks"
+        done
+    done
+    # The shipped descriptions run as they are.
+    for d in "$(dirname "$0")"/../samples/descriptions/*.yml; do
+        "$bin/cacti_simulate" --description "$d" --out "$work/desc" >"$work/log" 2>&1 ||
+            { cat "$work/log" >&2; fail "description $d"; }
+    done
+    # Model mismatch in one command: the true masks reconstruct better than the ideal design.
+    "$bin/cacti_simulate" --scene playing_card --size 128 --measurements 2 \
+        --effects mask_misregistration,mask_motion_blur --out "$work/mis" >/dev/null || fail "mismatch scene"
+    "$bin/cacti_reconstruct" --scene "$work/mis" >"$work/true.log" 2>&1 || { cat "$work/true.log" >&2; fail "true masks"; }
+    "$bin/cacti_reconstruct" --scene "$work/mis" --mask "$work/mis/ideal_mask.yml" >"$work/ideal.log" 2>&1 ||
+        { cat "$work/ideal.log" >&2; fail "ideal mask"; }
+    true_psnr=$(psnr_of "$work/true.log") ideal_psnr=$(psnr_of "$work/ideal.log")
+    echo "true masks: $true_psnr dB, ideal mask: $ideal_psnr dB"
+    awk -v a="$true_psnr" -v b="$ideal_psnr" 'BEGIN { exit !(a != "" && b != "" && a - b > 0.3) }' ||
+        fail "the true masks ($true_psnr dB) should beat the ideal one ($ideal_psnr dB) by more than 0.3 dB"
+    ;;
+simulate-bad-input)
+    sim="$bin/cacti_simulate"
+    expect_error "unknown effect" "unknown effect 'lens_flare'" "$sim" --effects lens_flare --out "$work/x"
+    printf 'effects: [ { type: read_noise, sigma_e: -1 } ]\n' >"$work/negative.yml"
+    expect_error "negative noise" "'effects[0].sigma_e' must be >= 0" "$sim" -d "$work/negative.yml" --out "$work/x"
+    printf 'sensor: { bit_depth: 0 }\n' >"$work/depth.yml"
+    expect_error "bit depth 0" "'sensor.bit_depth' must be in [1, 24]" "$sim" -d "$work/depth.yml" --out "$work/x"
+    expect_error "missing description" "cannot open simulation description" "$sim" -d "$work/none.yml" --out "$work/x"
+    expect_error "quick option with a file" "--scene is a quick option" "$sim" -d "$work/depth.yml" --scene static
+    expect_error "unknown scene" "the sources are" "$sim" --scene ocean --out "$work/x"
+    [ ! -e "$work/x" ] || fail "a failed simulation left an output folder"
+    "$sim" --size 64 --measurements 1 -T 8 --out "$work/s" >/dev/null || fail "small simulation"
+    "$sim" --size 48 --measurements 1 -T 8 --out "$work/t" >/dev/null || fail "smaller simulation"
+    expect_error "mask of another size" "--mask '$work/t/ideal_mask.yml' is 48x48" "$bin/cacti_reconstruct" \
+        --scene "$work/s" --mask "$work/t/ideal_mask.yml"
     ;;
 *)
     fail "unknown case $case_name"

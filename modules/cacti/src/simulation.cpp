@@ -4,7 +4,9 @@
 
 #include "precomp.hpp"
 
+#include <fstream>
 #include <mutex>
+#include <sstream>
 
 #include <opencv2/videoio.hpp>
 
@@ -697,34 +699,43 @@ struct Simulation::Impl
 
 Simulation::Simulation() : impl_(makePtr<Impl>(Description())) {}
 
-Simulation Simulation::load(const String& filename)
+namespace {
+
+// FileStorage tells YAML from XML and JSON by the first characters and wants YAML to start with
+// its "%YAML" header, which hand-written descriptions often leave out.
+Simulation parseText(const String& text, const String& origin)
 {
+    const size_t first = text.find_first_not_of(" \t\r\n");
+    const char lead = first == String::npos ? 0 : text[first];
+    const bool headed = lead == '%' || lead == '<' || lead == '{';
     FileStorage fs;
     try {
-        fs.open(filename, FileStorage::READ);
+        fs.open(headed ? text : "%YAML:1.0\n---\n" + text, FileStorage::READ | FileStorage::MEMORY);
     } catch (const cv::Exception& e) {
-        CV_Error_(Error::StsParseError, ("cannot parse simulation description '%s': %s", filename.c_str(), e.err.c_str()));
+        CV_Error_(Error::StsParseError, ("cannot parse %s: %s", origin.c_str(), e.err.c_str()));
     }
     if (!fs.isOpened())
-        CV_Error_(Error::StsObjectNotFound, ("cannot open simulation description '%s'", filename.c_str()));
+        CV_Error_(Error::StsParseError, ("cannot parse %s", origin.c_str()));
     Simulation s;
     s.read(fs.root());
     return s;
 }
 
+}  // namespace
+
+Simulation Simulation::load(const String& filename)
+{
+    std::ifstream in(filename, std::ios::binary);
+    if (!in)
+        CV_Error_(Error::StsObjectNotFound, ("cannot open simulation description '%s'", filename.c_str()));
+    std::ostringstream text;
+    text << in.rdbuf();
+    return parseText(text.str(), "simulation description '" + filename + "'");
+}
+
 Simulation Simulation::parse(const String& description)
 {
-    // FileStorage tells YAML from XML and JSON by the first characters; plain YAML has no header.
-    const bool headed = !description.empty() && (description[0] == '%' || description[0] == '<' || description[0] == '{');
-    FileStorage fs;
-    try {
-        fs.open(headed ? description : "%YAML:1.0\n---\n" + description, FileStorage::READ | FileStorage::MEMORY);
-    } catch (const cv::Exception& e) {
-        CV_Error_(Error::StsParseError, ("cannot parse the simulation description: %s", e.err.c_str()));
-    }
-    Simulation s;
-    s.read(fs.root());
-    return s;
+    return parseText(description, "the simulation description");
 }
 
 void Simulation::read(const FileNode& node)
