@@ -211,7 +211,7 @@ void timeSettings(SolverRuns& s, const cacti::Scene& scene, const Options& o, bo
             std::vector<Mat> frames;
             TickMeter timer;
             timer.start();
-            solver.reconstruct(scene.measurement(k), scene.mask, frames);
+            solver.reconstruct(scene.measurement(k), scene.maskOf(k), frames);
             timer.stop();
             const std::vector<Mat> truth = scene.groundTruth(k);
             s.runs[i][k].push_back({timer.getTimeSec(), solver.getLastReport().iterations,
@@ -252,7 +252,7 @@ void timeTrajectory(SolverRuns& s, const cacti::Scene& scene, const Options& o)
     for (int k = 0; k < scene.measurements(); k++) {
         points.clear();
         std::vector<Mat> frames;
-        solver.reconstruct(scene.measurement(k), scene.mask, frames);
+        solver.reconstruct(scene.measurement(k), scene.maskOf(k), frames);
         s.timed[k].push_back(points);
     }
     solver.setIterationCallback(cacti::IterationCallback());
@@ -283,7 +283,7 @@ void scoreTrajectory(SolverRuns& s, const cacti::Scene& scene)
         solver.setGroundTruth(scene.groundTruth(k), scene.peak);
         points = &scored[k];
         std::vector<Mat> frames;
-        solver.reconstruct(scene.measurement(k), scene.mask, frames);
+        solver.reconstruct(scene.measurement(k), scene.maskOf(k), frames);
     }
     solver.setIterationCallback(cacti::IterationCallback());
     solver.setGroundTruth(noArray());
@@ -329,7 +329,7 @@ std::vector<SolverRuns> benchmarkScene(const cacti::Scene& scene, const Options&
             // A warm-up solve, so that first-call allocations are not timed as the first setting.
             s.solver->setStopCriteria(o.settings.front().stop);
             std::vector<Mat> warmup;
-            s.solver->reconstruct(scene.measurement(0), scene.mask, warmup);
+            s.solver->reconstruct(scene.measurement(0), scene.maskOf(0), warmup);
         } catch (const cv::Exception& e) {
             fail(s, scene, e, failures);
         }
