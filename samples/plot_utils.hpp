@@ -3,7 +3,8 @@
 // of this distribution.
 
 // What the programs that print a table and draw a plot share (cacti_benchmark, cacti_mask_study,
-// cacti_pt_sweep): comma-separated option lists, CSV output, and the parts of their plots.
+// cacti_pt_sweep): comma-separated option lists and checked options, scoring a solver on a scene,
+// CSV output, and the parts of their plots.
 
 #ifndef CACTI_PLOT_UTILS_HPP
 #define CACTI_PLOT_UTILS_HPP
@@ -62,6 +63,107 @@ inline std::vector<std::string> parseSolverNames(const std::string& option, cons
         if (std::find(solvers.begin(), solvers.begin() + i, solvers[i]) != solvers.begin() + i)
             CV_Error_(cv::Error::StsBadArg, ("--%s lists '%s' twice", option.c_str(), solvers[i].c_str()));
     return solvers;
+}
+
+//! An integer option of at least @p least, or an error that names it.
+inline int integerOption(const cv::CommandLineParser& parser, const std::string& name, int least)
+{
+    const int v = option<int>(parser, name);
+    if (v < least)
+        CV_Error_(cv::Error::StsBadArg, ("--%s must be at least %d, not %d", name.c_str(), least, v));
+    return v;
+}
+
+//! @p name if renderSyntheticScene knows it, else an error that names the option and lists the scenes.
+inline std::string builtInScene(const std::string& option, const std::string& name)
+{
+    const std::vector<cv::String> known = cv::cacti::syntheticSceneNames();
+    if (std::find(known.begin(), known.end(), name) == known.end()) {
+        std::string list;
+        for (const cv::String& n : known)
+            list += (list.empty() ? "" : ", ") + n;
+        CV_Error_(cv::Error::StsBadArg, ("--%s: '%s' is not a built-in scene; the built-in scenes are %s",
+                                         option.c_str(), name.c_str(), list.c_str()));
+    }
+    return name;
+}
+
+/* The --iterations of a study, which compares masks: without the option, the solver's own iteration
+   limit with its tolerance off, so that every mask gets the same number of iterations (a tolerance
+   stopped FISTA after 30 of 50 iterations for one P of T = 10, and cost that P 2.5 dB); N > 0, N
+   iterations; 0, the solver's default stop, tolerance and all. */
+inline void setStudyStop(const cv::CommandLineParser& parser, cv::cacti::Solver& solver)
+{
+    const int iterations = parser.has("iterations") ? integerOption(parser, "iterations", 0) : -1;
+    cv::cacti::StopCriteria stop = solver.getStopCriteria();
+    if (iterations == 0)
+        return;
+    stop.maxIterations = iterations > 0 ? iterations : stop.maxIterations;
+    stop.tolerance = 0;
+    solver.setStopCriteria(stop);
+}
+
+//! "50 iterations" or "50 iterations or tolerance 1e-04", for the header of a study's output.
+inline std::string stopText(const cv::cacti::StopCriteria& stop)
+{
+    // OMP's default limit, INT_MAX, means one full pass however many rows of patches that takes.
+    std::string t = stop.maxIterations > 0 && stop.maxIterations < INT_MAX
+                        ? cv::format("%d iterations", stop.maxIterations)
+                        : std::string("no iteration limit");
+    if (stop.tolerance > 0)
+        t += cv::format(" or tolerance %g", stop.tolerance);
+    if (stop.timeBudget > 0)
+        t += cv::format(" or %g s", stop.timeBudget);
+    return t;
+}
+
+// ---- scoring -------------------------------------------------------------------------------------
+
+struct Score
+{
+    double psnr;        //!< mean over all frames of all measurements
+    double ms;          //!< median time of one reconstruct() call
+    double iterations;  //!< mean over the measurements (a tolerance can stop a solve early)
+};
+
+//! Reconstructs every measurement of @p scene with @p solver as it is set up.
+inline Score scoreSolver(cv::cacti::Solver& solver, const cv::cacti::Scene& scene)
+{
+    double psnr = 0, iterations = 0;
+    std::vector<double> seconds;
+    for (int k = 0; k < scene.measurements(); k++) {
+        std::vector<cv::Mat> frames;
+        cv::TickMeter timer;
+        timer.start();
+        solver.reconstruct(scene.measurement(k), scene.maskOf(k), frames);
+        timer.stop();
+        seconds.push_back(timer.getTimeSec());
+        iterations += solver.getLastReport().iterations;
+        // Every measurement has T frames, so the mean of their means is the mean over all frames.
+        psnr += cv::cacti::videoPSNR(scene.groundTruth(k), frames, scene.peak);
+    }
+    const int K = scene.measurements();
+    return {psnr / K, 1e3 * median(seconds), iterations / K};
+}
+
+struct MeanSpread
+{
+    double mean;
+    double spread;  //!< sample standard deviation; 0 for a single value
+};
+
+inline MeanSpread meanAndSpread(const std::vector<double>& v)
+{
+    if (v.empty())
+        return {0, 0};
+    double sum = 0;
+    for (double x : v)
+        sum += x;
+    const double mean = sum / v.size();
+    double squares = 0;
+    for (double x : v)
+        squares += (x - mean) * (x - mean);
+    return {mean, v.size() > 1 ? std::sqrt(squares / (v.size() - 1)) : 0.0};
 }
 
 // ---- output files --------------------------------------------------------------------------------

@@ -116,6 +116,84 @@ benchmark)
         --solvers magic --out "$work/x"
     "$bin/cacti_benchmark" --help 2>&1 | grep -q -- '--time-budgets' || fail "cacti_benchmark --help lacks --time-budgets"
     ;;
+mask-study)
+    m="$bin/cacti_mask_study"
+    "$m" --size 64 --seeds 1 --solvers cls,gaptv --measurements 1 --out "$work/ms" >"$work/ms.log" 2>&1 ||
+        { cat "$work/ms.log" >&2; fail "cacti_mask_study failed"; }
+    cat "$work/ms.log"
+    for f in mask_study.csv mask_study_runs.csv mask_study.md mask_study.png; do
+        [ -s "$work/ms/$f" ] || fail "cacti_mask_study did not write $f"
+    done
+    grep -q '^| solver | SLM-Random | SLM-Normalized | Shifted-Random | Shifted-Normalized |' "$work/ms.log" ||
+        fail "no table header naming the four designs"
+    # The first row of each solver is in the PSNR table (the second, in the table of differences).
+    for s in cls gaptv; do
+        row=$(grep -m1 "^| $s |" "$work/ms.log") || fail "no table row for $s"
+        awk -F'|' '{ for (i = 3; i <= 6; i++) if ($i !~ /^ *[0-9]+\.[0-9]+ *$/ || $i + 0 < 20 || $i + 0 > 60) exit 1 }' \
+            <<<"$row" || fail "PSNR cells out of 20..60 dB or not numbers: '$row'"
+        [ "$(grep -c "^$s *\(Normalized > Random\|SLM > Shifted\) *\(holds\|FAILS\)" "$work/ms.log")" -eq 2 ] ||
+            fail "no verdict on both orderings for $s"
+    done
+    # The paper's layout finding holds by 1-3 dB here: independent SLM patterns code better than one shifted.
+    grep -qx 'SLM > Shifted: holds for all 2 solvers in both cases' "$work/ms.log" || fail "SLM > Shifted does not hold"
+    head -1 "$work/ms/mask_study.csv" |
+        grep -qx 'scene,T,P,solver,design,seeds,mean_psnr_db,spread_db,ms_per_measurement' || fail "mask_study.csv header"
+    [ "$(wc -l <"$work/ms/mask_study.csv")" -eq 9 ] || fail "mask_study.csv should hold 2 solvers x 4 designs"
+    awk -F, 'NR > 1 && !($7 + 0 > 20 && $7 + 0 < 60 && $3 == 4) { exit 1 }' "$work/ms/mask_study.csv" ||
+        fail "mask_study.csv: P is not 4 or a PSNR is out of range"
+    # The random designs get the normalized designs' density, 0.4: measured within 0.03 of it.
+    awk -F, 'NR > 1 && ($7 < 0.37 || $7 > 0.43) { exit 1 }' "$work/ms/mask_study_runs.csv" ||
+        fail "a design's density is not 0.4"
+    expect_error "P = T" "--P must be between 1 and T-1 = 9, not 10" "$m" -P 10 --out "$work/x"
+    expect_error "unknown solver" "unknown solver 'magic'" "$m" --solvers cls,magic --out "$work/x"
+    expect_error "unknown scene" "--scene: 'nowhere' is not a built-in scene" "$m" --scene nowhere --out "$work/x"
+    expect_error "no seeds" "--seeds must be at least 1, not 0" "$m" --seeds 0 --out "$work/x"
+    expect_error "T = 1" "--T must be at least 2, not 1" "$m" -T 1 --out "$work/x"
+    expect_error "size not a number" "--size: 'big' is not a valid value" "$m" --size big --out "$work/x"
+    "$m" --help 2>&1 | grep -q -- '--seeds' || fail "cacti_mask_study --help lacks --seeds"
+    ;;
+pt-sweep)
+    p="$bin/cacti_pt_sweep"
+    "$p" --size 64 --T-list 4,8 --seeds 1 --frames 16 --out "$work/pt" >"$work/pt.log" 2>&1 ||
+        { cat "$work/pt.log" >&2; fail "cacti_pt_sweep failed"; }
+    cat "$work/pt.log"
+    for f in pt_sweep.csv pt_sweep_runs.csv pt_sweep.md pt_sweep.png; do
+        [ -s "$work/pt/$f" ] || fail "cacti_pt_sweep did not write $f"
+    done
+    # Every P from 1 to T-1 of both T, with a PSNR in 15..60 dB, in the table and the CSV.
+    for tp in 4:1 4:2 4:3 8:1 8:2 8:3 8:4 8:5 8:6 8:7; do
+        T=${tp%:*} P=${tp#*:}
+        grep -q "^| $T | $P | [0-9.]* | [0-9]* | [0-9.]* ± [0-9.]* |" "$work/pt.log" || fail "no table row for T=$T P=$P"
+        psnr=$(awk -F, -v T="$T" -v P="$P" '$3 == T && $4 == P { print $8 }' "$work/pt/pt_sweep.csv")
+        awk -v v="$psnr" 'BEGIN { exit !(v ~ /^[0-9]+\.[0-9]+$/ && v > 15 && v < 60) }' ||
+            fail "T=$T P=$P: PSNR '$psnr' is not a number in 15..60 dB"
+    done
+    [ "$(wc -l <"$work/pt/pt_sweep.csv")" -eq 11 ] || fail "pt_sweep.csv should hold a header and 10 rows"
+    for T in 4 8; do
+        grep -q "^| $T | [1-7] | 0\.[0-9]* | [0-9.]* | [0-9]*\.\.[0-9]* | " "$work/pt.log" || fail "no best-P row for T=$T"
+    done
+    grep -q '^| 4 | [0-9]* | [0-9.]* | [0-9.]* | [0-9.]* | 1 | 0.250 | 14.43 |$' "$work/pt.log" ||
+        fail "the T=4 row lacks the paper's values"
+    # Twice the sub-frames from one coded image cannot be recovered as well.
+    grep -q '^PSNR at the best P falls with T: yes' "$work/pt.log" || fail "PSNR does not fall with T"
+    grep -q '^best P/T within 0.25..0.45 for every T >= 10: no T >= 10 in --T-list$' "$work/pt.log" ||
+        fail "no verdict on the best P/T"
+    # --P-stride 3 of T = 10 is P = 1, 4, 7 and T-1; --iterations 0 lets FISTA's tolerance stop it early.
+    "$p" --size 32 --T-list 10 --P-stride 3 --seeds 1 --frames 10 --iterations 0 --out "$work/pt2" >"$work/pt2.log" 2>&1 ||
+        { cat "$work/pt2.log" >&2; fail "cacti_pt_sweep --P-stride 3 failed"; }
+    [ "$(awk -F, 'NR > 1 { printf "%s ", $4 }' "$work/pt2/pt_sweep.csv")" = "1 4 7 9 " ] ||
+        fail "--P-stride 3 of T = 10 should run P = 1 4 7 9"
+    grep -q 'stop: 50 iterations or tolerance' "$work/pt2.log" || fail "--iterations 0 did not keep the tolerance"
+    expect_error "T-list item" "--T-list: 'x' is not a number" "$p" --T-list 4,x --out "$work/x"
+    expect_error "T = 1" "--T-list: '1' must be a whole number from 2 to 256" "$p" --T-list 1 --out "$work/x"
+    expect_error "P-list above T" "--P-list has no P below T = 4" "$p" --T-list 4 --P-list 5 --out "$work/x"
+    expect_error "both P options" "give --P-list or --P-stride, not both" "$p" --P-list 1 --P-stride 2 --out "$work/x"
+    expect_error "two solvers" "--solver takes one solver name" "$p" --solver cls,gaptv --out "$work/x"
+    expect_error "unknown solver" "unknown solver 'magic'" "$p" --solver magic --out "$work/x"
+    expect_error "negative speed" "--speed must be a number of pixels per frame >= 0" "$p" --speed -1 --out "$work/x"
+    expect_error "negative iterations" "--iterations must be at least 0, not -1" "$p" --iterations -1 --out "$work/x"
+    "$p" --help 2>&1 | grep -q -- '--T-list' || fail "cacti_pt_sweep --help lacks --T-list"
+    ;;
 drop40)
     [ -d "$data/drop40" ] || { echo "SKIP: no $data/drop40"; exit 77; }
     "$bin/cacti_reconstruct" --scene "$data/drop40" --solver cls >"$work/log" 2>&1 || { cat "$work/log" >&2; fail "failed"; }
