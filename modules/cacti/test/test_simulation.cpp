@@ -5,6 +5,7 @@
 #include "test_precomp.hpp"
 
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
 
 namespace opencv_test {
 namespace {
@@ -393,6 +394,28 @@ TEST(CactiSimulation, reads_any_image_sequence_or_video_videocapture_opens)
         Simulation::parse("source: { type: video, path: \"" + dir + "/frame_%03d.png\" }\nmeasurements: 3\n"
                           "frames_per_exposure: 8\n").renderFrames(read);
     }, "has 17 frames"));
+
+    // A video file: Motion-JPEG in AVI, which OpenCV writes and reads without external codecs.
+    const std::string avi = dir + "/scene.avi";
+    {
+        VideoWriter writer(avi, VideoWriter::fourcc('M', 'J', 'P', 'G'), 300, Size(40, 32), false);
+        ASSERT_TRUE(writer.isOpened());
+        for (const Mat& f : frames) {
+            Mat gray8;
+            f.convertTo(gray8, CV_8U);
+            writer.write(gray8);
+        }
+    }
+    std::vector<Mat> decoded;
+    Simulation::parse("source: { type: video, path: \"" + avi + "\" }\nmeasurements: 2\nframes_per_exposure: 8\n")
+        .renderFrames(decoded);
+    ASSERT_EQ(decoded.size(), 16u);
+    // JPEG is lossy, and uniform noise is its worst case; the frames must still be these frames.
+    for (int i = 0; i < 16; i++) {
+        EXPECT_EQ(decoded[i].size(), Size(40, 32));
+        EXPECT_GT(PSNR(decoded[i], frames[i], 255), 20.0) << i;
+        EXPECT_LT(PSNR(decoded[i], frames[i + 1], 255), 15.0) << i;
+    }
 
     // A scene folder is a source too; resized on request.
     const std::string folder = dir + "/scene";

@@ -37,6 +37,9 @@ whatever their order in the list:
 
 Randomness comes from `seed`: exposure k draws its noise and jitter from its own stream, so a
 description and a seed reproduce every exposure exactly, in any order.
+
+Copies share the description and what was derived from it (the masks), like cv::Mat; the methods
+are safe to call from several threads.
 */
 class CV_EXPORTS_W Simulation
 {
