@@ -175,16 +175,18 @@ std::string report(const Options& o, const std::vector<std::vector<Cell>>& cells
         t += format(" %.1f |\n", median(ms));
     }
 
-    t += "\nDifferences of mean PSNR (dB); the paper: Normalized beats Random and SLM beats Shifted, by 1-3 "
-         "dB, "
-         "for every solver.\n\n";
+    t += "\nDifferences of mean PSNR (dB); the paper: Normalized beats Random and SLM beats Shifted, by "
+         "1-3 dB, for every solver.\n\n";
     t += "| solver | Normalized - Random (SLM) | Normalized - Random (Shifted) | SLM - Shifted (Random) | "
          "SLM - Shifted (Normalized) |\n| --- | ---: | ---: | ---: | ---: |\n";
+    auto gain = [&](size_t s, const Ordering& ord, int i) {
+        return cells[s][ord.better[i]].psnr.mean - cells[s][ord.worse[i]].psnr.mean;
+    };
     for (size_t s = 0; s < o.solvers.size(); s++) {
         t += "| " + o.solvers[s] + " |";
         for (const Ordering& ord : kOrderings)
             for (int i = 0; i < 2; i++)
-                t += format(" %+.2f |", cells[s][ord.better[i]].psnr.mean - cells[s][ord.worse[i]].psnr.mean);
+                t += format(" %+.2f |", gain(s, ord, i));
         t += "\n";
     }
     t += "\n";
@@ -193,7 +195,7 @@ std::string report(const Options& o, const std::vector<std::vector<Cell>>& cells
             std::string detail;
             bool holds = true;
             for (int i = 0; i < 2; i++) {
-                const double d = cells[s][ord.better[i]].psnr.mean - cells[s][ord.worse[i]].psnr.mean;
+                const double d = gain(s, ord, i);
                 holds = holds && d > 0;
                 detail += format("%s%s %+.2f dB, %s", i ? "; " : "", ord.pairs[i], d, againstPaper(d));
             }
@@ -202,16 +204,19 @@ std::string report(const Options& o, const std::vector<std::vector<Cell>>& cells
         }
     for (const Ordering& ord : kOrderings) {
         std::string failing;
-        for (size_t s = 0; s < o.solvers.size(); s++)
-            for (int i = 0; i < 2; i++)
-                if (cells[s][ord.better[i]].psnr.mean <= cells[s][ord.worse[i]].psnr.mean) {
-                    failing += (failing.empty() ? "" : ", ") + o.solvers[s];
-                    break;
-                }
-        t += format("%s: %s\n", ord.name,
-                    failing.empty()
-                        ? format("holds for all %d solvers in both cases", (int)o.solvers.size()).c_str()
-                        : ("does not hold for " + failing).c_str());
+        int holding = 0;
+        for (size_t s = 0; s < o.solvers.size(); s++) {
+            if (gain(s, ord, 0) > 0 && gain(s, ord, 1) > 0)
+                holding++;
+            else
+                failing += (failing.empty() ? "" : ", ") + o.solvers[s];
+        }
+        const int n = (int)o.solvers.size();
+        t += format("%s: ", ord.name) +
+             (failing.empty() ? format("holds for all %d solvers in both cases", n)
+                              : format("holds for %d of %d solvers in both cases; not for %s", holding, n,
+                                       failing.c_str())) +
+             "\n";
     }
     return t;
 }

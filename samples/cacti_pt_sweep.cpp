@@ -221,7 +221,7 @@ Mat plotSweep(const Options& o, const std::vector<Point3>& points, const std::ve
     double lo = std::numeric_limits<double>::max(), hi = -lo;
     for (const Point3& p : points)
         lo = std::min(lo, p.psnr.mean), hi = std::max(hi, p.psnr.mean);
-    const LinearAxis yAxis = niceAxis(lo, hi + 0.04 * (hi - lo), 2), xAxis{0, 1, 0.1};
+    const LinearAxis yAxis = niceAxis(lo, hi + 0.08 * (hi - lo), 2), xAxis{0, 1, 0.1};
 
     // The paper's range of best open fractions, shaded under everything else.
     const int bandLo = axisColumn(area, xAxis, kBestFractionLo),
@@ -246,6 +246,15 @@ Mat plotSweep(const Options& o, const std::vector<Point3>& points, const std::ve
         polylines(img, curve, false, color, 2, LINE_AA);
         for (const Point& p : curve)
             circle(img, p, 3, color, FILLED, LINE_AA);
+        // Where the paper's best P falls on this curve: its PSNR came from another scene, its P did not.
+        const PaperRow* paper = paperRow(best[i].T);
+        for (const Point3& p : points)
+            if (paper && p.T == paper->T && p.P == paper->P) {
+                const Point c = toPixel(p);
+                const std::vector<Point> triangle{c + Point(0, 9), c + Point(-7, 19), c + Point(7, 19)};
+                fillConvexPoly(img, triangle, color, LINE_AA);
+                polylines(img, triangle, true, kInk, 1, LINE_AA);
+            }
         const Point b = toPixel(*best[i].best);
         circle(img, b, 8, color, 2, LINE_AA);
         putText(img, format("P=%d", best[i].best->P), b + Point(10, -10), FONT_HERSHEY_SIMPLEX, 0.45, color,
@@ -255,7 +264,7 @@ Mat plotSweep(const Options& o, const std::vector<Point3>& points, const std::ve
     putTextCentered(img,
                     format("best open count of Shifted-Normalized(P, T): %s on %s %dx%d, %g px/frame",
                            o.solver.c_str(), o.scene.c_str(), o.size, o.size, o.speed),
-                    Point(area.x + area.width / 2, 28), 0.65, kInk, 2);
+                    Point(width / 2, 28), 0.65, kInk, 2);
     putTextCentered(img, "P / T (fraction of the exposure each pixel is open)",
                     Point(area.x + area.width / 2, height - 25), 0.55, kInk);
     putVerticalLabel(img, "mean PSNR (dB)", area, 18);
@@ -271,7 +280,8 @@ Mat plotSweep(const Options& o, const std::vector<Point3>& points, const std::ve
         y += 28;
     }
     y += 10;
-    for (const char* note : {"rings: the best P", "of each T"}) {
+    for (const char* note : {"rings: the best P", "of each T;", "triangles (below a", "curve): the paper's",
+                             "best P for that T"}) {
         putText(img, note, Point(lx, y), FONT_HERSHEY_SIMPLEX, 0.45, kDimInk, 1, LINE_AA);
         y += 18;
     }
