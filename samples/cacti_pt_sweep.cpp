@@ -16,7 +16,8 @@ using namespace cacti_samples;
 // clang-format off
 static const char* const keys =
     "{help h usage ? |                | print this help}"
-    "{scene          | playing_card   | built-in scene (renderSyntheticScene)}"
+    "{scene          | playing_card   | built-in scene (renderSyntheticScene); every T codes the same video only "
+        "for one that moves at a constant speed (not thrown_cards)}"
     "{size           | 128            | frame width and height in pixels}"
     "{T-list         | 4,10,16,26,36  | comma-separated sub-frame counts T}"
     "{P-list         |                | comma-separated open counts P (those >= T are skipped for that T; "
@@ -50,7 +51,7 @@ const PaperRow* paperRow(int T)
     return nullptr;
 }
 
-// The acceptance range for the best open fraction, from the paper's 4/10 .. 5/16 with some slack.
+// The acceptance range for the best open fraction: the paper's, 5/16 to 4/10 for T >= 10, with some slack.
 const double kBestFractionLo = 0.25, kBestFractionHi = 0.45;
 // P whose PSNR is this close to the best are reported as "near the best": the optimum is often flat.
 const double kNearBestDb = 0.2;
@@ -125,7 +126,7 @@ std::vector<int> openCounts(const Options& o, int T)
     return Ps;
 }
 
-struct Point3
+struct SweepPoint
 {
     int T, P, measurements;
     MeanSpread psnr;
@@ -136,20 +137,20 @@ struct Point3
 struct Best
 {
     int T;
-    const Point3* best;
+    const SweepPoint* best;
     int nearLo, nearHi;  // the range of P within kNearBestDb of the best
 };
 
-std::vector<Best> findBest(const Options& o, const std::vector<Point3>& points)
+std::vector<Best> findBest(const Options& o, const std::vector<SweepPoint>& points)
 {
     std::vector<Best> out;
     for (int T : o.Ts) {
         Best b{T, nullptr, 0, 0};
-        for (const Point3& p : points)
+        for (const SweepPoint& p : points)
             if (p.T == T && (!b.best || p.psnr.mean > b.best->psnr.mean))
                 b.best = &p;
         b.nearLo = b.nearHi = b.best->P;
-        for (const Point3& p : points)
+        for (const SweepPoint& p : points)
             if (p.T == T && p.psnr.mean >= b.best->psnr.mean - kNearBestDb)
                 b.nearLo = std::min(b.nearLo, p.P), b.nearHi = std::max(b.nearHi, p.P);
         out.push_back(b);
@@ -157,7 +158,7 @@ std::vector<Best> findBest(const Options& o, const std::vector<Point3>& points)
     return out;
 }
 
-std::string report(const Options& o, const std::string& stop, const std::vector<Point3>& points,
+std::string report(const Options& o, const std::string& stop, const std::vector<SweepPoint>& points,
                    const std::vector<Best>& best)
 {
     std::string t = format(
@@ -167,7 +168,7 @@ std::string report(const Options& o, const std::string& stop, const std::vector<
         o.solver.c_str(), stop.c_str(), o.seeds, o.scene.c_str(), o.size, o.size, o.speed, o.speed, o.frames);
     t += "| T | P | P/T | measurements | mean PSNR (dB) | iterations | ms per measurement |\n"
          "| ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n";
-    for (const Point3& p : points)
+    for (const SweepPoint& p : points)
         t += format("| %d | %d | %.3f | %d | %.2f ± %.2f | %.1f | %.1f |\n", p.T, p.P, (double)p.P / p.T,
                     p.measurements, p.psnr.mean, p.psnr.spread, p.iterations, p.ms);
 
@@ -211,7 +212,7 @@ std::string report(const Options& o, const std::string& stop, const std::vector<
     return t;
 }
 
-Mat plotSweep(const Options& o, const std::vector<Point3>& points, const std::vector<Best>& best)
+Mat plotSweep(const Options& o, const std::vector<SweepPoint>& points, const std::vector<Best>& best)
 {
     const int width = 1100, height = 680;
     const int left = 90, right = 210, top = 60, bottom = 80;
@@ -219,11 +220,11 @@ Mat plotSweep(const Options& o, const std::vector<Point3>& points, const std::ve
     const Rect area(left, top, width - left - right, height - top - bottom);
 
     double lo = std::numeric_limits<double>::max(), hi = -lo;
-    for (const Point3& p : points)
+    for (const SweepPoint& p : points)
         lo = std::min(lo, p.psnr.mean), hi = std::max(hi, p.psnr.mean);
     const LinearAxis yAxis = niceAxis(lo, hi + 0.08 * (hi - lo), 2), xAxis{0, 1, 0.1};
 
-    // The paper's range of best open fractions, shaded under everything else.
+    // The acceptance range of the best open fraction, shaded under everything else.
     const int bandLo = axisColumn(area, xAxis, kBestFractionLo),
               bandHi = axisColumn(area, xAxis, kBestFractionHi);
     rectangle(img, Rect(Point(bandLo, area.y), Point(bandHi, area.y + area.height)), Scalar(238, 246, 238),
@@ -234,13 +235,13 @@ Mat plotSweep(const Options& o, const std::vector<Point3>& points, const std::ve
     drawYAxis(img, area, yAxis);
     rectangle(img, area, kInk, 1);
 
-    auto toPixel = [&](const Point3& p) {
+    auto toPixel = [&](const SweepPoint& p) {
         return Point(axisColumn(area, xAxis, (double)p.P / p.T), axisRow(area, yAxis, p.psnr.mean));
     };
     for (size_t i = 0; i < best.size(); i++) {
         const Scalar color = kPalette[i % kPaletteSize];
         std::vector<Point> curve;
-        for (const Point3& p : points)
+        for (const SweepPoint& p : points)
             if (p.T == best[i].T)
                 curve.push_back(toPixel(p));
         polylines(img, curve, false, color, 2, LINE_AA);
@@ -248,7 +249,7 @@ Mat plotSweep(const Options& o, const std::vector<Point3>& points, const std::ve
             circle(img, p, 3, color, FILLED, LINE_AA);
         // Where the paper's best P falls on this curve: its PSNR came from another scene, its P did not.
         const PaperRow* paper = paperRow(best[i].T);
-        for (const Point3& p : points)
+        for (const SweepPoint& p : points)
             if (paper && p.T == paper->T && p.P == paper->P) {
                 const Point c = toPixel(p);
                 const std::vector<Point> triangle{c + Point(0, 9), c + Point(-7, 19), c + Point(7, 19)};
@@ -288,14 +289,14 @@ Mat plotSweep(const Options& o, const std::vector<Point3>& points, const std::ve
     return img;
 }
 
-void writeFiles(const Options& o, const std::vector<Point3>& points, const std::vector<Best>& best,
+void writeFiles(const Options& o, const std::vector<SweepPoint>& points, const std::vector<Best>& best,
                 const std::string& table)
 {
     {
         std::ofstream f = openFile(o.out + "/pt_sweep.csv");
         f << "scene,solver,T,P,p_over_t,measurements,seeds,mean_psnr_db,spread_db,iterations,ms_per_"
              "measurement\n";
-        for (const Point3& p : points)
+        for (const SweepPoint& p : points)
             f << csvField(o.scene) << ',' << o.solver << ',' << p.T << ',' << p.P << ','
               << format("%.4f,%d,%d,%.4f,%.4f,%.2f,%.3f", (double)p.P / p.T, p.measurements,
                         (int)p.seeds.size(), p.psnr.mean, p.psnr.spread, p.iterations, p.ms)
@@ -304,7 +305,7 @@ void writeFiles(const Options& o, const std::vector<Point3>& points, const std::
     {
         std::ofstream f = openFile(o.out + "/pt_sweep_runs.csv");
         f << "scene,solver,T,P,seed,psnr_db,iterations,ms_per_measurement\n";
-        for (const Point3& p : points)
+        for (const SweepPoint& p : points)
             for (size_t s = 0; s < p.seeds.size(); s++)
                 f << csvField(o.scene) << ',' << o.solver << ',' << p.T << ',' << p.P << ',' << s + 1 << ','
                   << format("%.4f,%.2f,%.3f", p.seeds[s].psnr, p.seeds[s].iterations, p.seeds[s].ms) << '\n';
@@ -349,7 +350,7 @@ int main(int argc, char** argv)
 
         TickMeter total;
         total.start();
-        std::vector<Point3> points;
+        std::vector<SweepPoint> points;
         for (int T : o.Ts) {
             const int K = std::max(1, cvRound((double)o.frames / T));
             /* Motion per exposure grows with T at a fixed speed per frame, and the scene's pendulum
@@ -358,7 +359,7 @@ int main(int argc, char** argv)
             cacti::renderSyntheticScene(o.scene, Size(o.size, o.size), K * T, T, o.speed * T, 1, video);
             bool warm = false;
             for (int P : openCounts(o, T)) {
-                Point3 p{T, P, K, {0, 0}, 0, 0, {}};
+                SweepPoint p{T, P, K, {0, 0}, 0, 0, {}};
                 std::vector<double> psnr, ms, iterations;
                 for (int seed = 1; seed <= o.seeds; seed++) {
                     const cacti::Mask mask = cacti::Mask::shiftedNormalized(Size(o.size, o.size), T, P, seed);
