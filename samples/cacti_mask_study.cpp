@@ -27,6 +27,8 @@ static const char* const keys =
     "{measurements   | 2                                | coded images per mask}"
     "{iterations     |                                  | iterations per solve, tolerance off (default: each "
         "solver's own limit; 0: each solver's whole default stop, tolerance included)}"
+    "{light          | 0              | electrons a pixel collects in one open sub-frame at the scene's peak, for a "
+        "noisy sensor (shot noise, saturation, 3 e- read noise, 12-bit ADC, 10000 e- well); 0: noiseless}"
     "{threads        | -1                               | worker threads (cv::setNumThreads; -1 = OpenCV's default)}"
     "{out            | mask_study                       | output folder (mask_study.csv, mask_study_runs.csv, "
         "mask_study.md, mask_study.png)}";
@@ -61,7 +63,7 @@ struct Options
 {
     std::string scene, out;
     int size = 256, T = 10, P = 4, seeds = 3, measurements = 2;
-    double motion = 15;
+    double motion = 15, light = 0;
     std::vector<std::string> solvers;
 };
 
@@ -80,6 +82,7 @@ Options readOptions(const CommandLineParser& parser)
     o.motion = option<double>(parser, "motion");
     if (!(o.motion >= 0) || !std::isfinite(o.motion))
         CV_Error_(Error::StsBadArg, ("--motion must be a number of pixels >= 0, not %g", o.motion));
+    o.light = lightOption(parser);
     o.out = parser.get<String>("out");
     if (o.out.empty())
         CV_Error(Error::StsBadArg, "--out must name a folder");
@@ -151,9 +154,9 @@ std::string report(const Options& o, const std::vector<std::vector<Cell>>& cells
     std::string t;
     t += format("Mean PSNR (dB) over %d mask seed(s) x %d measurement(s), ± the seeds' standard deviation; "
                 "scene %s %dx%d, T = %d, motion %g px per exposure; normalized designs P = %d, random "
-                "designs threshold %.4f (expected density %.3f).\n\n",
+                "designs threshold %.4f (expected density %.3f); %s.\n\n",
                 o.seeds, o.measurements, o.scene.c_str(), o.size, o.size, o.T, o.motion, o.P,
-                thresholdForDensity((double)o.P / o.T), (double)o.P / o.T);
+                thresholdForDensity((double)o.P / o.T), (double)o.P / o.T, sensorText(o.light).c_str());
     t += "| solver |";
     for (const char* d : kDesignNames)
         t += format(" %s |", d);
@@ -358,9 +361,9 @@ int main(int argc, char** argv)
             setStudyStop(parser, *solvers.back());
         }
         std::printf("threads: %d; %s %dx%d, %d measurement(s) of T = %d, motion %g px per exposure; P = %d, "
-                    "threshold %.4f; %d seed(s)\n",
+                    "threshold %.4f; %d seed(s); %s\n",
                     getNumThreads(), o.scene.c_str(), o.size, o.size, o.measurements, o.T, o.motion, o.P,
-                    threshold, o.seeds);
+                    threshold, o.seeds, sensorText(o.light).c_str());
         for (size_t s = 0; s < solvers.size(); s++)
             std::printf("  %-8s stop: %s\n", o.solvers[s].c_str(),
                         stopText(solvers[s]->getStopCriteria()).c_str());
@@ -380,7 +383,7 @@ int main(int argc, char** argv)
                 const cacti::Mask mask = cacti::Mask::design(d, Size(o.size, o.size), o.T,
                                                              isNormalized(d) ? o.P : threshold, seed);
                 density[d] += mask.density() / o.seeds;
-                const cacti::Scene scene = cacti::Scene::fromFrames(video, mask, o.scene);
+                const cacti::Scene scene = codeVideo(video, mask, o.scene, o.light, seed);
                 std::printf("seed %d %-18s density %.3f:", seed, kDesignNames[d], mask.density());
                 for (size_t s = 0; s < solvers.size(); s++) {
                     runs.push_back({(int)s, d, seed, mask.density(), scoreSolver(*solvers[s], scene)});

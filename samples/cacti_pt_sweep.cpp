@@ -29,6 +29,8 @@ static const char* const keys =
     "{speed          | 1.5            | scene motion in pixels per frame, the same for every T}"
     "{frames         | 72             | high-speed frames coded for each T: round(frames / T) measurements}"
     "{seeds          | 2              | mask seeds (1..N) averaged per (T, P)}"
+    "{light          | 0              | electrons a pixel collects in one open sub-frame at the scene's peak, for a "
+        "noisy sensor (shot noise, saturation, 3 e- read noise, 12-bit ADC, 10000 e- well); 0: noiseless}"
     "{threads        | -1             | worker threads (cv::setNumThreads; -1 = OpenCV's default)}"
     "{out            | pt_sweep       | output folder (pt_sweep.csv, pt_sweep_runs.csv, pt_sweep.md, pt_sweep.png)}";
 // clang-format on
@@ -75,7 +77,7 @@ struct Options
 {
     std::string scene, solver, out;
     int size = 128, stride = 1, frames = 72, seeds = 2;
-    double speed = 1.5;
+    double speed = 1.5, light = 0;
     std::vector<int> Ts, Ps;  // Ps empty: every P
 };
 
@@ -104,6 +106,7 @@ Options readOptions(const CommandLineParser& parser)
         CV_Error_(Error::StsBadArg, ("--speed must be a number of pixels per frame >= 0, not %g", o.speed));
     o.frames = integerOption(parser, "frames", 1);
     o.seeds = integerOption(parser, "seeds", 1);
+    o.light = lightOption(parser);
     o.out = parser.get<String>("out");
     if (o.out.empty())
         CV_Error(Error::StsBadArg, "--out must name a folder");
@@ -164,8 +167,9 @@ std::string report(const Options& o, const std::string& stop, const std::vector<
     std::string t = format(
         "Shifted-Normalized(P, T) masks, %s (stop: %s), mean PSNR over %d mask seed(s) ± their standard "
         "deviation; scene %s %dx%d moving %g px per frame (%g·T px per exposure); round(%d / T) "
-        "measurements per T; iterations: the solver's, averaged over the measurements.\n\n",
-        o.solver.c_str(), stop.c_str(), o.seeds, o.scene.c_str(), o.size, o.size, o.speed, o.speed, o.frames);
+        "measurements per T; %s; iterations: the solver's, averaged over the measurements.\n\n",
+        o.solver.c_str(), stop.c_str(), o.seeds, o.scene.c_str(), o.size, o.size, o.speed, o.speed, o.frames,
+        sensorText(o.light).c_str());
     t += "| T | P | P/T | measurements | mean PSNR (dB) | iterations | ms per measurement |\n"
          "| ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n";
     for (const SweepPoint& p : points)
@@ -343,9 +347,9 @@ int main(int argc, char** argv)
         Ptr<cacti::Solver> solver = cacti::Solver::create(o.solver);
         setStudyStop(parser, *solver);
         std::printf("threads: %d; %s (stop: %s); %s %dx%d at %g px per frame; "
-                    "%d seed(s)\n",
+                    "%d seed(s); %s\n",
                     getNumThreads(), o.solver.c_str(), stopText(solver->getStopCriteria()).c_str(),
-                    o.scene.c_str(), o.size, o.size, o.speed, o.seeds);
+                    o.scene.c_str(), o.size, o.size, o.speed, o.seeds, sensorText(o.light).c_str());
         std::fflush(stdout);
 
         TickMeter total;
@@ -363,7 +367,7 @@ int main(int argc, char** argv)
                 std::vector<double> psnr, ms, iterations;
                 for (int seed = 1; seed <= o.seeds; seed++) {
                     const cacti::Mask mask = cacti::Mask::shiftedNormalized(Size(o.size, o.size), T, P, seed);
-                    const cacti::Scene scene = cacti::Scene::fromFrames(video, mask, o.scene);
+                    const cacti::Scene scene = codeVideo(video, mask, o.scene, o.light, seed);
                     if (!warm) {  // a new T allocates new volumes, which the first timed call would count
                         std::vector<Mat> warmup;
                         solver->reconstruct(scene.measurement(0), mask, warmup);

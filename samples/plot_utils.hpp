@@ -117,6 +117,44 @@ inline std::string stopText(const cv::cacti::StopCriteria& stop)
     return t;
 }
 
+// ---- coding --------------------------------------------------------------------------------------
+
+/* Codes @p video with @p mask. With @p light > 0 the reference camera's sensor reads it out: a pixel
+   open in one sub-frame of a scene at its peak collects @p light electrons, then shot noise,
+   saturation at a 10000 e- well, 3 e- read noise and a 12-bit ADC (doc/simulation.md). Light per
+   sub-frame, not per exposure, is what stays fixed when the frame rate does and T changes; it is
+   what makes opening a pixel more often worth something. */
+inline cv::cacti::Scene codeVideo(const std::vector<cv::Mat>& video, const cv::cacti::Mask& mask,
+                                  const std::string& name, double light, int seed)
+{
+    cv::cacti::Scene scene = cv::cacti::Scene::fromFrames(video, mask, name);
+    if (light <= 0)
+        return scene;
+    const cv::cacti::Simulation sensor = cv::cacti::Simulation::parse(cv::format(
+        "frames_per_exposure: %d\nsensor: { full_well_e: 10000, bit_depth: 12, signal_e: %.17g }\nseed: %d\n"
+        "effects: [ shot_noise, saturation, { type: read_noise, sigma_e: 3 }, quantization ]\n",
+        mask.frames(), light * mask.frames(), seed));
+    for (int k = 0; k < scene.measurements(); k++)
+        sensor.readOut(scene.coded[k], k, scene.coded[k]);
+    return scene;
+}
+
+//! --light, checked: electrons per open sub-frame at peak, 0 for a noiseless sensor.
+inline double lightOption(const cv::CommandLineParser& parser)
+{
+    const double light = option<double>(parser, "light");
+    if (!(light >= 0) || !std::isfinite(light))
+        CV_Error_(cv::Error::StsBadArg, ("--light must be a number of electrons >= 0, not %g", light));
+    return light;
+}
+
+//! How the coded images were read out, for a study's header.
+inline std::string sensorText(double light)
+{
+    return light > 0 ? cv::format("sensor noise at %g e- per open sub-frame at peak", light)
+                     : std::string("noiseless sensor");
+}
+
 // ---- scoring -------------------------------------------------------------------------------------
 
 struct Score

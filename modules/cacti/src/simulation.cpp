@@ -817,6 +817,15 @@ void Simulation::capture(InputArrayOfArrays frames, int exposure, OutputArray co
     coded.assign(y);
 }
 
+void Simulation::readOut(InputArray noiseless, int exposure, OutputArray coded) const
+{
+    CV_CheckGE(exposure, 0, "the exposure index must be >= 0");
+    CV_CheckEQ(noiseless.type(), CV_32FC1, "readOut() takes a CV_32F coded image, as sense() makes");
+    Mat y = noiseless.getMat().clone();
+    impl_->applySensor(y, exposure);
+    coded.assign(y);
+}
+
 Scene Simulation::run() const
 {
     std::vector<Mat> frames;

@@ -144,6 +144,22 @@ TEST(CactiSimulation, shot_noise_variance_equals_the_signal_in_electrons)
     }
 }
 
+TEST(CactiSimulation, read_out_is_the_sensor_part_of_capture)
+{
+    const Simulation sim = small("effects: [ shot_noise, read_noise, quantization, fiducials ]\n");
+    const std::vector<Mat> frames = randomFrames(sim.size(), 8, 6);
+    Mat noiseless, read, captured;
+    sense(frames, sim.seenMask(1), noiseless);
+    sim.readOut(noiseless, 1, read);
+    sim.capture(frames, 1, captured);
+    EXPECT_EQ(norm(read, captured, NORM_INF), 0.0);
+    EXPECT_GT(norm(read, noiseless, NORM_INF), 0.0);
+    Mat untouched;
+    small().readOut(noiseless, 1, untouched);
+    EXPECT_EQ(norm(untouched, noiseless, NORM_INF), 0.0);
+    EXPECT_TRUE(throwsWith([&] { sim.readOut(Mat(4, 4, CV_8U), 0, read); }, "CV_32F"));
+}
+
 TEST(CactiSimulation, read_noise_is_gaussian_with_the_stated_rms_in_electrons)
 {
     const Simulation sim = small("sensor: { full_well_e: 8000, signal_e: 8000 }\n"

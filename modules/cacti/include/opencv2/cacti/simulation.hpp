@@ -83,6 +83,12 @@ public:
     The coded image is CV_32F in the units of the frames, like cv::cacti::sense. */
     CV_WRAP void capture(InputArrayOfArrays frames, int exposure, OutputArray coded) const;
 
+    /** @brief The sensor's part of capture(): the listed sensor effects (shot noise, saturation, read
+    noise, quantization) applied to a noiseless coded image of exposure @p exposure, CV_32F in the
+    units of the frames. With no sensor effect listed it is a copy. For coding with masks of one's
+    own, as the mask studies do: sense(), then readOut(). */
+    CV_WRAP void readOut(InputArray noiseless, int exposure, OutputArray coded) const;
+
     /** @brief The whole simulation: renderFrames(), then capture() of each exposure.
     The scene's mask is what the sensor saw; with stage jitter, which changes the masks from one
     exposure to the next, Scene::measurementMasks holds each exposure's and Scene::mask the seen
