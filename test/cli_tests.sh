@@ -144,6 +144,15 @@ mask-study)
     # The random designs get the normalized designs' density, 0.4: measured within 0.03 of it.
     awk -F, 'NR > 1 && ($7 < 0.37 || $7 > 0.43) { exit 1 }' "$work/ms/mask_study_runs.csv" ||
         fail "a design's density is not 0.4"
+    # A dim scene read out by a noisy sensor must score below the noiseless one, cell by cell.
+    "$m" --size 64 --seeds 1 --solvers cls --measurements 1 --light 30 --out "$work/msn" >"$work/msn.log" 2>&1 ||
+        { cat "$work/msn.log" >&2; fail "cacti_mask_study --light failed"; }
+    grep -q 'sensor noise at 30 e- per open sub-frame' "$work/msn.log" || fail "--light is not reported"
+    paste -d' ' <(awk -F, 'NR > 1 && $4 == "cls" { print $7 }' "$work/ms/mask_study.csv") \
+        <(awk -F, 'NR > 1 { print $7 }' "$work/msn/mask_study.csv") |
+        awk 'NF != 2 || $2 + 0 >= $1 - 0.5 { bad = 1 } END { exit bad || NR != 4 }' ||
+        fail "sensor noise at 30 e- did not cost at least 0.5 dB in every design"
+    expect_error "negative light" "--light must be a number of electrons >= 0, not -1" "$m" --light -1 --out "$work/x"
     expect_error "P = T" "--P must be between 1 and T-1 = 9, not 10" "$m" -P 10 --out "$work/x"
     expect_error "unknown solver" "unknown solver 'magic'" "$m" --solvers cls,magic --out "$work/x"
     expect_error "unknown scene" "--scene: 'nowhere' is not a built-in scene" "$m" --scene nowhere --out "$work/x"
