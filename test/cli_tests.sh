@@ -210,6 +210,79 @@ drop40)
     psnr=$(psnr_of "$work/log")
     at_least "$psnr" 32.5 || fail "drop40 CLS PSNR '$psnr' below 32.5 dB"
     ;;
+design-mask)
+    dm="$bin/cacti_design_mask"
+    # A shifted design: the PNG is the native pattern, (H+2m) x (W+2m+T-1), with m = 8 + ceil(0.04 max(W,H)).
+    "$dm" --size 64x48 -T 8 -P 3 --fiducials 16 --fiducial-arm 3 --pitch-um 4.5 --out "$work/m" >"$work/log" 2>&1 ||
+        { cat "$work/log" >&2; fail "cacti_design_mask"; }
+    cat "$work/log"
+    for f in design.yml mask.png mask.svg; do [ -s "$work/m/$f" ] || fail "no $f"; done
+    m=$((8 + 3)) cols=$((64 + 2 * 11 + 8 - 1)) rows=$((48 + 2 * 11))
+    grep -qx "printed: ${cols}x${rows} cells (origin $((m + 7)), $m: .*" "$work/log" || fail "printed size or origin"
+    # The PNG header itself (IHDR): width, height, bit depth 8, colour type 0 (grey).
+    read -r w3 w2 w1 w0 h3 h2 h1 h0 depth ctype < <(od -An -tu1 -j16 -N10 "$work/m/mask.png" | tr -s ' \n' '  ')
+    [ $(((w3 << 24) + (w2 << 16) + (w1 << 8) + w0)) -eq $cols ] || fail "mask.png is not $cols wide"
+    [ $(((h3 << 24) + (h2 << 16) + (h1 << 8) + h0)) -eq $rows ] || fail "mask.png is not $rows high"
+    [ "$depth $ctype" = "8 0" ] || fail "mask.png is not 8-bit grey (depth $depth, colour type $ctype)"
+    grep -qx "fiducials: 24 marks (4 rows x 6 columns of them)" "$work/log" || fail "93x70 cells should carry 4x6 marks"
+    grep -qx 'physical size: 0.418 x 0.315 mm at 4.5 um per cell' "$work/log" || fail "physical size"
+    # --verify reads the files back (Mask::load, imread, the SVG's rects) and checks they agree.
+    "$dm" --verify "$work/m" >"$work/verify" 2>&1 || { cat "$work/verify" >&2; fail "--verify"; }
+    cat "$work/verify"
+    open=$(sed -n 's/^density: [0-9.]* (\([0-9]*\) of \([0-9]*\) printed cells open).*/\1 \2/p' "$work/log")
+    [ "$open" = "$(sed -n 's/^png open cells: \([0-9]*\) of \([0-9]*\) .*/\1 \2/p' "$work/verify")" ] ||
+        fail "the PNG's open cells differ from the summary's '$open'"
+    [ "${open#* }" -eq $((cols * rows)) ] || fail "density counted over the wrong number of cells"
+    runs=$(sed -n 's/^open runs: \([0-9]*\) .*/\1/p' "$work/log")
+    [ "$(grep -c '<rect ' "$work/m/mask.svg")" -eq "$runs" ] || fail "mask.svg's rects are not the $runs open runs"
+    grep -q "^mask.svg: $runs rects, one per open run of the PNG" "$work/verify" || fail "--verify's run count"
+    grep -q 'cacti_mask:' "$work/m/design.yml" && grep -q '^   origin: \[ 18, 11 \]' "$work/m/design.yml" ||
+        fail "design.yml lacks the mask or the origin"
+    # The SVG: physical units on the root, a viewBox in micrometres whose width is the pattern's.
+    root=$(grep -m1 '<svg ' "$work/m/mask.svg")
+    echo "$root" | grep -q "width=\"0.4185mm\"" || fail "svg width is not 93 x 4.5 um in mm: $root"
+    echo "$root" | grep -q "viewBox=\"0 0 418.5 " || fail "svg viewBox is not in micrometres: $root"
+    if command -v xmllint >/dev/null; then
+        xmllint --noout "$work/m/mask.svg" || fail "mask.svg is not well-formed"
+    elif command -v python3 >/dev/null; then
+        python3 -c 'import sys, xml.etree.ElementTree as E; E.parse(sys.argv[1])' "$work/m/mask.svg" ||
+            fail "mask.svg is not well-formed"
+    fi
+    # A file edited by hand no longer verifies.
+    "$dm" --size 64x48 -T 8 -P 3 --fiducials 16 --fiducial-arm 3 --seed 8 --out "$work/other" >/dev/null || fail "seed 8"
+    cmp -s "$work/m/mask.png" "$work/other/mask.png" && fail "seeds 7 and 8 printed the same mask"
+    cp "$work/other/mask.png" "$work/m/mask.png"
+    expect_error "a swapped PNG" "differs from the mask in design.yml" "$dm" --verify "$work/m"
+    # The defaults print what cacti_simulate assumes: its ideal mask is the design's sensor area.
+    for effects in none fiducials; do
+        "$bin/cacti_simulate" --size 64 --measurements 1 -T 8 --effects $effects --out "$work/sim-$effects" \
+            >/dev/null || fail "cacti_simulate --effects $effects"
+        fid=0
+        [ $effects = fiducials ] && fid=32
+        "$dm" --size 64 -T 8 --fiducials $fid --out "$work/d-$effects" >/dev/null || fail "design for $effects"
+        "$dm" --verify "$work/d-$effects" --ideal "$work/sim-$effects/ideal_mask.yml" >"$work/verify" 2>&1 ||
+            { cat "$work/verify" >&2; fail "the simulator's ideal mask ($effects) is not the design's sensor area"; }
+    done
+    expect_error "a mismatched ideal" "is not the design's sensor area" "$dm" --verify "$work/d-none" \
+        --ideal "$work/sim-fiducials/ideal_mask.yml"
+    # An SLM design: one PNG per sub-frame, no SVG.
+    "$dm" --design slm_normalized --size 32 -T 4 -P 2 --fiducials 0 --out "$work/slm" >"$work/log" 2>&1 ||
+        { cat "$work/log" >&2; fail "slm_normalized"; }
+    [ "$(ls "$work/slm"/mask_0?.png | wc -l)" -eq 4 ] && [ ! -e "$work/slm/mask.svg" ] || fail "SLM files"
+    grep -q '^density: 0.5000 ' "$work/log" || fail "SLM-Normalized 2 of 4 should be half open"
+    "$dm" --verify "$work/slm" >/dev/null 2>&1 || fail "--verify on the SLM design"
+    # Bad options name the option and write nothing.
+    expect_error "P > T" "-P: 12 open sub-frames" "$dm" -T 10 -P 12 --out "$work/x"
+    expect_error "unknown design" "--design: unknown design 'checkerboard'" "$dm" --design checkerboard --out "$work/x"
+    expect_error "negative pitch" "--pitch-um: -4.5" "$dm" --pitch-um -4.5 --out "$work/x"
+    expect_error "P with a random design" "-P applies to the normalized designs" "$dm" --design shifted_random -P 3 \
+        --out "$work/x"
+    expect_error "small spacing" "--fiducials: 3 rows" "$dm" --fiducials 3 --out "$work/x"
+    expect_error "bad size" "--size: '64y' is not WxH" "$dm" --size 64y --out "$work/x"
+    [ ! -e "$work/x" ] || fail "a failed design left an output folder"
+    "$dm" --help >"$work/help" 2>&1 || fail "--help exited non-zero"
+    grep -q 'ceil(0.04 max(W,H))' "$work/help" || fail "--help does not give the default margin"
+    ;;
 simulate)
     # Every built-in scene without effects and with each effect alone; each run writes a whole folder.
     effects=$("$bin/cacti_simulate" --help 2>&1 | sed -n 's/^Effects: //p')

@@ -1,0 +1,539 @@
+// This file is part of the cacti project.
+// It is subject to the license terms in the LICENSE file found in the top-level directory
+// of this distribution.
+
+// Designs a coded-aperture mask and writes what a print shop and the later tools need: the pattern
+// as a PNG (one pixel per cell), as an SVG in micrometres, and design.yml, which holds the mask
+// (Mask::load reads it) and the parameters that reproduce it and place it on the sensor
+// (doc/printing_a_mask.md).
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "sample_utils.hpp"
+
+using namespace cv;
+using namespace cacti_samples;
+
+static const char* const keys =
+    "{help h usage ?  |          | print this help}"
+    "{design          | shifted_normalized | mask design (slm_random slm_normalized shifted_random "
+    "shifted_normalized)}"
+    "{size            | 256x256  | sensor area in cells (= sensor pixels), WxH or one number for a square}"
+    "{width           |          | sensor width in cells (overrides --size)}"
+    "{height          |          | sensor height in cells (overrides --size)}"
+    "{T frames        | 10       | sub-frames per exposure}"
+    "{P open          |          | normalized designs: sub-frames each pixel is open (default round(0.4 T))}"
+    "{threshold       |          | random designs: a cell is open where an N(0,1) draw exceeds it (default "
+    "0, "
+    "half open)}"
+    "{seed            | 7        | the design's seed (7, the simulator's mask.seed)}"
+    "{margin          |          | cells printed around the sensor area on each side (default 8 + "
+    "ceil(0.04 max(W,H)), the simulator's margin)}"
+    "{fiducials       | 32       | a fiducial mark every N rows and columns; 0 = none (32, the simulator's "
+    "fiducials effect; the paper used 100)}"
+    "{fiducial-arm    | 2        | half the size of a fiducial cross, in cells (see Mask::withFiducials)}"
+    "{pitch-um        | 4.5      | cell pitch in micrometres (4.5, the reference sensor's pixel pitch)}"
+    "{out             | cacti_mask | output folder}"
+    "{verify          |          | check a folder this program wrote instead of designing a mask}"
+    "{ideal           |          | with --verify: the sensor area must equal this mask (e.g. "
+    "cacti_simulate's "
+    "ideal_mask.yml)}";
+
+namespace {
+
+const char* const kDesignNames[] = {"slm_random", "slm_normalized", "shifted_random", "shifted_normalized"};
+
+int designIndex(const std::string& name)
+{
+    for (int i = 0; i < 4; i++)
+        if (name == kDesignNames[i])
+            return i;
+    return -1;
+}
+
+bool isRandom(int kind)
+{
+    return kind == cacti::Mask::SLM_RANDOM || kind == cacti::Mask::SHIFTED_RANDOM;
+}
+
+bool isShiftedDesign(int kind)
+{
+    return kind == cacti::Mask::SHIFTED_RANDOM || kind == cacti::Mask::SHIFTED_NORMALIZED;
+}
+
+// Everything that determines the printed pattern, plus how it sits on the sensor.
+struct Design
+{
+    std::string name;
+    int kind = -1;
+    Size sensor;
+    int T = 0;
+    int open = 0;          // normalized designs
+    double threshold = 0;  // random designs
+    double seed = 7;       // an integer below 2^53, so that YAML (which has no 64-bit integers) keeps it
+    int margin = 0;
+    int spacing = 0;  // 0: no fiducials
+    int arm = 0;
+    double pitchUm = 0;
+
+    Size printedArea() const { return sensor + Size(2 * margin, 2 * margin); }
+    // The printed cell under sensor pixel (0, 0) at sub-frame 0, as the simulator places it.
+    Point origin() const
+    {
+        return isShiftedDesign(kind) ? Point(margin + T - 1, margin) : Point(margin, margin);
+    }
+
+    cacti::Mask make() const
+    {
+        cacti::Mask m =
+            cacti::Mask::design(kind, printedArea(), T, isRandom(kind) ? threshold : open, (uint64)seed);
+        return spacing > 0 ? m.withFiducials(spacing, arm) : m;
+    }
+};
+
+// The mask-plane layers to print: the native pattern of a shifted mask, each pattern of an SLM.
+std::vector<Mat> layers(const cacti::Mask& mask)
+{
+    if (mask.isShifted())
+        return {mask.data()};
+    std::vector<Mat> p;
+    mask.patterns(p);
+    return p;
+}
+
+struct Run
+{
+    int row, col, length;
+};
+
+// Horizontal runs of open cells: one SVG rectangle each, which keeps the file a few times smaller than
+// a rectangle per cell.
+std::vector<Run> openRuns(const Mat& layer)
+{
+    std::vector<Run> runs;
+    for (int r = 0; r < layer.rows; r++) {
+        const float* row = layer.ptr<float>(r);
+        for (int c = 0; c < layer.cols;) {
+            if (row[c] < 0.5f) {
+                c++;
+                continue;
+            }
+            const int start = c;
+            while (c < layer.cols && row[c] >= 0.5f)
+                c++;
+            runs.push_back({r, start, c - start});
+        }
+    }
+    return runs;
+}
+
+std::vector<int> fiducialPositions(int extent, int spacing)
+{
+    std::vector<int> at;
+    if (spacing > 0)
+        for (int i = spacing / 2; i < extent; i += spacing)
+            at.push_back(i);
+    return at;
+}
+
+std::string um(double v)
+{
+    return format("%.10g", v);
+}
+
+// The largest 1, 2 or 5 times a power of ten that is at most @p limit.
+double roundLength(double limit)
+{
+    const double decade = std::pow(10.0, std::floor(std::log10(limit)));
+    for (double f : {5.0, 2.0, 1.0})
+        if (f * decade <= limit)
+            return f * decade;
+    return decade;
+}
+
+std::string describe(const Design& d)
+{
+    std::string s =
+        format("%s, sensor area %dx%d cells, T = %d, ", d.name.c_str(), d.sensor.width, d.sensor.height, d.T);
+    s += isRandom(d.kind) ? format("threshold %g", d.threshold) : format("P = %d", d.open);
+    s += format(", seed %.0f, margin %d cells, ", d.seed, d.margin);
+    s += d.spacing > 0 ? format("fiducials every %d cells (arm %d)", d.spacing, d.arm)
+                       : std::string("no fiducials");
+    return s;
+}
+
+/* Open cells are the filled rectangles, so the drawing is the mask's clear area; the annotation (a
+   scale bar and the dimensions) lies below the pattern, in its own group, outside the printed cells. */
+void writeSvg(const std::string& path, const Design& d, const Mat& layer, const std::vector<Run>& runs)
+{
+    const double p = d.pitchUm;
+    const double w = layer.cols * p, h = layer.rows * p;
+    // Small enough that the longest annotation line fits the pattern's width.
+    const double text = w / 90.0;
+    const double strip = 7 * text;
+    const double bar = roundLength(w / 4);
+    std::ofstream out(path);
+    if (!out)
+        CV_Error_(Error::StsError, ("cannot write '%s'", path.c_str()));
+    out << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
+        << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << um(w / 1000) << "mm\" height=\""
+        << um((h + strip) / 1000) << "mm\" viewBox=\"0 0 " << um(w) << " " << um(h + strip) << "\">\n"
+        << "<title>cacti mask: " << d.name << "</title>\n"
+        << "<desc>" << describe(d) << ". " << layer.cols << "x" << layer.rows << " cells at " << um(p)
+        << " um = " << um(w / 1000) << " x " << um(h / 1000)
+        << " mm. Units: micrometres. Filled rectangles are "
+        << "the open (clear) cells; everything else is opaque. The sensor area starts at cell ("
+        << d.origin().x << ", " << d.origin().y
+        << "). The group 'annotation' below the pattern is not part of the mask.</desc>\n"
+        << "<g id=\"cells\" fill=\"#000\" shape-rendering=\"crispEdges\">\n";
+    for (const Run& r : runs)
+        out << "<rect x=\"" << um(r.col * p) << "\" y=\"" << um(r.row * p) << "\" width=\""
+            << um(r.length * p) << "\" height=\"" << um(p) << "\"/>\n";
+    out << "</g>\n";
+    const double y = h + 1.5 * text;
+    out << "<g id=\"annotation\" fill=\"#000\" font-family=\"sans-serif\" font-size=\"" << um(text) << "\">\n"
+        << "<path d=\"M0 " << um(y) << "h" << um(bar) << "v" << um(text / 2) << "h" << um(-bar) << "z\"/>\n"
+        << "<text x=\"" << um(bar + text / 2) << "\" y=\"" << um(y + text / 2) << "\">" << um(bar)
+        << " \xc2\xb5m</text>\n"
+        << "<text x=\"0\" y=\"" << um(y + 2.5 * text) << "\">" << layer.cols << " \xc3\x97 " << layer.rows
+        << " cells at " << um(p) << " \xc2\xb5m = " << format("%.3f \xc3\x97 %.3f", w / 1000, h / 1000)
+        << " mm; filled = open; sensor area from cell (" << d.origin().x << ", " << d.origin().y
+        << ")</text>\n"
+        << "<text x=\"0\" y=\"" << um(y + 4 * text) << "\">" << describe(d) << "</text>\n"
+        << "</g>\n</svg>\n";
+    if (!out.flush())
+        CV_Error_(Error::StsError, ("cannot write '%s'", path.c_str()));
+}
+
+void writeDesign(const std::string& path, const Design& d, const cacti::Mask& mask, size_t openCells,
+                 size_t runs)
+{
+    FileStorage fs(path, FileStorage::WRITE);
+    if (!fs.isOpened())
+        CV_Error_(Error::StsError, ("cannot write '%s'", path.c_str()));
+    // Under the key Mask::load reads, so that every tool that takes a mask takes this file.
+    fs << "cacti_mask"
+       << "{";
+    mask.write(fs);
+    fs << "}";
+    const Mat layer = layers(mask)[0];
+    fs << "cacti_mask_design"
+       << "{";
+    fs << "design" << d.name << "sensor_width" << d.sensor.width << "sensor_height" << d.sensor.height
+       << "frames" << d.T;
+    if (isRandom(d.kind))
+        fs << "threshold" << d.threshold;
+    else
+        fs << "open" << d.open;
+    fs << "seed" << d.seed << "margin" << d.margin;
+    fs << "fiducial_spacing" << d.spacing << "fiducial_arm" << d.arm;
+    fs << "fiducial_rows" << fiducialPositions(layer.rows, d.spacing);
+    fs << "fiducial_columns" << fiducialPositions(layer.cols, d.spacing);
+    fs << "pitch_um" << d.pitchUm;
+    fs << "printed_width" << layer.cols << "printed_height" << layer.rows;
+    fs << "physical_width_mm" << layer.cols * d.pitchUm / 1000 << "physical_height_mm"
+       << layer.rows * d.pitchUm / 1000;
+    fs << "origin" << d.origin();
+    fs << "open_cells" << (int)openCells << "open_runs" << (int)runs;
+    fs << "}";
+}
+
+Design readDesign(const std::string& path)
+{
+    FileStorage fs(path, FileStorage::READ);
+    if (!fs.isOpened())
+        CV_Error_(Error::StsObjectNotFound, ("cannot open '%s'", path.c_str()));
+    const FileNode n = fs["cacti_mask_design"];
+    if (n.empty() || !n.isMap())
+        CV_Error_(Error::StsParseError, ("'%s' has no cacti_mask_design map", path.c_str()));
+    for (const char* key : {"design", "sensor_width", "sensor_height", "frames", "seed", "margin",
+                            "fiducial_spacing", "fiducial_arm", "pitch_um"})
+        if (n[key].empty())
+            CV_Error_(Error::StsParseError, ("'%s': cacti_mask_design lacks '%s'", path.c_str(), key));
+    Design d;
+    n["design"] >> d.name;
+    d.kind = designIndex(d.name);
+    if (d.kind < 0)
+        CV_Error_(Error::StsParseError, ("'%s': unknown design '%s'", path.c_str(), d.name.c_str()));
+    n["sensor_width"] >> d.sensor.width;
+    n["sensor_height"] >> d.sensor.height;
+    n["frames"] >> d.T;
+    n["open"] >> d.open;
+    n["threshold"] >> d.threshold;
+    n["seed"] >> d.seed;
+    n["margin"] >> d.margin;
+    n["fiducial_spacing"] >> d.spacing;
+    n["fiducial_arm"] >> d.arm;
+    n["pitch_um"] >> d.pitchUm;
+    return d;
+}
+
+std::string layerFile(const std::string& dir, bool shifted, int t)
+{
+    return shifted ? dir + "/mask.png" : format("%s/mask_%02d.png", dir.c_str(), t);
+}
+
+int countOccurrences(const std::string& text, const std::string& what)
+{
+    int n = 0;
+    for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + what.size()))
+        n++;
+    return n;
+}
+
+double attribute(const std::string& element, const std::string& name)
+{
+    const std::string key = " " + name + "=\"";
+    const size_t at = element.find(key);
+    if (at == std::string::npos)
+        CV_Error_(Error::StsParseError,
+                  ("mask.svg: an element lacks '%s': %s", name.c_str(), element.c_str()));
+    return std::atof(element.c_str() + at + key.size());
+}
+
+// Reads a folder back through the same readers the other tools use, and checks that its files agree.
+int verify(const std::string& dir, const std::string& idealPath)
+{
+    const std::string yml = dir + "/design.yml";
+    const cacti::Mask stored = cacti::Mask::load(yml);
+    const Design d = readDesign(yml);
+    const bool shifted = isShiftedDesign(d.kind);
+    if (stored.isShifted() != shifted || stored.frames() != d.T || stored.size() != d.printedArea())
+        CV_Error(Error::StsError,
+                 "design.yml: the mask does not have the layout, T or size its parameters say");
+    if (norm(stored.data(), d.make().data(), NORM_INF) != 0)
+        CV_Error(Error::StsError, "design.yml: the mask differs from the one its parameters design");
+    std::printf("design.yml: %s; the mask is reproduced by its parameters\n", describe(d).c_str());
+    const std::vector<Mat> expected = layers(stored);
+    size_t openCells = 0, cells = 0;
+    std::vector<Run> runs;
+    for (int t = 0; t < (int)expected.size(); t++) {
+        const std::string file = layerFile(dir, shifted, t);
+        const Mat png = imread(file, IMREAD_UNCHANGED);
+        if (png.empty() || png.type() != CV_8UC1)
+            CV_Error_(Error::StsError, ("'%s' is missing or not an 8-bit grey PNG", file.c_str()));
+        if (png.size() != expected[t].size())
+            CV_Error_(Error::StsError, ("'%s' is %dx%d; the design is %dx%d", file.c_str(), png.cols,
+                                        png.rows, expected[t].cols, expected[t].rows));
+        Mat back;
+        png.convertTo(back, CV_32F, 1.0 / 255);
+        if (norm(back, expected[t], NORM_INF) > 1e-6)
+            CV_Error_(Error::StsError, ("'%s' differs from the mask in design.yml", file.c_str()));
+        openCells += (size_t)countNonZero(png >= 128);
+        cells += png.total();
+        if (t == 0)
+            runs = openRuns(back);
+        std::printf("%s: %dx%d cells, matches design.yml\n", file.c_str(), png.cols, png.rows);
+    }
+    std::printf("png open cells: %zu of %zu (density %.4f)\n", openCells, cells, (double)openCells / cells);
+    if (shifted) {
+        std::ifstream in(dir + "/mask.svg");
+        std::stringstream all;
+        all << in.rdbuf();
+        const std::string svg = all.str();
+        const size_t root = svg.find("<svg ");
+        if (!in || root == std::string::npos || svg.find("</svg>") == std::string::npos)
+            CV_Error(Error::StsError, "mask.svg is missing or has no <svg> root");
+        const std::string rootTag = svg.substr(root, svg.find('>', root) - root);
+        const double p = d.pitchUm;
+        if (rootTag.find("mm\"") == std::string::npos ||
+            std::fabs(attribute(rootTag, "width") * 1000 - expected[0].cols * p) >
+                1e-6 * expected[0].cols * p)
+            CV_Error(Error::StsError, "mask.svg: the width is not the pattern's width in mm");
+        // One rectangle per run, in order; positions in micrometres.
+        size_t i = 0;
+        for (size_t at = svg.find("<rect "); at != std::string::npos; at = svg.find("<rect ", at + 1), i++) {
+            const std::string e = svg.substr(at, svg.find("/>", at) - at);
+            if (i >= runs.size() || std::lround(attribute(e, "x") / p) != runs[i].col ||
+                std::lround(attribute(e, "y") / p) != runs[i].row ||
+                std::lround(attribute(e, "width") / p) != runs[i].length ||
+                std::fabs(attribute(e, "height") - p) > 1e-6 * p)
+                CV_Error_(Error::StsError, ("mask.svg: rectangle %zu is not the PNG's open run %zu", i, i));
+        }
+        if (i != runs.size())
+            CV_Error_(Error::StsError,
+                      ("mask.svg has %zu rectangles; the PNG has %zu open runs", i, runs.size()));
+        std::printf("mask.svg: %d rects, one per open run of the PNG\n", countOccurrences(svg, "<rect "));
+    }
+    if (!idealPath.empty()) {
+        const cacti::Mask ideal = cacti::Mask::load(idealPath);
+        const Point o = d.origin();
+        if (ideal.frames() != d.T || ideal.size() != d.sensor)
+            CV_Error_(Error::StsError,
+                      ("'%s' is %dx%d with T = %d; the design's sensor area is %dx%d with T = %d",
+                       idealPath.c_str(), ideal.size().width, ideal.size().height, ideal.frames(),
+                       d.sensor.width, d.sensor.height, d.T));
+        for (int t = 0; t < d.T; t++)
+            if (norm(ideal.pattern(t), stored.pattern(t)(Rect(Point(d.margin, d.margin), d.sensor)),
+                     NORM_INF) != 0)
+                CV_Error_(Error::StsError,
+                          ("sub-frame %d of '%s' is not the design's sensor area at origin (%d, %d)", t,
+                           idealPath.c_str(), o.x, o.y));
+        std::printf("%s: equals the sensor area (origin %d, %d)\n", idealPath.c_str(), o.x, o.y);
+    }
+    std::printf("verified: %s\n", dir.c_str());
+    return 0;
+}
+
+Size parseSize(const std::string& text)
+{
+    int w = 0, h = 0;
+    char x = 0, extra = 0;
+    const int n = std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &extra);
+    if (n == 1)
+        h = w;
+    else if (n != 3 || (x != 'x' && x != 'X'))
+        CV_Error_(Error::StsBadArg, ("--size: '%s' is not WxH or one number", text.c_str()));
+    return Size(w, h);
+}
+
+}  // namespace
+
+int main(int argc, char** argv)
+{
+    ArgumentParser arguments(argc, argv, keys);
+    CommandLineParser& parser = *arguments;
+    parser.about("cacti_design_mask: designs a coded-aperture mask and writes it for printing.\n"
+                 "  cacti_design_mask --size 1920x1080 -T 10 -P 4 --out DIR\n"
+                 "  cacti_design_mask --verify DIR [--ideal ideal_mask.yml]\n"
+                 "Writes DIR/design.yml (the mask, which Mask::load reads, and its design parameters), "
+                 "DIR/mask.png (one pixel per printed cell, 255 = open) and DIR/mask.svg (micrometres; the "
+                 "filled rectangles are the open cells). An SLM design is displayed, not printed: it gets "
+                 "one DIR/mask_NN.png per sub-frame and no SVG. The printed area is the sensor area plus "
+                 "--margin cells on each side (plus T-1 columns for a shifted mask's travel), as "
+                 "cacti_simulate prints it. See doc/printing_a_mask.md.");
+    if (parser.has("help")) {
+        parser.printMessage();
+        return 0;
+    }
+    auto typed = [&](const std::string& key) {
+        for (int i = 1; i < argc; i++) {
+            std::string a = argv[i];
+            a = a.substr(0, a.find('='));
+            if (a == "-" + key || a == "--" + key)
+                return true;
+        }
+        return false;
+    };
+    try {
+        if (parser.has("verify"))
+            return verify(parser.get<String>("verify"),
+                          parser.has("ideal") ? parser.get<String>("ideal") : "");
+        if (parser.has("ideal"))
+            CV_Error(Error::StsBadArg, "--ideal goes with --verify");
+
+        Design d;
+        d.name = parser.get<String>("design");
+        d.kind = designIndex(d.name);
+        if (d.kind < 0)
+            CV_Error_(Error::StsBadArg,
+                      ("--design: unknown design '%s'; the designs are slm_random slm_normalized "
+                       "shifted_random shifted_normalized",
+                       d.name.c_str()));
+        d.sensor = parseSize(parser.get<String>("size"));
+        if (parser.has("width"))
+            d.sensor.width = option<int>(parser, "width");
+        if (parser.has("height"))
+            d.sensor.height = option<int>(parser, "height");
+        if (d.sensor.width < 1 || d.sensor.height < 1)
+            CV_Error_(Error::StsBadArg,
+                      ("--size/--width/--height: the sensor area %dx%d must be at least 1x1 cells",
+                       d.sensor.width, d.sensor.height));
+        d.T = option<int>(parser, "T");
+        if (d.T < 1)
+            CV_Error_(Error::StsBadArg, ("-T: %d sub-frames; at least 1 is needed", d.T));
+        const bool random = isRandom(d.kind);
+        if (random && (typed("P") || typed("open")))
+            CV_Error_(Error::StsBadArg,
+                      ("-P applies to the normalized designs, not %s (use --threshold)", d.name.c_str()));
+        if (!random && typed("threshold"))
+            CV_Error_(Error::StsBadArg,
+                      ("--threshold applies to the random designs, not %s (use -P)", d.name.c_str()));
+        d.open = parser.has("P") ? option<int>(parser, "P") : std::max(1, (int)std::lround(0.4 * d.T));
+        if (!random && (d.open < 1 || d.open > d.T))
+            CV_Error_(Error::StsBadArg, ("-P: %d open sub-frames; it must be in 1..T (T = %d)", d.open, d.T));
+        d.threshold = parser.has("threshold") ? option<double>(parser, "threshold") : 0.0;
+        if (!std::isfinite(d.threshold))
+            CV_Error(Error::StsBadArg, "--threshold must be finite");
+        d.seed = option<double>(parser, "seed");
+        if (!(d.seed >= 0 && d.seed <= 9007199254740992.0 && d.seed == std::floor(d.seed)))
+            CV_Error_(Error::StsBadArg,
+                      ("--seed: '%s' is not an integer in 0..2^53", parser.get<String>("seed").c_str()));
+        d.margin = parser.has("margin")
+                       ? option<int>(parser, "margin")
+                       : 8 + (int)std::ceil(0.04 * std::max(d.sensor.width, d.sensor.height));
+        if (d.margin < 0)
+            CV_Error_(Error::StsBadArg, ("--margin: %d cells; it must be >= 0", d.margin));
+        d.spacing = option<int>(parser, "fiducials");
+        d.arm = d.spacing > 0 ? option<int>(parser, "fiducial-arm") : 0;
+        if (d.spacing != 0 && d.spacing < 4)
+            CV_Error_(Error::StsBadArg,
+                      ("--fiducials: %d rows; the spacing must be 0 (none) or at least 4", d.spacing));
+        if (d.spacing > 0 && (d.arm < 0 || 2 * d.arm + 1 >= d.spacing))
+            CV_Error_(Error::StsBadArg,
+                      ("--fiducial-arm: %d; it must be >= 0 with 2 arm + 1 below the spacing %d", d.arm,
+                       d.spacing));
+        d.pitchUm = option<double>(parser, "pitch-um");
+        if (!(d.pitchUm > 0 && std::isfinite(d.pitchUm)))
+            CV_Error_(Error::StsBadArg,
+                      ("--pitch-um: %s; the cell pitch must be a positive number of micrometres",
+                       parser.get<String>("pitch-um").c_str()));
+        const std::string outDir = parser.get<String>("out");
+
+        // Everything is designed and checked before the folder is made, so an error writes nothing.
+        const cacti::Mask mask = d.make();
+        const bool shifted = mask.isShifted();
+        const std::vector<Mat> planes = layers(mask);
+        size_t openCells = 0, cells = 0;
+        for (const Mat& p : planes) {
+            openCells += (size_t)countNonZero(p >= 0.5f);
+            cells += p.total();
+        }
+        const std::vector<Run> runs = openRuns(planes[0]);
+        const Size printed = planes[0].size();
+        const int markRows = (int)fiducialPositions(printed.height, d.spacing).size();
+        const int markCols = (int)fiducialPositions(printed.width, d.spacing).size();
+
+        makeDirectory(outDir);
+        std::vector<std::string> written = {outDir + "/design.yml"};
+        writeDesign(written[0], d, mask, openCells, runs.size());
+        for (int t = 0; t < (int)planes.size(); t++) {
+            Mat png;
+            planes[t].convertTo(png, CV_8U, 255.0);
+            written.push_back(layerFile(outDir, shifted, t));
+            writeImage(written.back(), png);
+        }
+        if (shifted) {
+            written.push_back(outDir + "/mask.svg");
+            writeSvg(written.back(), d, planes[0], runs);
+        }
+
+        std::printf("design: %s\n", describe(d).c_str());
+        std::printf(
+            "printed: %dx%d cells%s (origin %d, %d: the cell under sensor pixel 0,0 at sub-frame 0)\n",
+            printed.width, printed.height, shifted ? "" : " per sub-frame", d.origin().x, d.origin().y);
+        std::printf("density: %.4f (%zu of %zu printed cells open); sub-frame density %.4f\n",
+                    (double)openCells / cells, openCells, cells, mask.density());
+        if (d.spacing > 0)
+            std::printf("fiducials: %d marks (%d rows x %d columns of them)%s\n", markRows * markCols,
+                        markRows, markCols, shifted ? "" : " on every pattern");
+        else
+            std::printf("fiducials: none\n");
+        std::printf("physical size: %.3f x %.3f mm at %g um per cell\n", printed.width * d.pitchUm / 1000,
+                    printed.height * d.pitchUm / 1000, d.pitchUm);
+        if (shifted)
+            std::printf("open runs: %zu (one SVG rect each)\n", runs.size());
+        else
+            std::printf("no SVG: an SLM design is displayed, not printed\n");
+        std::string files;
+        for (const std::string& f : written)
+            files += " " + f;
+        std::printf("wrote:%s\n", files.c_str());
+    } catch (const cv::Exception& e) {
+        std::fprintf(stderr, "cacti_design_mask: error: %s\n", e.err.c_str());
+        return 1;
+    }
+    return 0;
+}
