@@ -35,6 +35,16 @@ set_target_properties(opencv_cacti PROPERTIES
   SOVERSION ${PROJECT_VERSION_MAJOR})
 # sqrt must not set errno, or GCC will not vectorise the TV and norm loops. Nothing here reads errno.
 target_compile_options(opencv_cacti PRIVATE ${CACTI_WARNINGS} -fno-math-errno)
+# Ceres fits the mask geometry in calibration. It stays private: no public header includes it, and
+# without it the calibration fit still exists and says that it needs Ceres.
+find_package(Ceres QUIET)
+if(Ceres_FOUND)
+  target_link_libraries(opencv_cacti PRIVATE Ceres::ceres)
+  target_compile_definitions(opencv_cacti PRIVATE CACTI_HAVE_CERES)
+  message(STATUS "cacti: calibration fit with Ceres ${Ceres_VERSION}")
+else()
+  message(STATUS "cacti: Ceres not found; fitMaskGeometry() will throw StsNotImplemented")
+endif()
 install(TARGETS opencv_cacti LIBRARY DESTINATION lib)
 install(DIRECTORY include/opencv2 DESTINATION include/opencv4)
 

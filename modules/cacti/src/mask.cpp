@@ -196,11 +196,17 @@ Mask Mask::withFiducials(int spacing, int arm) const
     const int cols = marked.data_.cols;
     for (int p = 0; p < planes; p++) {
         Mat plane = marked.data_.rowRange(p * rows, (p + 1) * rows);
-        for (int r = spacing / 2; r < rows; r += spacing) {
-            plane.row(r).setTo(1.f);
-            for (int c = spacing / 2; c < cols; c += spacing)
-                plane(Range(std::max(0, r - arm), std::min(rows, r + arm + 1)), Range(c, c + 1)).setTo(1.f);
-        }
+        for (int r = spacing / 2; r < rows; r += spacing)
+            for (int c = spacing / 2; c < cols; c += spacing) {
+                auto span = [](int centre, int half, int end) {
+                    return Range(std::max(0, centre - half), std::min(end, centre + half + 1));
+                };
+                // Neighbouring guards must not overlap, or one mark's guard would cut another's cross.
+                const int guard = std::min(arm + 2, (spacing - 1) / 2);
+                plane(span(r, guard, rows), span(c, guard, cols)).setTo(0.f);
+                plane(Range(r, r + 1), span(c, arm, cols)).setTo(1.f);
+                plane(span(r, arm, rows), Range(c, c + 1)).setTo(1.f);
+            }
     }
     return marked;
 }

@@ -285,24 +285,36 @@ TEST(CactiSimulation, mask_misregistration_moves_the_mask_by_the_stated_shift)
     EXPECT_GT(norm(a, b, NORM_L1) / a.total(), 0.1);
 }
 
-TEST(CactiSimulation, fiducials_are_open_lines_every_n_rows)
+TEST(CactiSimulation, fiducials_are_crosses_every_n_cells)
 {
     const Simulation sim = small("effects: [ { type: fiducials, every_rows: 16, arm: 2 } ]\n");
     const Mask ideal = sim.idealMask();
-    std::vector<int> lines;
-    for (int r = 0; r < ideal.size().height; r++) {
-        bool open = true;
-        for (int t = 0; t < ideal.frames(); t++)
-            open = open && countNonZero(ideal.pattern(t).row(r) == 1) == ideal.size().width;
-        if (open)
-            lines.push_back(r);
+    // Find the native cells that centre a cross: 2·arm+1 open cells across and down, guard corners closed.
+    std::vector<Point> centres;
+    const Mat n = ideal.data();
+    for (int r = 2; r < n.rows - 2; r++)
+        for (int c = 2; c < n.cols - 2; c++) {
+            bool cross = true;
+            for (int k = -2; k <= 2; k++)
+                cross = cross && n.at<float>(r, c + k) == 1 && n.at<float>(r + k, c) == 1;
+            // The guard: the diagonal neighbours are closed.
+            for (int k = 1; k <= 2; k++)
+                cross = cross && n.at<float>(r + k, c + k) == 0 && n.at<float>(r - k, c - k) == 0;
+            if (cross)
+                centres.push_back(Point(c, r));
+        }
+    ASSERT_GE(centres.size(), 6u);  // 48 rows: 3 rows of marks, one every 16 native columns
+    // The printed design has a margin, so the marks' phase in the ideal mask is the margin's; the
+    // spacing is the same in both directions.
+    for (const Point& p : centres) {
+        EXPECT_EQ((p.y - centres[0].y) % 16, 0);
+        EXPECT_EQ((p.x - centres[0].x) % 16, 0);
     }
-    ASSERT_EQ(lines.size(), 3u);  // 48 rows
-    EXPECT_EQ(lines[1] - lines[0], 16);
-    EXPECT_EQ(lines[2] - lines[1], 16);
-    // Outside the lines and crosses it is still the Shifted-Normalized design.
+    EXPECT_EQ(centres[0].x % 16, centres[0].y % 16);
+    EXPECT_EQ(centres[1].x - centres[0].x, 16);
+    // Outside the crosses and their guards it is still the Shifted-Normalized design.
     EXPECT_TRUE(sim.seenMask(0).isShifted());
-    EXPECT_GT(ideal.density(), small().idealMask().density());
+    EXPECT_NE(ideal.density(), small().idealMask().density());
 }
 
 TEST(CactiSimulation, stage_jitter_changes_the_masks_of_each_exposure)

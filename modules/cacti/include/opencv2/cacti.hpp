@@ -5,6 +5,7 @@
 #ifndef OPENCV_CACTI_HPP
 #define OPENCV_CACTI_HPP
 
+#include <opencv2/cacti/calibration.hpp>
 #include <opencv2/cacti/cls.hpp>
 #include <opencv2/cacti/dictionary.hpp>
 #include <opencv2/cacti/gaptv.hpp>

@@ -68,13 +68,14 @@ public:
 
     /** @brief This design with fiducial marks printed on it, for locating the mask on the sensor.
 
-    Every @p spacing rows (rows r with r mod spacing = spacing/2) one row is fully open: a line that a
-    capture of a white scene shows, whose centre is found to sub-pixel precision across its blur. On
-    each line, every @p spacing columns (native columns for a shifted mask), a vertical open bar of
-    2·@p arm + 1 rows crosses it, which fixes the position along the line too. Open rows still
-    carry scene light (the sum of the sub-frames), so the marks cost little reconstruction quality.
+    Every @p spacing rows and columns (cells with r mod spacing = c mod spacing = spacing/2, native
+    columns for a shifted mask) a cross of open cells is printed: a horizontal and a vertical bar of
+    2·@p arm + 1 cells through that cell, inside a closed square guard of 2·(@p arm + 2) + 1 cells
+    (clipped to spacing - 1). The guard keeps the random cells next to the cross from biasing its
+    centroid, so a capture of a white scene locates each cross to a small fraction of a pixel, in both
+    directions. The marks cost (2·arm + 5)² / spacing² of the coded cells.
     @param spacing rows (and columns) between marks, at least 4.
-    @param arm half the height of a cross's vertical bar, in rows; 0 gives lines only.
+    @param arm half the length of a cross's bars, in cells; 0 gives a single open cell.
     */
     CV_WRAP Mask withFiducials(int spacing, int arm = 2) const;
 

@@ -1,0 +1,383 @@
+// This file is part of the cacti project.
+// It is subject to the license terms in the LICENSE file found in the top-level directory
+// of this distribution.
+
+#include "test_precomp.hpp"
+
+#include <algorithm>
+#include <cstdio>
+
+namespace opencv_test {
+namespace {
+
+const int kT = 8, kSpacing = 64, kArm = 2, kMargin = 16;
+
+// A printed Shifted-Normalized design with fiducials, larger than the sensor as the simulator prints
+// it, so that a misregistered mask still covers the sensor.
+struct Rig
+{
+    explicit Rig(Size s = Size(512, 512), int spacing = kSpacing)
+        : sensor(s), spacing(spacing), origin(kMargin + kT - 1, kMargin),
+          design(Mask::shiftedNormalized(s + Size(2 * kMargin, 2 * kMargin), kT, 3, 11)
+                     .withFiducials(spacing, kArm))
+    {
+    }
+
+    /* A static-mask capture of a white scene: sub-frame 0 rendered with @p samples² point samples per
+       pixel (the renderer's edges snap to 1/samples px; 8 keeps a test fast, 16 puts the snapping well
+       below the tolerances whatever the geometry), plus read noise of 1% of full scale,
+       as a 12-bit-like integer image with an offset, which the detector must normalise away. */
+    Mat capture(const MaskGeometry& g, uint64 seed, double blur = 0, int samples = 8) const
+    {
+        Mat seen = projectMask(design, sensor, origin, g, StageMotion(), blur, samples).pattern(0).clone();
+        RNG rng(seed);
+        Mat noise(sensor, CV_32F);
+        rng.fill(noise, RNG::NORMAL, 0, 0.01);
+        seen += noise;
+        Mat out;
+        seen.convertTo(out, CV_16U, 4000, 64);
+        return out;
+    }
+
+    // Where the truth puts a design cell.
+    Point2d truth(Point2d cell, const MaskGeometry& g) const
+    {
+        return mapMaskPoint(Point2d(cell.x - origin.x, cell.y - origin.y), sensor, g);
+    }
+
+    Size sensor;
+    int spacing;
+    Point origin;
+    Mask design;
+};
+
+MaskGeometry geometry(double rotation, Point2d shift, Point2d magnification)
+{
+    MaskGeometry g;
+    g.rotation = rotation;
+    g.shift = shift;
+    g.magnification = magnification;
+    return g;
+}
+
+MaskGeometry randomGeometry(RNG& rng)
+{
+    return geometry(rng.uniform(-0.5, 0.5), Point2d(rng.uniform(-3.0, 3.0), rng.uniform(-3.0, 3.0)),
+                    Point2d(rng.uniform(0.98, 1.02), rng.uniform(0.98, 1.02)));
+}
+
+// Moves a tenth of the detections by 1 to 4 px: wrong marks that the detector could not tell apart.
+std::vector<int> corrupt(FiducialDetections& d, RNG& rng)
+{
+    std::vector<int> moved;
+    const int n = (int)d.positions.size();
+    for (int i = 0; i < n; i++)
+        if ((int)moved.size() < n / 10 && rng.uniform(0.0, 1.0) < 0.15) {
+            const double angle = rng.uniform(0.0, 2 * CV_PI), length = rng.uniform(1.0, 4.0);
+            d.positions[i] += Point2d(length * std::cos(angle), length * std::sin(angle));
+            moved.push_back(i);
+        }
+    return moved;
+}
+
+// Paints the guard square and cross of a few marks dark, as dust would.
+std::vector<Point2d> occlude(Mat& capture, const Rig& rig, const MaskGeometry& g, int count, RNG& rng)
+{
+    std::vector<Point2d> hidden;
+    const Rect sensor(Point(0, 0), capture.size());
+    while ((int)hidden.size() < count) {
+        // Marks sit on native cells spacing/2 + k·spacing; keep to those well inside the sensor.
+        const int i = rng.uniform(1, rig.sensor.height / rig.spacing - 1),
+                  j = rng.uniform(1, rig.sensor.width / rig.spacing - 1);
+        const Point2d cell(j * rig.spacing + rig.spacing / 2, i * rig.spacing + rig.spacing / 2);
+        if (std::find(hidden.begin(), hidden.end(), cell) != hidden.end())
+            continue;
+        const Point2d at = rig.truth(cell, g);
+        capture(Rect((int)at.x - 6, (int)at.y - 6, 13, 13) & sensor).setTo(64);
+        hidden.push_back(cell);
+    }
+    return hidden;
+}
+
+struct Errors
+{
+    double shift, rotation, magnification;
+};
+
+Errors errorsOf(const GeometryFit& fit, const MaskGeometry& truth)
+{
+    const Point2d ds = fit.geometry.shift - truth.shift,
+                  dm = fit.geometry.magnification - truth.magnification;
+    return {std::max(std::abs(ds.x), std::abs(ds.y)), std::abs(fit.geometry.rotation - truth.rotation),
+            std::max(std::abs(dm.x), std::abs(dm.y))};
+}
+
+TEST(CactiCalibration, fiducials_are_crosses_in_closed_guard_squares)
+{
+    const Mask plain = Mask::shiftedNormalized(Size(64, 48), kT, 3, 5);
+    const Mask marked = plain.withFiducials(16, 2);
+    ASSERT_TRUE(marked.isShifted());
+    const Mat n = marked.data();
+    // Mark at native cell (8, 8): the cross is open, the rest of its 9×9 guard is closed.
+    for (int dy = -4; dy <= 4; dy++)
+        for (int dx = -4; dx <= 4; dx++) {
+            const bool cross = (dy == 0 && std::abs(dx) <= 2) || (dx == 0 && std::abs(dy) <= 2);
+            EXPECT_EQ(n.at<float>(8 + dy, 8 + dx), cross ? 1.f : 0.f) << dx << "," << dy;
+        }
+    // Away from the marks the design is untouched.
+    const Rect away(0, 0, 3, 3);
+    EXPECT_EQ(norm(n(away), plain.data()(away), NORM_INF), 0.0);
+    // Guards never overlap, even at the densest spacing.
+    const Mat dense = plain.withFiducials(4, 1).data();
+    EXPECT_EQ(dense.at<float>(2, 2), 1.f);
+    EXPECT_EQ(dense.at<float>(1, 1), 0.f);
+    EXPECT_EQ(dense.at<float>(2, 6), 1.f);
+}
+
+TEST(CactiCalibration, finds_each_mark_to_sub_pixel_and_reports_those_at_the_border)
+{
+    const Rig rig;
+    const MaskGeometry g = geometry(0.3, Point2d(2.3, -1.7), Point2d(1.013, 0.987));
+    const FiducialDetections d =
+        detectFiducials(rig.capture(g, 1, 0.3), rig.design, rig.origin, rig.spacing, kArm);
+    ASSERT_EQ(d.positions.size(), d.design.size());
+    // 8×8 marks fall on a 512² sensor; the guess is the identity, 2 to 5 px off at the corners.
+    EXPECT_EQ(d.expected, (int)(d.positions.size() + d.partial.size() + d.lowContrast.size())) << d.report;
+    EXPECT_GE((int)d.positions.size(), 60) << d.report;
+    EXPECT_TRUE(d.lowContrast.empty()) << d.report;
+    double worst = 0, sum2 = 0;
+    for (size_t i = 0; i < d.positions.size(); i++) {
+        const Point2d e = d.positions[i] - rig.truth(d.design[i], g);
+        worst = std::max(worst, std::hypot(e.x, e.y));
+        sum2 += e.dot(e);
+    }
+    EXPECT_LT(worst, 0.12);
+    EXPECT_LT(std::sqrt(sum2 / d.positions.size()), 0.05);
+
+    // Pushed against the border, the marks of the first column are cut by it: reported, not measured.
+    const MaskGeometry edge = geometry(0, Point2d(-5, 0), Point2d(1, 1));
+    const FiducialDetections cut =
+        detectFiducials(rig.capture(edge, 2), rig.design, rig.origin, rig.spacing, kArm, edge);
+    EXPECT_GE(cut.partial.size(), 8u) << cut.report;
+    for (const Point2d& cell : cut.partial)
+        EXPECT_LT(rig.truth(cell, edge).x, 6.0);
+    for (const Point2d& p : cut.positions)
+        EXPECT_GT(p.x, 4.0);
+    EXPECT_NE(cut.report.find("partial"), String::npos);
+}
+
+TEST(CactiCalibration, occluded_marks_are_dropped_and_reported_never_guessed)
+{
+    const Rig rig;
+    const MaskGeometry g = geometry(-0.2, Point2d(-1.2, 0.8), Point2d(0.995, 1.008));
+    Mat capture = rig.capture(g, 3);
+    RNG rng(4);
+    const std::vector<Point2d> hidden = occlude(capture, rig, g, 4, rng);
+    const FiducialDetections d = detectFiducials(capture, rig.design, rig.origin, rig.spacing, kArm);
+    ASSERT_EQ(d.lowContrast.size(), hidden.size()) << d.report;
+    for (const Point2d& cell : hidden) {
+        EXPECT_NE(std::find(d.lowContrast.begin(), d.lowContrast.end(), cell), d.lowContrast.end());
+        EXPECT_EQ(std::find(d.design.begin(), d.design.end(), cell), d.design.end());
+    }
+}
+
+TEST(CactiCalibration, recovers_the_misregistration_despite_ten_percent_outliers)
+{
+    const Rig rig;
+    RNG rng(2024);
+    for (int trial = 0; trial < 2; trial++) {
+        const MaskGeometry g = randomGeometry(rng);
+        Mat capture = rig.capture(g, 10 + trial);
+        occlude(capture, rig, g, 3, rng);
+        FiducialDetections d = detectFiducials(capture, rig.design, rig.origin, rig.spacing, kArm);
+        const std::vector<int> moved = corrupt(d, rng);
+        ASSERT_GE(moved.size(), 4u);
+        const GeometryFit fit = fitMaskGeometry(d, rig.sensor);
+        ASSERT_TRUE(fit.usable) << fit.message;
+        const Errors e = errorsOf(fit, g);
+        EXPECT_LT(e.shift, 0.05) << fit.message;
+        EXPECT_LT(e.rotation, 0.01);
+        EXPECT_LT(e.magnification, 1e-4);
+        // The wrong detections, and only they, are the outliers.
+        EXPECT_EQ(fit.outliers, (int)moved.size());
+        for (int i : moved)
+            EXPECT_EQ(fit.inlierMask[i], 0) << i;
+        EXPECT_LT(fit.rmsResidual, 0.06);
+    }
+}
+
+TEST(CactiCalibration, the_covariance_is_finite_positive_and_matches_the_errors)
+{
+    const Rig rig;
+    const MaskGeometry g = geometry(0.41, Point2d(-2.6, 1.9), Point2d(1.017, 0.984));
+    const GeometryFit fit = fitMaskGeometry(
+        detectFiducials(rig.capture(g, 5), rig.design, rig.origin, rig.spacing, kArm), rig.sensor);
+    ASSERT_TRUE(fit.usable) << fit.message;
+    const double sigmas[] = {fit.sigmaRotation, fit.sigmaShift.x, fit.sigmaShift.y, fit.sigmaMagnification.x,
+                             fit.sigmaMagnification.y};
+    for (double s : sigmas) {
+        EXPECT_TRUE(std::isfinite(s));
+        EXPECT_GT(s, 0);
+    }
+    // The residuals are a few hundredths of a pixel, and with ~60 marks the shift's σ is ~1/8 of that.
+    EXPECT_LT(fit.sigmaShift.x, 0.02);
+    EXPECT_GT(fit.sigmaShift.x, 0.0005);
+    const double k = 4;
+    EXPECT_LT(std::abs(fit.geometry.rotation - g.rotation), k * fit.sigmaRotation);
+    EXPECT_LT(std::abs(fit.geometry.shift.x - g.shift.x), k * fit.sigmaShift.x);
+    EXPECT_LT(std::abs(fit.geometry.shift.y - g.shift.y), k * fit.sigmaShift.y);
+    EXPECT_LT(std::abs(fit.geometry.magnification.x - g.magnification.x), k * fit.sigmaMagnification.x);
+    EXPECT_LT(std::abs(fit.geometry.magnification.y - g.magnification.y), k * fit.sigmaMagnification.y);
+    EXPECT_EQ(fit.sigmaK1, 0);
+    EXPECT_GT(fit.finalCost, 0);
+
+    // The optional radial term is fitted as zero here, within its own σ.
+    GeometryFitOptions radial;
+    radial.radialDistortion = true;
+    const GeometryFit withK1 = fitMaskGeometry(
+        detectFiducials(rig.capture(g, 5), rig.design, rig.origin, rig.spacing, kArm), rig.sensor, radial);
+    ASSERT_TRUE(withK1.usable) << withK1.message;
+    EXPECT_GT(withK1.sigmaK1, 0);
+    EXPECT_LT(std::abs(withK1.k1), 4 * withK1.sigmaK1 + 1e-5);
+}
+
+TEST(CactiCalibration, a_radial_term_is_recovered_from_exact_marks)
+{
+    const Size sensor(512, 512);
+    const MaskGeometry g = geometry(0.2, Point2d(1, -2), Point2d(1.01, 0.99));
+    FiducialDetections d;
+    for (int b = 20; b < 512; b += 40)
+        for (int a = 20; a < 512; a += 40) {
+            d.design.emplace_back(a, b);
+            d.positions.push_back(mapMaskPoint(Point2d(a, b), sensor, g, 2e-4));
+        }
+    GeometryFitOptions options;
+    options.radialDistortion = true;
+    const GeometryFit fit = fitMaskGeometry(d, sensor, options);
+    EXPECT_NEAR(fit.k1, 2e-4, 1e-8);
+    EXPECT_NEAR(fit.geometry.rotation, 0.2, 1e-6);
+    EXPECT_LT(fit.rmsResidual, 1e-6);
+    // The predicted masks cannot show that term; they refuse rather than drop it silently.
+    EXPECT_TRUE(throwsWith([&] { predictMasks(Mask::shiftedRandom(sensor, 4), sensor, Point(3, 0), fit); },
+                           "radial term"));
+}
+
+TEST(CactiCalibration, fewer_marks_than_parameters_is_a_clear_error)
+{
+    const Size sensor(512, 512);
+    FiducialDetections d;
+    for (int i = 0; i < 4; i++) {
+        d.design.emplace_back(100 + 50 * i, 100 + 30 * i);
+        d.positions.push_back(d.design.back());
+    }
+    EXPECT_TRUE(throwsWith([&] { fitMaskGeometry(d, sensor); }, "only 4 fiducials were found: too few"));
+    GeometryFitOptions radial;
+    radial.radialDistortion = true;
+    d.design.emplace_back(400, 50);
+    d.positions.push_back(d.design.back());
+    EXPECT_NO_THROW(fitMaskGeometry(d, sensor));
+    EXPECT_TRUE(throwsWith([&] { fitMaskGeometry(d, sensor, radial); }, "has 6 parameters but only 5"));
+
+    // A capture that shows almost no marks: the detector reports them lost, and the fit refuses.
+    const Rig rig(Size(512, 512));
+    const MaskGeometry g = geometry(0.1, Point2d(0.5, 0.5), Point2d(1, 1));
+    Mat capture = rig.capture(g, 6);
+    capture(Rect(0, 0, 512, 448)).setTo(64);
+    capture(Rect(0, 448, 320, 64)).setTo(64);
+    const FiducialDetections few = detectFiducials(capture, rig.design, rig.origin, rig.spacing, kArm);
+    EXPECT_LT(few.positions.size(), 5u) << few.report;
+    EXPECT_GE(few.lowContrast.size(), 55u) << few.report;
+    EXPECT_TRUE(throwsWith([&] { fitMaskGeometry(few, rig.sensor); }, "too few"));
+}
+
+TEST(CactiCalibration, collinear_marks_give_an_unusable_fit_not_a_wrong_one)
+{
+    const Size sensor(512, 512);
+    FiducialDetections d;
+    for (int a = 20; a < 512; a += 40) {
+        d.design.emplace_back(a, 256);
+        d.positions.push_back(d.design.back() + Point2d(0.5, 0));
+    }
+    const GeometryFit fit = fitMaskGeometry(d, sensor);
+    EXPECT_FALSE(fit.usable);
+    EXPECT_NE(fit.message.find("covariance"), String::npos) << fit.message;
+    EXPECT_TRUE(throwsWith([&] { predictMasks(Mask::shiftedRandom(sensor, 4), sensor, Point(3, 0), fit); },
+                           "not usable"));
+}
+
+TEST(CactiCalibration, predicted_masks_are_the_design_projected_by_the_fit)
+{
+    const Rig rig(Size(256, 256), 32);
+    const MaskGeometry g = geometry(0.25, Point2d(1.4, -0.6), Point2d(1.006, 0.996));
+    const GeometryFit fit = fitMaskGeometry(
+        detectFiducials(rig.capture(g, 7), rig.design, rig.origin, rig.spacing, kArm), rig.sensor);
+    ASSERT_TRUE(fit.usable) << fit.message;
+    StageMotion blur;
+    blur.continuous = true;
+    const Mask predicted = predictMasks(rig.design, rig.sensor, rig.origin, fit, blur, 0.3);
+    const Mask expected = projectMask(rig.design, rig.sensor, rig.origin, fit.geometry, blur, 0.3);
+    ASSERT_EQ(predicted.frames(), kT);
+    for (int t = 0; t < kT; t++)
+        EXPECT_EQ(norm(predicted.pattern(t), expected.pattern(t), NORM_INF), 0.0);
+    // Close to what the sensor truly sees, unlike the design placed on the grid.
+    const Mask truth = projectMask(rig.design, rig.sensor, rig.origin, g, blur, 0.3);
+    const Mask designed = projectMask(rig.design, rig.sensor, rig.origin, MaskGeometry(), blur, 0.3);
+    const double fitted = norm(predicted.pattern(3), truth.pattern(3), NORM_L1) / (256 * 256);
+    const double unfitted = norm(designed.pattern(3), truth.pattern(3), NORM_L1) / (256 * 256);
+    EXPECT_LT(fitted, 0.02);
+    EXPECT_GT(unfitted, 0.2);
+}
+
+TEST(CactiCalibration, bad_inputs_name_the_problem)
+{
+    const Rig rig(Size(128, 128), 32);
+    EXPECT_TRUE(throwsWith([&] { detectFiducials(Mat(), rig.design, rig.origin, 32); }, "single-channel"));
+    EXPECT_TRUE(throwsWith([&] { detectFiducials(Mat(128, 128, CV_8UC3), rig.design, rig.origin, 32); },
+                           "single-channel"));
+    EXPECT_TRUE(
+        throwsWith([&] { detectFiducials(Mat(128, 128, CV_8U, Scalar(9)), rig.design, rig.origin, 32); },
+                   "no contrast"));
+    EXPECT_TRUE(throwsWith(
+        [&] { detectFiducials(rig.capture(MaskGeometry(), 1), rig.design, rig.origin, 2); }, "spacing"));
+    FiducialDetections d;
+    d.positions.resize(6);
+    EXPECT_TRUE(throwsWith([&] { fitMaskGeometry(d, rig.sensor); }, "design cell"));
+}
+
+/* The acceptance table of issue 5, over random misregistrations: run with
+   --gtest_also_run_disabled_tests --gtest_filter='*trial_table*'. */
+TEST(CactiCalibration, DISABLED_trial_table)
+{
+    const Rig rig;
+    RNG rng(77);
+    std::vector<Errors> all;
+    std::printf("trial  rotation  shift.x  shift.y   mag.x    mag.y  | found moved out  |dshift| px  |drot| "
+                "deg  |dmag|\n");
+    for (int trial = 0; trial < 24; trial++) {
+        const MaskGeometry g = randomGeometry(rng);
+        Mat capture = rig.capture(g, 100 + trial, 0.3, 16);
+        occlude(capture, rig, g, 3, rng);
+        FiducialDetections d = detectFiducials(capture, rig.design, rig.origin, rig.spacing, kArm);
+        const int moved = (int)corrupt(d, rng).size();
+        const GeometryFit fit = fitMaskGeometry(d, rig.sensor);
+        const Errors e = errorsOf(fit, g);
+        all.push_back(e);
+        std::printf("%5d  %8.4f %8.3f %8.3f %8.5f %8.5f | %5d %5d %3d  %10.4f  %10.5f  %9.2e %s\n", trial,
+                    g.rotation, g.shift.x, g.shift.y, g.magnification.x, g.magnification.y,
+                    (int)d.positions.size(), moved, fit.outliers, e.shift, e.rotation, e.magnification,
+                    fit.usable ? "" : "UNUSABLE");
+    }
+    auto summary = [&](const char* name, double Errors::*field) {
+        std::vector<double> v;
+        for (const Errors& e : all)
+            v.push_back(e.*field);
+        std::sort(v.begin(), v.end());
+        std::printf("%-14s median %.3g  max %.3g\n", name, v[v.size() / 2], v.back());
+    };
+    summary("|dshift| px", &Errors::shift);
+    summary("|drot| deg", &Errors::rotation);
+    summary("|dmag|", &Errors::magnification);
+}
+
+}  // namespace
+}  // namespace opencv_test
