@@ -181,6 +181,8 @@ TEST(CactiCalibration, occluded_marks_are_dropped_and_reported_never_guessed)
     }
 }
 
+#ifdef CACTI_HAVE_CERES
+
 TEST(CactiCalibration, recovers_the_misregistration_despite_ten_percent_outliers)
 {
     const Rig rig;
@@ -328,6 +330,25 @@ TEST(CactiCalibration, predicted_masks_are_the_design_projected_by_the_fit)
     EXPECT_GT(unfitted, 0.2);
 }
 
+#else
+
+TEST(CactiCalibration, without_ceres_the_fit_says_that_it_needs_it)
+{
+    FiducialDetections d;
+    for (int i = 0; i < 8; i++) {
+        d.design.emplace_back(40 * i, 30 * (i % 3));
+        d.positions.push_back(d.design.back());
+    }
+    EXPECT_TRUE(throwsWith([&] { fitMaskGeometry(d, Size(512, 512)); }, "needs Ceres"));
+    try {
+        fitMaskGeometry(d, Size(512, 512));
+    } catch (const cv::Exception& e) {
+        EXPECT_EQ(e.code, Error::StsNotImplemented);
+    }
+}
+
+#endif
+
 TEST(CactiCalibration, bad_inputs_name_the_problem)
 {
     const Rig rig(Size(128, 128), 32);
@@ -339,11 +360,14 @@ TEST(CactiCalibration, bad_inputs_name_the_problem)
                    "no contrast"));
     EXPECT_TRUE(throwsWith(
         [&] { detectFiducials(rig.capture(MaskGeometry(), 1), rig.design, rig.origin, 2); }, "spacing"));
+#ifdef CACTI_HAVE_CERES
     FiducialDetections d;
     d.positions.resize(6);
     EXPECT_TRUE(throwsWith([&] { fitMaskGeometry(d, rig.sensor); }, "design cell"));
+#endif
 }
 
+#ifdef CACTI_HAVE_CERES
 /* The acceptance table of issue 5, over random misregistrations: run with
    --gtest_also_run_disabled_tests --gtest_filter='*trial_table*'. */
 TEST(CactiCalibration, DISABLED_trial_table)
@@ -378,6 +402,8 @@ TEST(CactiCalibration, DISABLED_trial_table)
     summary("|drot| deg", &Errors::rotation);
     summary("|dmag|", &Errors::magnification);
 }
+
+#endif
 
 }  // namespace
 }  // namespace opencv_test

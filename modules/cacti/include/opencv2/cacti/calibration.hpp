@@ -53,7 +53,7 @@ estimated from its histogram, so gain and offset do not matter.
 as for projectMask().
 @param spacing, arm the values given to Mask::withFiducials().
 @param initialGuess the geometry that predicts where each mark lies; each mark is searched within
-about spacing/2 - arm - 2 pixels of its prediction, so the guess need only be that good.
+spacing/2 - arm - 3 pixels of its prediction, so the guess need only be that good.
 @return the measured marks; dropped ones are listed in FiducialDetections::partial and
 FiducialDetections::lowContrast.
 */
