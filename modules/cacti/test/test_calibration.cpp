@@ -102,14 +102,19 @@ std::vector<Point2d> occlude(Mat& capture, const Rig& rig, const MaskGeometry& g
 struct Errors
 {
     double shift, rotation, magnification;
+    double z;  // the largest error over the five parameters in units of its reported σ
 };
 
 Errors errorsOf(const GeometryFit& fit, const MaskGeometry& truth)
 {
     const Point2d ds = fit.geometry.shift - truth.shift,
                   dm = fit.geometry.magnification - truth.magnification;
+    const double z =
+        std::max({std::abs(fit.geometry.rotation - truth.rotation) / fit.sigmaRotation,
+                  std::abs(ds.x) / fit.sigmaShift.x, std::abs(ds.y) / fit.sigmaShift.y,
+                  std::abs(dm.x) / fit.sigmaMagnification.x, std::abs(dm.y) / fit.sigmaMagnification.y});
     return {std::max(std::abs(ds.x), std::abs(ds.y)), std::abs(fit.geometry.rotation - truth.rotation),
-            std::max(std::abs(dm.x), std::abs(dm.y))};
+            std::max(std::abs(dm.x), std::abs(dm.y)), z};
 }
 
 TEST(CactiCalibration, fiducials_are_crosses_in_closed_guard_squares)
@@ -376,7 +381,7 @@ TEST(CactiCalibration, DISABLED_trial_table)
     RNG rng(77);
     std::vector<Errors> all;
     std::printf("trial  rotation  shift.x  shift.y   mag.x    mag.y  | found moved out  |dshift| px  |drot| "
-                "deg  |dmag|\n");
+                "deg  |dmag|      max z\n");
     for (int trial = 0; trial < 24; trial++) {
         const MaskGeometry g = randomGeometry(rng);
         Mat capture = rig.capture(g, 100 + trial, 0.3, 16);
@@ -386,9 +391,9 @@ TEST(CactiCalibration, DISABLED_trial_table)
         const GeometryFit fit = fitMaskGeometry(d, rig.sensor);
         const Errors e = errorsOf(fit, g);
         all.push_back(e);
-        std::printf("%5d  %8.4f %8.3f %8.3f %8.5f %8.5f | %5d %5d %3d  %10.4f  %10.5f  %9.2e %s\n", trial,
-                    g.rotation, g.shift.x, g.shift.y, g.magnification.x, g.magnification.y,
-                    (int)d.positions.size(), moved, fit.outliers, e.shift, e.rotation, e.magnification,
+        std::printf("%5d  %8.4f %8.3f %8.3f %8.5f %8.5f | %5d %5d %3d  %10.4f  %10.5f  %9.2e  %6.2f %s\n",
+                    trial, g.rotation, g.shift.x, g.shift.y, g.magnification.x, g.magnification.y,
+                    (int)d.positions.size(), moved, fit.outliers, e.shift, e.rotation, e.magnification, e.z,
                     fit.usable ? "" : "UNUSABLE");
     }
     auto summary = [&](const char* name, double Errors::*field) {
@@ -401,6 +406,7 @@ TEST(CactiCalibration, DISABLED_trial_table)
     summary("|dshift| px", &Errors::shift);
     summary("|drot| deg", &Errors::rotation);
     summary("|dmag|", &Errors::magnification);
+    summary("max |err|/sigma", &Errors::z);
 }
 
 #endif
