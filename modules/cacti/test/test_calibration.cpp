@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <fstream>
+#include <sstream>
 
 namespace opencv_test {
 namespace {
@@ -410,6 +412,167 @@ TEST(CactiCalibration, DISABLED_trial_table)
 }
 
 #endif
+
+// A calibration with a distinct value in every field, so that a round trip that drops or swaps one
+// shows. It needs no fit, hence no Ceres.
+MaskCalibration exampleCalibration()
+{
+    MaskCalibration c;
+    c.sensorSize = Size(40, 32);
+    c.frames = 4;
+    c.stageStep = 1;
+    c.origin = Point(9, 6);
+    c.designFile = "some/where/design.yml";
+    c.design = Mask::shiftedNormalized(Size(40 + 12, 32 + 12), 4, 2, 3).withFiducials(16, 2);
+    c.fiducialSpacing = 16;
+    c.fiducialArm = 2;
+    c.pitchUm = 4.5;
+    c.measured = Mask::slmRandom(Size(40, 32), 4, 0.1, 5);
+    GeometryFit& f = c.fit;
+    f.geometry = geometry(0.123456789, Point2d(1.25, -2.5), Point2d(1.0123, 0.9876));
+    f.k1 = 1e-5;
+    f.sigmaRotation = 3e-4;
+    f.sigmaShift = Point2d(2e-3, 3e-3);
+    f.sigmaMagnification = Point2d(4e-6, 5e-6);
+    f.sigmaK1 = 6e-7;
+    f.finalCost = 0.0125;
+    f.rmsResidual = 0.0321;
+    f.inliers = 3;
+    f.outliers = 1;
+    f.residuals = {0.01, 0.02, 2.5, 0.03};
+    f.inlierMask = {1, 1, 0, 1};
+    f.usable = true;
+    f.message = "usable: 3 inliers";
+    return c;
+}
+
+std::string readText(const std::string& path)
+{
+    std::ifstream in(path);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+void writeText(const std::string& path, const std::string& text)
+{
+    std::ofstream(path) << text;
+}
+
+// Loads @p path and returns the exception's message ("" when it loaded).
+std::string loadError(const std::string& path)
+{
+    try {
+        MaskCalibration::load(path);
+    } catch (const cv::Exception& e) {
+        return e.err;
+    }
+    return "";
+}
+
+TEST(CactiCalibration, file_round_trip_preserves_everything)
+{
+    const MaskCalibration c = exampleCalibration();
+    const std::string path = cv::tempfile(".yml");
+    c.save(path);
+    const MaskCalibration b = MaskCalibration::load(path);
+    std::remove(path.c_str());
+    EXPECT_EQ(b.sensorSize, c.sensorSize);
+    EXPECT_EQ(b.frames, c.frames);
+    EXPECT_EQ(b.stageStep, c.stageStep);
+    EXPECT_EQ(b.origin, c.origin);
+    EXPECT_EQ(b.designFile, c.designFile);
+    EXPECT_EQ(b.fiducialSpacing, c.fiducialSpacing);
+    EXPECT_EQ(b.fiducialArm, c.fiducialArm);
+    EXPECT_EQ(b.pitchUm, c.pitchUm);
+    const GeometryFit &f = b.fit, &g = c.fit;
+    // YAML keeps doubles to 16 significant digits.
+    EXPECT_NEAR(f.geometry.rotation, g.geometry.rotation, 1e-15);
+    EXPECT_NEAR(norm(f.geometry.shift - g.geometry.shift), 0, 1e-15);
+    EXPECT_NEAR(norm(f.geometry.magnification - g.geometry.magnification), 0, 1e-15);
+    EXPECT_DOUBLE_EQ(f.k1, g.k1);
+    EXPECT_DOUBLE_EQ(f.sigmaRotation, g.sigmaRotation);
+    EXPECT_DOUBLE_EQ(f.sigmaShift.x, g.sigmaShift.x);
+    EXPECT_DOUBLE_EQ(f.sigmaShift.y, g.sigmaShift.y);
+    EXPECT_DOUBLE_EQ(f.sigmaMagnification.x, g.sigmaMagnification.x);
+    EXPECT_DOUBLE_EQ(f.sigmaMagnification.y, g.sigmaMagnification.y);
+    EXPECT_DOUBLE_EQ(f.sigmaK1, g.sigmaK1);
+    EXPECT_DOUBLE_EQ(f.finalCost, g.finalCost);
+    EXPECT_DOUBLE_EQ(f.rmsResidual, g.rmsResidual);
+    EXPECT_EQ(f.inliers, g.inliers);
+    EXPECT_EQ(f.outliers, g.outliers);
+    EXPECT_EQ(f.usable, g.usable);
+    EXPECT_EQ(f.message, g.message);
+    EXPECT_EQ(f.residuals, g.residuals);
+    EXPECT_EQ(f.inlierMask, g.inlierMask);
+    ASSERT_FALSE(b.design.empty());
+    EXPECT_TRUE(b.design.isShifted());
+    EXPECT_EQ(norm(b.design.data(), c.design.data(), NORM_INF), 0.0);
+    ASSERT_FALSE(b.measured.empty());
+    EXPECT_EQ(b.measured.size(), c.measured.size());
+    EXPECT_EQ(norm(b.measured.data(), c.measured.data(), NORM_INF), 0.0);
+    // The predicted masks follow from what was loaded.
+    const Mask m = b.masks();
+    const Mask direct = projectMask(c.design, c.sensorSize, c.origin, c.fit.geometry);
+    EXPECT_LT(norm(m.data(), direct.data(), NORM_INF), 1e-5);
+}
+
+TEST(CactiCalibration, file_without_measured_masks_or_embedded_design_refers_to_the_design_file)
+{
+    MaskCalibration c = exampleCalibration();
+    const std::string designPath = cv::tempfile(".yml"), path = cv::tempfile(".yml");
+    c.design.save(designPath);
+    const Mask design = c.design;
+    c.design = Mask();
+    c.measured = Mask();
+    c.designFile = designPath;
+    c.save(path);
+    const MaskCalibration b = MaskCalibration::load(path);
+    EXPECT_TRUE(b.design.empty());
+    EXPECT_TRUE(b.measured.empty());
+    const Mask m = b.masks();
+    std::remove(path.c_str());
+    std::remove(designPath.c_str());
+    EXPECT_LT(norm(m.data(), projectMask(design, c.sensorSize, c.origin, c.fit.geometry).data(), NORM_INF),
+              1e-5);
+}
+
+TEST(CactiCalibration, file_with_a_missing_or_bad_key_names_it)
+{
+    const std::string path = cv::tempfile(".yml");
+    exampleCalibration().save(path);
+    const std::string good = readText(path);
+    ASSERT_EQ(loadError(path), "");
+    struct Case
+    {
+        std::string line, replacement, key;
+    };
+    const std::vector<Case> cases = {
+        {"      rms_px:", "", "'fit.rms_px'"},
+        {"   frames:", "", "'frames'"},
+        {"   stage_step:", "", "'stage_step'"},
+        {"   design_file:", "", "'design_file'"},
+        {"      rotation_deg:", "      rotation_deg: abc", "'geometry.rotation_deg'"},
+        {"      shift_px:", "      shift_px: [ 1. ]", "'geometry.shift_px'"},
+    };
+    for (const Case& k : cases) {
+        // The first line that starts with the key: geometry comes before sigma.
+        const size_t at = good.find("\n" + k.line);
+        ASSERT_NE(at, std::string::npos) << k.line;
+        const size_t end = good.find('\n', at + 1);
+        writeText(path, good.substr(0, at + 1) + k.replacement + (k.replacement.empty() ? "" : "\n") +
+                            good.substr(end + 1));
+        const std::string err = loadError(path);
+        EXPECT_NE(err.find(k.key), std::string::npos) << k.key << ": " << err;
+        EXPECT_NE(err.find(path), std::string::npos) << err;
+    }
+    writeText(path, good.substr(0, good.size() / 3) + "\n  ]: {[\n");
+    EXPECT_NE(loadError(path), "");
+    writeText(path, "%YAML:1.0\nsomething_else: 1\n");
+    EXPECT_NE(loadError(path).find("'cacti_calibration'"), std::string::npos) << loadError(path);
+    std::remove(path.c_str());
+    EXPECT_NE(loadError(path).find("cannot open"), std::string::npos);
+}
 
 }  // namespace
 }  // namespace opencv_test

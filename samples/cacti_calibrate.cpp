@@ -1,0 +1,387 @@
+// This file is part of the cacti project.
+// It is subject to the license terms in the LICENSE file found in the top-level directory
+// of this distribution.
+
+// Calibrates where a printed mask lands on the sensor: finds the fiducial marks in a capture of
+// the static mask, fits rotation, shift and magnification with Ceres, and writes the calibration
+// file, a residual plot and a summary (doc/calibration.md). --demo makes its own simulated capture
+// first, so that the whole path runs in one command.
+
+#include <cmath>
+
+#include "sample_utils.hpp"
+
+using namespace cv;
+using namespace cacti_samples;
+
+static const char* const keys =
+    "{help h usage ?  |          | print this help}"
+    "{capture c       |          | capture of a flat white scene through the static mask (stage at "
+    "position 0), single channel, any depth}"
+    "{design          |          | design.yml written by cacti_design_mask}"
+    "{guess           |          | initial geometry 'rotation_deg,tx,ty,sx,sy' (default the identity)}"
+    "{radial          |          | also fit one radial-distortion term}"
+    "{out             | cacti_calibration | output folder: calibration.yml, residuals.png}"
+    "{masks           |          | also write the T predicted masks to this Mask YAML (for "
+    "cacti_reconstruct --mask)}"
+    "{embed-design    | true     | store the design in calibration.yml, not only its path}"
+    "{magnify         | 0        | residual vectors are drawn this many times their length (0: so that "
+    "the RMS residual draws as 8 plot pixels)}"
+    "{print           |          | load a calibration file and print its summary}"
+    "{demo            |          | simulate a misregistered capture in this folder, then calibrate it}"
+    "{size            | 512      | --demo: square sensor size in pixels}"
+    "{seed            | 1        | --demo: seed of the random misregistration and noise}";
+
+namespace {
+
+// What calibration needs of cacti_design_mask's design.yml.
+struct Design
+{
+    cacti::Mask mask;
+    Size sensor;
+    int T = 0, spacing = 0, arm = 0;
+    double pitchUm = 0;
+    Point origin;
+};
+
+Design readDesign(const std::string& path)
+{
+    Design d;
+    d.mask = cacti::Mask::load(path);
+    FileStorage fs(path, FileStorage::READ);
+    const FileNode n = fs["cacti_mask_design"];
+    if (n.empty() || !n.isMap())
+        CV_Error_(Error::StsParseError,
+                  ("'%s' has no cacti_mask_design map (write it with cacti_design_mask)", path.c_str()));
+    for (const char* key : {"sensor_width", "sensor_height", "frames", "fiducial_spacing", "fiducial_arm",
+                            "pitch_um", "origin"})
+        if (n[key].empty())
+            CV_Error_(Error::StsParseError, ("'%s': cacti_mask_design lacks '%s'", path.c_str(), key));
+    d.sensor = Size((int)n["sensor_width"], (int)n["sensor_height"]);
+    d.T = (int)n["frames"];
+    d.spacing = (int)n["fiducial_spacing"];
+    d.arm = (int)n["fiducial_arm"];
+    d.pitchUm = (double)n["pitch_um"];
+    n["origin"] >> d.origin;
+    if (d.spacing <= 0)
+        CV_Error_(Error::StsBadArg, ("'%s': the design has no fiducials (fiducial_spacing 0)", path.c_str()));
+    if (!d.mask.isShifted())
+        CV_Error_(
+            Error::StsBadArg,
+            ("'%s': an SLM design is displayed, not printed; there is nothing to calibrate", path.c_str()));
+    if (d.mask.frames() != d.T)
+        CV_Error_(Error::StsParseError, ("'%s': the mask's T is not cacti_mask_design.frames", path.c_str()));
+    return d;
+}
+
+cacti::MaskGeometry parseGuess(const std::string& text)
+{
+    cacti::MaskGeometry g;
+    char extra = 0;
+    if (std::sscanf(text.c_str(), "%lf,%lf,%lf,%lf,%lf%c", &g.rotation, &g.shift.x, &g.shift.y,
+                    &g.magnification.x, &g.magnification.y, &extra) != 5)
+        CV_Error_(Error::StsBadArg, ("--guess: '%s' is not rotation_deg,tx,ty,sx,sy", text.c_str()));
+    return g;
+}
+
+void printSummary(const cacti::MaskCalibration& c)
+{
+    const cacti::GeometryFit& f = c.fit;
+    std::printf("rotation: %.5f +- %.5f deg\n", f.geometry.rotation, f.sigmaRotation);
+    std::printf("shift: %.4f +- %.4f, %.4f +- %.4f px\n", f.geometry.shift.x, f.sigmaShift.x,
+                f.geometry.shift.y, f.sigmaShift.y);
+    std::printf("magnification: %.6f +- %.6f, %.6f +- %.6f\n", f.geometry.magnification.x,
+                f.sigmaMagnification.x, f.geometry.magnification.y, f.sigmaMagnification.y);
+    if (f.k1 != 0 || f.sigmaK1 != 0)
+        std::printf("k1: %.3g +- %.3g\n", f.k1, f.sigmaK1);
+    std::printf("rms residual: %.4f px (final cost %.4g px^2)\n", f.rmsResidual, f.finalCost);
+    std::printf("marks: %d inliers, %d outliers\n", f.inliers, f.outliers);
+    std::printf("usable: %s (%s)\n", f.usable ? "yes" : "no", f.message.c_str());
+    std::printf("sensor %dx%d, T = %d, stage step %g cell per sub-frame, origin (%d, %d), design '%s'%s%s\n",
+                c.sensorSize.width, c.sensorSize.height, c.frames, c.stageStep, c.origin.x, c.origin.y,
+                c.designFile.c_str(), c.design.empty() ? "" : " (embedded)",
+                c.measured.empty() ? "" : ", measured masks");
+}
+
+void putLine(Mat& img, const std::string& text, int& y, const Scalar& colour = Scalar(0, 0, 0))
+{
+    putText(img, text, Point(8, y), FONT_HERSHEY_SIMPLEX, 0.45, colour, 1, LINE_AA);
+    y += 18;
+}
+
+/* The capture, enlarged so that marks and vectors are visible, with each found mark's residual
+   (from where it was found to where the fit puts it) drawn magnified, and a legend below. */
+Mat residualPlot(const Mat& capture, const cacti::FiducialDetections& d, const cacti::MaskCalibration& c,
+                 double magnify)
+{
+    const cacti::GeometryFit& f = c.fit;
+    const int zoom = std::max(1, 768 / std::max(capture.cols, capture.rows));
+    Mat grey;
+    // Dimmed, so that the coloured marks stand out of the busy pattern.
+    normalize(capture, grey, 50, 170, NORM_MINMAX, CV_8U);
+    resize(grey, grey, Size(), zoom, zoom, INTER_NEAREST);
+    Mat img;
+    cvtColor(grey, img, COLOR_GRAY2BGR);
+    if (magnify <= 0)
+        magnify = 8.0 / zoom / std::max(f.rmsResidual, 1e-4);
+    const Scalar inlier(60, 200, 60), outlier(40, 40, 230), dropped(0, 190, 255);
+    auto at = [&](Point2d p) { return Point2d((p.x + 0.5) * zoom - 0.5, (p.y + 0.5) * zoom - 0.5); };
+    const int shiftBits = 4;
+    auto fixed = [&](Point2d p) { return Point((int)std::lround(p.x * 16), (int)std::lround(p.y * 16)); };
+    const double longest = 0.45 * c.fiducialSpacing * zoom;
+    for (size_t i = 0; i < d.positions.size(); i++) {
+        const Point2d found = d.positions[i];
+        const Point2d predicted =
+            cacti::mapMaskPoint(d.design[i] - Point2d(d.origin), c.sensorSize, f.geometry, f.k1);
+        Point2d v = (predicted - found) * magnify * zoom;
+        // An outlier's vector would cross the whole plot; it keeps its direction, not its length.
+        if (norm(v) > longest)
+            v *= longest / norm(v);
+        const bool in = i < f.inlierMask.size() && f.inlierMask[i];
+        const Scalar colour = in ? inlier : outlier;
+        circle(img, fixed(at(found)), 3 * 16, colour, 1, LINE_AA, shiftBits);
+        arrowedLine(img, fixed(at(found)), fixed(at(found) + v), colour, 2, LINE_AA, shiftBits, 0.2);
+    }
+    auto cross = [&](Point2d cell) {
+        const Point2d p = at(cacti::mapMaskPoint(cell - Point2d(d.origin), c.sensorSize, f.geometry, f.k1));
+        const double r = 4;
+        line(img, fixed(p + Point2d(-r, -r)), fixed(p + Point2d(r, r)), dropped, 2, LINE_AA, shiftBits);
+        line(img, fixed(p + Point2d(-r, r)), fixed(p + Point2d(r, -r)), dropped, 2, LINE_AA, shiftBits);
+    };
+    for (const Point2d& cell : d.lowContrast)
+        cross(cell);
+    Mat legend(8 * 18 + 10, img.cols, CV_8UC3, Scalar(255, 255, 255));
+    int y = 18;
+    putLine(legend, format("residual vectors x%.0f (found -> fitted), capture x%d", magnify, zoom), y);
+    putLine(legend,
+            format("green: %d inliers   red: %d outliers (clipped)   orange x: %d dropped marks", f.inliers,
+                   f.outliers, (int)d.lowContrast.size()),
+            y);
+    putLine(legend, format("RMS %.4f px   %s", f.rmsResidual, f.usable ? "usable" : "NOT usable"), y,
+            f.usable ? Scalar(0, 0, 0) : outlier);
+    putLine(legend, format("rotation %.5f +- %.5f deg", f.geometry.rotation, f.sigmaRotation), y);
+    putLine(legend,
+            format("shift %.4f +- %.4f, %.4f +- %.4f px", f.geometry.shift.x, f.sigmaShift.x,
+                   f.geometry.shift.y, f.sigmaShift.y),
+            y);
+    putLine(legend,
+            format("magnification %.6f +- %.6f, %.6f +- %.6f", f.geometry.magnification.x,
+                   f.sigmaMagnification.x, f.geometry.magnification.y, f.sigmaMagnification.y),
+            y);
+    if (f.k1 != 0)
+        putLine(legend, format("k1 %.3g +- %.3g", f.k1, f.sigmaK1), y);
+    Mat out;
+    vconcat(img, legend, out);
+    return out;
+}
+
+// A fit that is not usable still writes its file (it says why), but the run fails.
+int reportUnusable(const cacti::MaskCalibration& c)
+{
+    if (c.fit.usable)
+        return 0;
+    std::fprintf(stderr, "cacti_calibrate: error: the fit is not usable: %s\n", c.fit.message.c_str());
+    return 1;
+}
+
+struct Options
+{
+    cacti::MaskGeometry guess;
+    bool radial = false, embed = true;
+    double magnify = 0;
+    std::string masksOut;
+};
+
+cacti::MaskCalibration calibrate(const std::string& capturePath, const std::string& designPath,
+                                 const std::string& outDir, const Options& o)
+{
+    const Mat capture = imread(capturePath, IMREAD_UNCHANGED);
+    if (capture.empty())
+        CV_Error_(Error::StsObjectNotFound, ("cannot read the capture '%s'", capturePath.c_str()));
+    if (capture.channels() != 1)
+        CV_Error_(Error::StsBadArg, ("the capture '%s' has %d channels; it must be a single-channel image",
+                                     capturePath.c_str(), capture.channels()));
+    const Design d = readDesign(designPath);
+    if (capture.size() != d.sensor)
+        CV_Error_(Error::StsBadSize,
+                  ("the capture '%s' is %dx%d, but the design's sensor area is %dx%d", capturePath.c_str(),
+                   capture.cols, capture.rows, d.sensor.width, d.sensor.height));
+
+    const cacti::FiducialDetections det =
+        cacti::detectFiducials(capture, d.mask, d.origin, d.spacing, d.arm, o.guess);
+    std::printf("detection: %s\n", det.report.c_str());
+    cacti::GeometryFitOptions fitOptions;
+    fitOptions.radialDistortion = o.radial;
+    cacti::MaskCalibration c;
+    c.fit = cacti::fitMaskGeometry(det, d.sensor, fitOptions);
+    c.sensorSize = d.sensor;
+    c.frames = d.T;
+    c.stageStep = 1;
+    c.origin = d.origin;
+    c.designFile = designPath;
+    if (o.embed)
+        c.design = d.mask;
+    c.fiducialSpacing = d.spacing;
+    c.fiducialArm = d.arm;
+    c.pitchUm = d.pitchUm;
+
+    makeDirectory(outDir);
+    c.save(outDir + "/calibration.yml");
+    writeImage(outDir + "/residuals.png", residualPlot(capture, det, c, o.magnify));
+    printSummary(c);
+    std::string wrote = outDir + "/calibration.yml " + outDir + "/residuals.png";
+    if (!o.masksOut.empty()) {
+        if (!c.fit.usable)
+            CV_Error(Error::StsError, "--masks: the fit is not usable, so it predicts no masks");
+        cacti::Mask predicted = c.masks(cacti::StageMotion(), 0, 8);
+        predicted.save(o.masksOut);
+        wrote += " " + o.masksOut;
+    }
+    std::printf("wrote: %s\n", wrote.c_str());
+    return c;
+}
+
+// The printed design and its design.yml, in cacti_design_mask's format and with its defaults.
+void writeDemoDesign(const std::string& path, const cacti::Mask& mask, Size sensor, int T, int open,
+                     int margin, int spacing, int arm, Point origin)
+{
+    FileStorage fs(path, FileStorage::WRITE);
+    if (!fs.isOpened())
+        CV_Error_(Error::StsError, ("cannot write '%s'", path.c_str()));
+    fs << "cacti_mask"
+       << "{";
+    mask.write(fs);
+    fs << "}";
+    fs << "cacti_mask_design"
+       << "{";
+    fs << "design"
+       << "shifted_normalized"
+       << "sensor_width" << sensor.width << "sensor_height" << sensor.height << "frames" << T << "open"
+       << open << "seed" << 7.0 << "margin" << margin;
+    fs << "fiducial_spacing" << spacing << "fiducial_arm" << arm << "pitch_um" << 4.5;
+    fs << "printed_width" << mask.data().cols << "printed_height" << mask.data().rows;
+    fs << "origin" << origin;
+    fs << "}";
+}
+
+/* A capture as doc/calibration.md's trials make it: sub-frame 0 of the misregistered mask with
+   16×16 samples per pixel (fewer would snap the edges coarsely enough to bias the shift), printed
+   edges blurred by 0.3 px, read noise of 1% of full scale, stored as 16 bits with an offset. */
+int demo(const std::string& dir, int size, uint64 seed, Options o)
+{
+    if (size < 64)
+        CV_Error_(Error::StsBadArg, ("--size: %d; the demo needs at least 64 pixels", size));
+    const int T = 8, open = 3, spacing = 32, arm = 2;
+    const int margin = 8 + (int)std::ceil(0.04 * size);
+    const Size sensor(size, size);
+    const Point origin(margin + T - 1, margin);
+    const cacti::Mask mask = cacti::Mask::shiftedNormalized(sensor + Size(2 * margin, 2 * margin), T, open, 7)
+                                 .withFiducials(spacing, arm);
+    RNG rng(seed);
+    cacti::MaskGeometry truth;
+    truth.rotation = rng.uniform(-0.5, 0.5);
+    truth.shift = Point2d(rng.uniform(-3.0, 3.0), rng.uniform(-3.0, 3.0));
+    truth.magnification = Point2d(rng.uniform(0.98, 1.02), rng.uniform(0.98, 1.02));
+    Mat seen =
+        cacti::projectMask(mask, sensor, origin, truth, cacti::StageMotion(), 0.3, 16).pattern(0).clone();
+    Mat noise(sensor, CV_32F);
+    rng.fill(noise, RNG::NORMAL, 0, 0.01);
+    seen += noise;
+    Mat capture;
+    seen.convertTo(capture, CV_16U, 4000, 64);
+
+    // Defects the fit must survive: a tenth of the marks printed 1-3 px off their place (the detector
+    // finds them, so only the fit can reject them) and two marks under dust (the detector drops them).
+    std::vector<Point> marks;
+    for (int b = spacing / 2; b < mask.data().rows; b += spacing)
+        for (int a = spacing / 2; a < mask.data().cols; a += spacing) {
+            const Point2d q = cacti::mapMaskPoint(Point2d(a - origin.x, b - origin.y), sensor, truth);
+            if (q.x > 16 && q.y > 16 && q.x < size - 17 && q.y < size - 17)
+                marks.push_back(Point((int)std::lround(q.x), (int)std::lround(q.y)));
+        }
+    for (size_t i = marks.size() - 1; i > 0; i--)
+        std::swap(marks[i], marks[(size_t)rng.uniform(0, (int)i + 1)]);
+    const int moved = (int)marks.size() / 10, dusty = 2;
+    for (int i = 0; i < moved; i++) {
+        Point offset;
+        while (offset == Point() || std::max(std::abs(offset.x), std::abs(offset.y)) > 3)
+            offset = Point(rng.uniform(-3, 4), rng.uniform(-3, 4));
+        const Rect from(marks[i] - Point(6, 6), Size(13, 13));
+        capture(from).clone().copyTo(capture(from + offset));
+    }
+    for (int i = moved; i < moved + dusty; i++)
+        capture(Rect(marks[i] - Point(6, 6), Size(13, 13))).setTo(64);
+
+    makeDirectory(dir);
+    writeDemoDesign(dir + "/design.yml", mask, sensor, T, open, margin, spacing, arm, origin);
+    writeImage(dir + "/capture.png", capture);
+    {
+        FileStorage fs(dir + "/truth.yml", FileStorage::WRITE);
+        fs << "moved_marks" << moved << "dusty_marks" << dusty;
+        fs << "rotation_deg" << truth.rotation << "shift_px" << truth.shift << "magnification"
+           << truth.magnification;
+    }
+    std::printf("demo: %dx%d sensor, shifted_normalized T = %d, fiducials every %d cells, %d marks moved "
+                "1-3 px, %d under dust; wrote %s/design.yml %s/capture.png %s/truth.yml\n",
+                size, size, T, spacing, moved, dusty, dir.c_str(), dir.c_str(), dir.c_str());
+    const cacti::MaskCalibration c = calibrate(dir + "/capture.png", dir + "/design.yml", dir, o);
+    const cacti::MaskGeometry& g = c.fit.geometry;
+    std::printf("%-14s %12s %12s %12s\n", "parameter", "true", "fitted", "error");
+    auto row = [](const char* name, double t, double f) {
+        std::printf("%-14s %12.6f %12.6f %12.2e\n", name, t, f, f - t);
+    };
+    row("rotation_deg", truth.rotation, g.rotation);
+    row("shift_x_px", truth.shift.x, g.shift.x);
+    row("shift_y_px", truth.shift.y, g.shift.y);
+    row("magnif_x", truth.magnification.x, g.magnification.x);
+    row("magnif_y", truth.magnification.y, g.magnification.y);
+    return reportUnusable(c);
+}
+
+}  // namespace
+
+int main(int argc, char** argv)
+{
+    ArgumentParser arguments(argc, argv, keys, {"help", "h", "usage", "?", "radial"});
+    CommandLineParser& parser = *arguments;
+    parser.about(
+        "cacti_calibrate: fits where the printed mask lands on the sensor from its fiducial marks.\n"
+        "  cacti_calibrate --capture white.png --design design.yml [--guess rot,tx,ty,sx,sy] --out DIR\n"
+        "  cacti_calibrate --demo DIR [--size 512] [--seed 1]\n"
+        "  cacti_calibrate --print DIR/calibration.yml\n"
+        "Writes DIR/calibration.yml (MaskCalibration: geometry, sigmas, fit quality, stage step, T, "
+        "the design) and DIR/residuals.png, and prints the parameters with their standard "
+        "deviations. --demo writes a simulated misregistered capture with design.yml and "
+        "truth.yml to DIR, calibrates it and prints true against fitted. See doc/calibration.md.");
+    if (parser.has("help")) {
+        parser.printMessage();
+        return 0;
+    }
+    try {
+        if (parser.has("print")) {
+            const std::string path = parser.get<String>("print");
+            printSummary(cacti::MaskCalibration::load(path));
+            std::printf("loaded: %s\n", path.c_str());
+            return 0;
+        }
+        Options o;
+        if (parser.has("guess"))
+            o.guess = parseGuess(parser.get<String>("guess"));
+        o.radial = parser.has("radial");
+        o.embed = option<bool>(parser, "embed-design");
+        o.magnify = option<double>(parser, "magnify");
+        if (parser.has("masks"))
+            o.masksOut = parser.get<String>("masks");
+        if (parser.has("demo"))
+            return demo(parser.get<String>("demo"), option<int>(parser, "size"),
+                        (uint64)option<int>(parser, "seed"), o);
+        if (!parser.has("capture") || !parser.has("design"))
+            CV_Error(Error::StsBadArg, "give --capture and --design (or --demo DIR, or --print FILE)");
+        const cacti::MaskCalibration c = calibrate(
+            parser.get<String>("capture"), parser.get<String>("design"), parser.get<String>("out"), o);
+        return reportUnusable(c);
+    } catch (const cv::Exception& e) {
+        std::fprintf(stderr, "cacti_calibrate: error: %s\n", e.err.c_str());
+        return 1;
+    }
+}
