@@ -283,6 +283,51 @@ design-mask)
     "$dm" --help >"$work/help" 2>&1 || fail "--help exited non-zero"
     grep -q 'ceil(0.04 max(W,H))' "$work/help" || fail "--help does not give the default margin"
     ;;
+calibrate)
+    cal="$bin/cacti_calibrate"
+    # One command: a simulated misregistered capture (with moved and dusty marks), then its fit.
+    "$cal" --demo "$work/d" >"$work/log" 2>&1 || { cat "$work/log" >&2; fail "cacti_calibrate --demo"; }
+    cat "$work/log"
+    for f in design.yml capture.png truth.yml calibration.yml residuals.png; do
+        [ -s "$work/d/$f" ] || fail "--demo wrote no $f"
+    done
+    [ "$(od -An -c -j1 -N3 "$work/d/residuals.png" | tr -d ' ')" = PNG ] || fail "residuals.png is not a PNG"
+    # The issue's tolerances: rotation 0.01 deg, shift 0.05 px, magnification 1e-4.
+    for p in rotation_deg:0.01 shift_x_px:0.05 shift_y_px:0.05 magnif_x:1e-4 magnif_y:1e-4; do
+        name=${p%%:*} tol=${p#*:}
+        err=$(awk -v n="$name" '$1 == n && NF == 4 { print $4 }' "$work/log")
+        [ -n "$err" ] || fail "no true/fitted row for $name"
+        awk -v e="$err" -v t="$tol" 'BEGIN { exit !(e < t && -e < t) }' || fail "$name off by $err (tolerance $tol)"
+    done
+    grep -q '^marks: [0-9]* inliers, [1-9][0-9]* outliers$' "$work/log" || fail "the moved marks were not outliers"
+    "$cal" --print "$work/d/calibration.yml" >"$work/print" 2>&1 || { cat "$work/print" >&2; fail "--print"; }
+    grep -q '^usable: yes' "$work/print" || fail "--print does not say the fit is usable"
+    grep -q '^rotation: .* +- .* deg$' "$work/print" || fail "--print lacks the rotation with its sigma"
+    # The ordinary path, on the demo's files, with the predicted masks for cacti_reconstruct --mask.
+    "$cal" --capture "$work/d/capture.png" --design "$work/d/design.yml" --out "$work/o" \
+        --masks "$work/o/masks.yml" >"$work/log2" 2>&1 || { cat "$work/log2" >&2; fail "calibrate a capture"; }
+    [ -s "$work/o/calibration.yml" ] && [ -s "$work/o/residuals.png" ] && [ -s "$work/o/masks.yml" ] ||
+        fail "the capture's calibration, plot or masks are missing"
+    grep -q '^cacti_mask:' "$work/o/masks.yml" || fail "masks.yml is not a Mask file"
+    # Bad inputs fail with a message that says what is wrong.
+    expect_error "missing capture" "cannot read the capture '$work/none.png'" "$cal" --capture "$work/none.png" \
+        --design "$work/d/design.yml" --out "$work/x"
+    expect_error "no design" "give --capture and --design" "$cal" --capture "$work/d/capture.png"
+    "$cal" --demo "$work/small" --size 128 >/dev/null 2>&1 || fail "a 128-pixel demo"
+    expect_error "design of another size" "is 512x512, but the design's sensor area is 128x128" "$cal" \
+        --capture "$work/d/capture.png" --design "$work/small/design.yml" --out "$work/x"
+    expect_error "not a design" "has no cacti_mask_design map" "$cal" --capture "$work/d/capture.png" \
+        --design "$work/o/masks.yml" --out "$work/x"
+    grep -v 'rms_px:' "$work/d/calibration.yml" >"$work/norms.yml"
+    expect_error "missing key" "missing key 'fit.rms_px'" "$cal" --print "$work/norms.yml"
+    sed 's/rotation_deg: .*/rotation_deg: abc/' "$work/d/calibration.yml" >"$work/badrot.yml"
+    expect_error "bad value" "key 'geometry.rotation_deg' must be a number" "$cal" --print "$work/badrot.yml"
+    head -c 700 "$work/d/calibration.yml" >"$work/cut.yml"
+    printf '\n  ]: {[\n' >>"$work/cut.yml"
+    expect_error "corrupt file" "cannot load a calibration from '$work/cut.yml'" "$cal" --print "$work/cut.yml"
+    expect_error "missing file" "cannot open calibration file" "$cal" --print "$work/none.yml"
+    [ ! -e "$work/x" ] || fail "a failed calibration left an output folder"
+    ;;
 simulate)
     # Every built-in scene without effects and with each effect alone; each run writes a whole folder.
     effects=$("$bin/cacti_simulate" --help 2>&1 | sed -n 's/^Effects: //p')
