@@ -24,13 +24,17 @@ static const char* const keys =
     "{out             | cacti_calibration | output folder: calibration.yml, residuals.png}"
     "{masks           |          | also write the T predicted masks to this Mask YAML (for "
     "cacti_reconstruct --mask)}"
+    "{mask-samples    | 8        | --masks: area samples per pixel along each axis (cacti_simulate's "
+    "mask.area_samples is 4)}"
     "{embed-design    | true     | store the design in calibration.yml, not only its path}"
     "{magnify         | 0        | residual vectors are drawn this many times their length (0: so that "
     "the RMS residual draws as 8 plot pixels)}"
     "{print           |          | load a calibration file and print its summary}"
     "{demo            |          | simulate a misregistered capture in this folder, then calibrate it}"
     "{size            | 512      | --demo: square sensor size in pixels}"
-    "{seed            | 1        | --demo: seed of the random misregistration and noise}";
+    "{seed            | 1        | --demo: seed of the random misregistration and noise}"
+    "{truth           |          | --demo: the misregistration 'rotation_deg,tx,ty,sx,sy' (default random: "
+    "rotation within 0.5 deg, shift 3 px, magnification 0.98-1.02)}";
 
 namespace {
 
@@ -190,6 +194,7 @@ struct Options
     bool radial = false, embed = true;
     double magnify = 0;
     std::string masksOut;
+    int maskSamples = 8;
 };
 
 cacti::MaskCalibration calibrate(const std::string& capturePath, const std::string& designPath,
@@ -233,7 +238,7 @@ cacti::MaskCalibration calibrate(const std::string& capturePath, const std::stri
     if (!o.masksOut.empty()) {
         if (!c.fit.usable)
             CV_Error(Error::StsError, "--masks: the fit is not usable, so it predicts no masks");
-        cacti::Mask predicted = c.masks(cacti::StageMotion(), 0, 8);
+        cacti::Mask predicted = c.masks(cacti::StageMotion(), 0, o.maskSamples);
         predicted.save(o.masksOut);
         wrote += " " + o.masksOut;
     }
@@ -267,21 +272,36 @@ void writeDemoDesign(const std::string& path, const cacti::Mask& mask, Size sens
 /* A capture as doc/calibration.md's trials make it: sub-frame 0 of the misregistered mask with
    16×16 samples per pixel (fewer would snap the edges coarsely enough to bias the shift), printed
    edges blurred by 0.3 px, read noise of 1% of full scale, stored as 16 bits with an offset. */
-int demo(const std::string& dir, int size, uint64 seed, Options o)
+int demo(const std::string& dir, int size, uint64 seed, const std::string& designPath,
+         const std::string& truthText, Options o)
 {
-    if (size < 64)
-        CV_Error_(Error::StsBadArg, ("--size: %d; the demo needs at least 64 pixels", size));
-    const int T = 8, open = 3, spacing = 32, arm = 2;
-    const int margin = 8 + (int)std::ceil(0.04 * size);
-    const Size sensor(size, size);
-    const Point origin(margin + T - 1, margin);
-    const cacti::Mask mask = cacti::Mask::shiftedNormalized(sensor + Size(2 * margin, 2 * margin), T, open, 7)
-                                 .withFiducials(spacing, arm);
+    Design d;
+    if (!designPath.empty()) {
+        d = readDesign(designPath);
+    } else {
+        if (size < 64)
+            CV_Error_(Error::StsBadArg, ("--size: %d; the demo needs at least 64 pixels", size));
+        d.T = 8;
+        d.spacing = 32;
+        d.arm = 2;
+        d.pitchUm = 4.5;
+        d.sensor = Size(size, size);
+        const int margin = 8 + (int)std::ceil(0.04 * size);
+        d.origin = Point(margin + d.T - 1, margin);
+        d.mask = cacti::Mask::shiftedNormalized(d.sensor + Size(2 * margin, 2 * margin), d.T, 3, 7)
+                     .withFiducials(d.spacing, d.arm);
+    }
+    const Size sensor = d.sensor;
+    const Point origin = d.origin;
+    const cacti::Mask& mask = d.mask;
+    const int spacing = d.spacing;
     RNG rng(seed);
     cacti::MaskGeometry truth;
     truth.rotation = rng.uniform(-0.5, 0.5);
     truth.shift = Point2d(rng.uniform(-3.0, 3.0), rng.uniform(-3.0, 3.0));
     truth.magnification = Point2d(rng.uniform(0.98, 1.02), rng.uniform(0.98, 1.02));
+    if (!truthText.empty())
+        truth = parseGuess(truthText);
     Mat seen =
         cacti::projectMask(mask, sensor, origin, truth, cacti::StageMotion(), 0.3, 16).pattern(0).clone();
     Mat noise(sensor, CV_32F);
@@ -296,7 +316,7 @@ int demo(const std::string& dir, int size, uint64 seed, Options o)
     for (int b = spacing / 2; b < mask.data().rows; b += spacing)
         for (int a = spacing / 2; a < mask.data().cols; a += spacing) {
             const Point2d q = cacti::mapMaskPoint(Point2d(a - origin.x, b - origin.y), sensor, truth);
-            if (q.x > 16 && q.y > 16 && q.x < size - 17 && q.y < size - 17)
+            if (q.x > 16 && q.y > 16 && q.x < sensor.width - 17 && q.y < sensor.height - 17)
                 marks.push_back(Point((int)std::lround(q.x), (int)std::lround(q.y)));
         }
     for (size_t i = marks.size() - 1; i > 0; i--)
@@ -313,7 +333,9 @@ int demo(const std::string& dir, int size, uint64 seed, Options o)
         capture(Rect(marks[i] - Point(6, 6), Size(13, 13))).setTo(64);
 
     makeDirectory(dir);
-    writeDemoDesign(dir + "/design.yml", mask, sensor, T, open, margin, spacing, arm, origin);
+    const std::string designFile = designPath.empty() ? dir + "/design.yml" : designPath;
+    if (designPath.empty())
+        writeDemoDesign(designFile, mask, sensor, d.T, 3, origin.y, spacing, d.arm, origin);
     writeImage(dir + "/capture.png", capture);
     {
         FileStorage fs(dir + "/truth.yml", FileStorage::WRITE);
@@ -321,10 +343,11 @@ int demo(const std::string& dir, int size, uint64 seed, Options o)
         fs << "rotation_deg" << truth.rotation << "shift_px" << truth.shift << "magnification"
            << truth.magnification;
     }
-    std::printf("demo: %dx%d sensor, shifted_normalized T = %d, fiducials every %d cells, %d marks moved "
-                "1-3 px, %d under dust; wrote %s/design.yml %s/capture.png %s/truth.yml\n",
-                size, size, T, spacing, moved, dusty, dir.c_str(), dir.c_str(), dir.c_str());
-    const cacti::MaskCalibration c = calibrate(dir + "/capture.png", dir + "/design.yml", dir, o);
+    std::printf("demo: %dx%d sensor, design '%s' (T = %d, fiducials every %d cells), %d marks moved 1-3 px, "
+                "%d under dust; wrote %s/capture.png %s/truth.yml\n",
+                sensor.width, sensor.height, designFile.c_str(), d.T, spacing, moved, dusty, dir.c_str(),
+                dir.c_str());
+    const cacti::MaskCalibration c = calibrate(dir + "/capture.png", designFile, dir, o);
     const cacti::MaskGeometry& g = c.fit.geometry;
     std::printf("%-14s %12s %12s %12s\n", "parameter", "true", "fitted", "error");
     auto row = [](const char* name, double t, double f) {
@@ -372,9 +395,14 @@ int main(int argc, char** argv)
         o.magnify = option<double>(parser, "magnify");
         if (parser.has("masks"))
             o.masksOut = parser.get<String>("masks");
+        o.maskSamples = option<int>(parser, "mask-samples");
+        if (o.maskSamples < 1 || o.maskSamples > 16)
+            CV_Error_(Error::StsBadArg, ("--mask-samples: %d; it must be in 1..16", o.maskSamples));
         if (parser.has("demo"))
             return demo(parser.get<String>("demo"), option<int>(parser, "size"),
-                        (uint64)option<int>(parser, "seed"), o);
+                        (uint64)option<int>(parser, "seed"),
+                        parser.has("design") ? parser.get<String>("design") : "",
+                        parser.has("truth") ? parser.get<String>("truth") : "", o);
         if (!parser.has("capture") || !parser.has("design"))
             CV_Error(Error::StsBadArg, "give --capture and --design (or --demo DIR, or --print FILE)");
         const cacti::MaskCalibration c = calibrate(

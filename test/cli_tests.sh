@@ -327,6 +327,29 @@ calibrate)
     expect_error "corrupt file" "cannot load a calibration from '$work/cut.yml'" "$cal" --print "$work/cut.yml"
     expect_error "missing file" "cannot open calibration file" "$cal" --print "$work/none.yml"
     [ ! -e "$work/x" ] || fail "a failed calibration left an output folder"
+    # The acceptance's comparison, with CLS: a misregistered scene reconstructs with the calibrated
+    # masks as well as with the true ones (0.5 dB), and clearly better than with the design. The
+    # design and the simulator's printed mask are the same (cacti_design_mask's defaults); the capture
+    # uses the simulator's default misregistration (0.2 deg, [2, -1] um at 4.5 um, [1.004, 0.997]).
+    "$bin/cacti_simulate" --scene playing_card --size 256 --measurements 2 -T 8 \
+        --effects fiducials,mask_misregistration --out "$work/mis" >/dev/null || fail "misregistered scene"
+    "$bin/cacti_design_mask" --size 256 -T 8 --out "$work/des" >/dev/null || fail "cacti_design_mask"
+    "$cal" --demo "$work/cap" --design "$work/des/design.yml" --truth 0.2,0.44444444,-0.22222222,1.004,0.997 \
+        --masks "$work/cap/masks.yml" --mask-samples 4 >"$work/log3" 2>&1 || { cat "$work/log3" >&2; fail "calibrate the scene's mask"; }
+    for m in true calibrated designed; do
+        case $m in
+        true) extra=() ;;
+        calibrated) extra=(--mask "$work/cap/masks.yml") ;;
+        designed) extra=(--mask "$work/mis/ideal_mask.yml") ;;
+        esac
+        "$bin/cacti_reconstruct" --scene "$work/mis" --solver cls "${extra[@]}" --out "$work/r-$m" >"$work/r.log" 2>&1 ||
+            { cat "$work/r.log" >&2; fail "reconstruct with the $m masks"; }
+        eval "psnr_$m=$(psnr_of "$work/r.log")"
+    done
+    echo "CLS: true masks $psnr_true dB, calibrated $psnr_calibrated dB, designed $psnr_designed dB"
+    awk -v t="$psnr_true" -v c="$psnr_calibrated" -v d="$psnr_designed" \
+        'BEGIN { exit !(t != "" && c != "" && d != "" && t - c < 0.5 && c - d > 2) }' ||
+        fail "calibrated masks should be within 0.5 dB of the true ones and beat the design by 2 dB"
     ;;
 simulate)
     # Every built-in scene without effects and with each effect alone; each run writes a whole folder.
