@@ -286,7 +286,12 @@ design-mask)
 calibrate)
     cal="$bin/cacti_calibrate"
     # One command: a simulated misregistered capture (with moved and dusty marks), then its fit.
-    "$cal" --demo "$work/d" >"$work/log" 2>&1 || { cat "$work/log" >&2; fail "cacti_calibrate --demo"; }
+    if ! "$cal" --demo "$work/d" >"$work/log" 2>&1; then
+        # A build without Ceres has no fit; the unit tests check that it says so.
+        grep -q "fitMaskGeometry needs Ceres" "$work/log" && { echo "skipped: built without Ceres"; exit 77; }
+        cat "$work/log" >&2
+        fail "cacti_calibrate --demo"
+    fi
     cat "$work/log"
     for f in design.yml capture.png truth.yml calibration.yml residuals.png; do
         [ -s "$work/d/$f" ] || fail "--demo wrote no $f"
