@@ -21,6 +21,8 @@ static const char* const keys =
     "{mask-scale      | 255  | with --masks: the pixel value that means fully open}"
     "{mask            |      | with --scene: assume this mask (Mask YAML, e.g. the ideal_mask.yml cacti_simulate "
     "writes) instead of the scene's, to measure model mismatch}"
+    "{calibration     |      | with --scene: assume the masks of this calibration file (cacti_calibrate's "
+    "calibration.yml): its measured masks when it holds them, else those its fitted geometry predicts}"
     "{peak            | 255  | data range of the frames (PSNR peak, and the scale of written PNGs)}"
     "{solver          | cls  | reconstruction algorithm; one of the names Solver::names() lists}"
     "{iterations      |      | iteration limit (solver default if not given)}"
@@ -111,20 +113,29 @@ static cacti::Scene loadInput(const CommandLineParser& parser)
         if (parser.has("coded") || parser.has("masks"))
             CV_Error(Error::StsBadArg, "give either --scene, or --coded with --masks, not both");
         cacti::Scene scene = cacti::Scene::load(parser.get<String>("scene"));
-        if (parser.has("mask")) {
-            const cacti::Mask assumed = cacti::Mask::load(parser.get<String>("mask"));
+        if (parser.has("mask") && parser.has("calibration"))
+            CV_Error(Error::StsBadArg, "give --mask or --calibration, not both");
+        if (parser.has("mask") || parser.has("calibration")) {
+            const String file = parser.get<String>(parser.has("mask") ? "mask" : "calibration");
+            cacti::Mask assumed;
+            if (parser.has("mask")) {
+                assumed = cacti::Mask::load(file);
+            } else {
+                const cacti::MaskCalibration calibration = cacti::MaskCalibration::load(file);
+                assumed = calibration.measured.empty() ? calibration.masks() : calibration.measured;
+            }
             if (assumed.size() != scene.size() || assumed.frames() != scene.framesPerMeasurement())
-                CV_Error_(Error::StsBadSize, ("--mask '%s' is %dx%d with T = %d, but the scene is %dx%d with T = %d",
-                                              parser.get<String>("mask").c_str(), assumed.size().width,
-                                              assumed.size().height, assumed.frames(), scene.size().width,
-                                              scene.size().height, scene.framesPerMeasurement()));
+                CV_Error_(Error::StsBadSize, ("--%s '%s' is %dx%d with T = %d, but the scene is %dx%d with T = %d",
+                                              parser.has("mask") ? "mask" : "calibration", file.c_str(),
+                                              assumed.size().width, assumed.size().height, assumed.frames(),
+                                              scene.size().width, scene.size().height, scene.framesPerMeasurement()));
             scene.mask = assumed;
             scene.measurementMasks.clear();
         }
         return scene;
     }
-    if (parser.has("mask"))
-        CV_Error(Error::StsBadArg, "--mask goes with --scene; with --coded, give --masks");
+    if (parser.has("mask") || parser.has("calibration"))
+        CV_Error(Error::StsBadArg, "--mask and --calibration go with --scene; with --coded, give --masks");
     if (!parser.has("coded") || !parser.has("masks") || !parser.has("T"))
         CV_Error(Error::StsBadArg, "give --scene DIR, or --coded FILE --masks PATTERN -T N (see --help)");
     cacti::Scene scene;
