@@ -574,5 +574,228 @@ TEST(CactiCalibration, file_with_a_missing_or_bad_key_names_it)
     EXPECT_NE(loadError(path).find("cannot open"), std::string::npos);
 }
 
+/* A calibration sequence as a bench records it: a flat white scene through the mask while the stage
+   moves one cell per sub-frame (so each capture is a motion-blurred effective mask), a vignetted flat
+   field averaged over 16 frames, a dark frame with a fixed-pattern offset, read noise of 1% of full
+   scale on each capture, 16-bit counts. @p dust multiplies the light that reaches the sensor through
+   the mask (a speck on the mask or the cover glass), not the flat, which is taken without the mask. */
+struct Sequence
+{
+    static constexpr double kFull = 4000, kNoise = 40, kFlatNoise = 10;
+
+    Sequence(const Rig& rig, const MaskGeometry& g, uint64 seed, int repeats = 1, const Mat& dust = Mat())
+    {
+        StageMotion moving;
+        moving.continuous = true;
+        truth = projectMask(rig.design, rig.sensor, rig.origin, g, moving, 0.3, 8);
+        RNG rng(seed);
+        const Size s = rig.sensor;
+        Mat offset(s, CV_32F);
+        rng.fill(offset, RNG::UNIFORM, 54, 74);
+        signal.create(s, CV_32F);
+        const Point2f c((s.width - 1) / 2.f, (s.height - 1) / 2.f);
+        const float r2 = c.x * c.x + c.y * c.y;
+        for (int y = 0; y < s.height; y++)
+            for (int x = 0; x < s.width; x++)
+                signal.at<float>(y, x) =
+                    (float)(kFull * (1 - 0.4 * ((x - c.x) * (x - c.x) + (y - c.y) * (y - c.y)) / r2));
+        auto frame = [&](const Mat& light, double sigma) {
+            Mat noise(s, CV_32F), out;
+            rng.fill(noise, RNG::NORMAL, 0, sigma);
+            Mat(offset + light + noise).convertTo(out, CV_16U);
+            return out;
+        };
+        dark = frame(Mat::zeros(s, CV_32F), kNoise / 4);
+        flat = frame(signal, kFlatNoise);
+        for (int k = 0; k < repeats; k++)
+            for (int t = 0; t < truth.frames(); t++) {
+                Mat light = truth.pattern(t).mul(signal);
+                if (!dust.empty())
+                    light = light.mul(dust);
+                captures.push_back(frame(light, kNoise));
+            }
+    }
+
+    /* The RMS error a perfect estimator would make: each capture's and the flat's noise over the flat
+       signal, ignoring the clipping to [0, 1], which only lowers it. */
+    double expectedRms(int repeats) const
+    {
+        double e = 0;
+        for (int t = 0; t < truth.frames(); t++) {
+            Mat m = truth.pattern(t);
+            Mat v = (kNoise * kNoise / repeats + m.mul(m) * (kFlatNoise * kFlatNoise)) / signal.mul(signal);
+            e += sum(v)[0];
+        }
+        return std::sqrt(e / ((double)signal.total() * truth.frames()));
+    }
+
+    Mask truth;
+    Mat signal, flat, dark;
+    std::vector<Mat> captures;
+};
+
+double rmsBetween(const Mask& a, const Mask& b)
+{
+    double e = 0;
+    for (int t = 0; t < a.frames(); t++)
+        e += std::pow(norm(a.pattern(t), b.pattern(t), NORM_L2), 2);
+    return std::sqrt(e / ((double)a.size().area() * a.frames()));
+}
+
+const MaskGeometry kBench = geometry(0.3, Point2d(1.7, -0.8), Point2d(1.01, 0.995));
+
+TEST(CactiCalibration, measured_masks_match_the_true_effective_masks_within_the_noise)
+{
+    const Rig rig(Size(256, 256));
+    const Sequence seq(rig, kBench, 5);
+    Mat low;
+    const Mask measured = measureMasks(seq.captures, seq.flat, seq.dark, kT, low);
+    ASSERT_EQ(measured.frames(), kT);
+    ASSERT_EQ(measured.size(), rig.sensor);
+    EXPECT_EQ(countNonZero(low), 0);
+    const double rms = rmsBetween(measured, seq.truth), expected = seq.expectedRms(1);
+    std::printf("measured vs true effective masks: RMS %.4f (noise alone %.4f)\n", rms, expected);
+    // Forgetting the dark (about 0.02 over the flat) or the vignetting (up to 40%) would exceed this.
+    EXPECT_LT(rms, 1.1 * expected);
+    double lo, hi;
+    minMaxLoc(measured.data(), &lo, &hi);
+    EXPECT_GE(lo, 0);
+    EXPECT_LE(hi, 1);
+    // The measurement is blurred by the stage's travel: it matches the continuous prediction, and not
+    // the parked one, whose edges are sharper.
+    const Mask parked = projectMask(rig.design, rig.sensor, rig.origin, kBench, StageMotion(), 0.3, 8);
+    EXPECT_GT(rmsBetween(measured, parked), 2 * rms);
+}
+
+TEST(CactiCalibration, repeated_sequences_are_averaged)
+{
+    const Rig rig(Size(256, 256));
+    const Sequence once(rig, kBench, 6), four(rig, kBench, 6, 4);
+    const double rms1 = rmsBetween(measureMasks(once.captures, once.flat, once.dark, kT), once.truth);
+    const double rms4 = rmsBetween(measureMasks(four.captures, four.flat, four.dark, kT), four.truth);
+    std::printf("one sequence: RMS %.4f, four averaged: %.4f (noise alone %.4f)\n", rms1, rms4,
+                four.expectedRms(4));
+    EXPECT_LT(rms4, 1.1 * four.expectedRms(4));
+    EXPECT_LT(rms4, 0.65 * rms1);
+}
+
+TEST(CactiCalibration, dust_is_flagged_and_clean_pixels_are_not)
+{
+    const Rig rig(Size(256, 256));
+    // A speck of 3 px σ that stops up to 70% of the light, away from the marks.
+    Mat dust(rig.sensor, CV_32F);
+    const Point2d speck(90, 150);
+    for (int y = 0; y < dust.rows; y++)
+        for (int x = 0; x < dust.cols; x++) {
+            const double r2 = (x - speck.x) * (x - speck.x) + (y - speck.y) * (y - speck.y);
+            dust.at<float>(y, x) = (float)(1 - 0.7 * std::exp(-r2 / (2 * 3.0 * 3.0)));
+        }
+    const Sequence seq(rig, kBench, 7, 1, dust);
+    Mat low;
+    const Mask measured = measureMasks(seq.captures, seq.flat, seq.dark, kT, low);
+    // The model's prediction, with a fit's error in the shift.
+    StageMotion moving;
+    moving.continuous = true;
+    const MaskGeometry fitted =
+        geometry(kBench.rotation, kBench.shift + Point2d(0.02, -0.02), kBench.magnification);
+    const Mask predicted = projectMask(rig.design, rig.sensor, rig.origin, fitted, moving, 0.3, 8);
+    const double threshold = 0.2;
+    const MaskComparison c = compareMasks(measured, predicted, threshold, low);
+    std::printf("%s\n", c.report.c_str());
+    ASSERT_EQ(c.flagged.size(), rig.sensor);
+    ASSERT_EQ(c.flagged.type(), CV_8U);
+
+    // What the dust takes away at its most open pattern decides whether it is visible; pixels within
+    // 0.1 of the threshold may go either way.
+    Mat open(rig.sensor, CV_32F, Scalar(0));
+    for (int t = 0; t < kT; t++)
+        open = max(open, seq.truth.pattern(t));
+    const Mat loss = (1 - dust).mul(open);
+    int truePositives = 0, falseNegatives = 0, falsePositives = 0, trueNegatives = 0;
+    for (int y = 0; y < loss.rows; y++)
+        for (int x = 0; x < loss.cols; x++) {
+            const float l = loss.at<float>(y, x);
+            const bool flagged = c.flagged.at<uchar>(y, x) != 0;
+            if (l > threshold + 0.1)
+                (flagged ? truePositives : falseNegatives)++;
+            else if (l < threshold - 0.1)
+                (flagged ? falsePositives : trueNegatives)++;
+        }
+    std::printf("dust: %d flagged, %d missed; clean: %d flagged, %d not\n", truePositives, falseNegatives,
+                falsePositives, trueNegatives);
+    EXPECT_GE(truePositives, 10);
+    EXPECT_EQ(falseNegatives, 0);
+    EXPECT_EQ(falsePositives, 0);
+    EXPECT_GT(trueNegatives, rig.sensor.area() * 9 / 10);
+    EXPECT_EQ(c.unmeasuredCount, 0);
+    EXPECT_LE(c.flaggedCount,
+              truePositives + rig.sensor.area() - truePositives - falsePositives - trueNegatives);
+    // Away from the dust the measurement agrees with the model to the noise and the model's own error.
+    const double modelError = rmsBetween(predicted, seq.truth);
+    EXPECT_LT(c.rmsUnflagged, 1.1 * std::hypot(seq.expectedRms(1), modelError));
+    EXPECT_GT(c.maxDifference, threshold + 0.1);
+}
+
+TEST(CactiCalibration, pixels_without_flat_signal_are_not_divided_but_flagged)
+{
+    const Rig rig(Size(128, 128), 32);
+    Sequence seq(rig, MaskGeometry(), 8);
+    const Rect dead(10, 20, 5, 4);
+    seq.dark(dead).copyTo(seq.flat(dead));
+    seq.flat.at<ushort>(60, 70) = 0;  // below the dark: a negative flat signal
+    Mat low;
+    const Mask measured = measureMasks(seq.captures, seq.flat, seq.dark, kT, low);
+    ASSERT_EQ(low.type(), CV_8U);
+    EXPECT_EQ(countNonZero(low), dead.area() + 1);
+    EXPECT_EQ(countNonZero(low(dead)), dead.area());
+    EXPECT_NE(low.at<uchar>(60, 70), 0);
+    EXPECT_TRUE(checkRange(measured.data(), true, nullptr, 0, 1));
+    EXPECT_EQ(countNonZero(measured.pattern(0)(dead)), 0);
+    const MaskComparison c = compareMasks(measured, seq.truth, 0.2, low);
+    EXPECT_EQ(c.unmeasuredCount, dead.area() + 1);
+    EXPECT_EQ(countNonZero(c.flagged(dead)), dead.area());
+    EXPECT_GE(c.flaggedCount, c.unmeasuredCount);
+}
+
+TEST(CactiCalibration, measured_mask_bad_inputs_name_the_problem)
+{
+    const Size s(64, 48);
+    const Mat flat(s, CV_16U, Scalar(3000)), dark(s, CV_16U, Scalar(60));
+    std::vector<Mat> seq(kT, Mat(s, CV_16U, Scalar(1000)));
+    EXPECT_NO_THROW(measureMasks(seq, flat, dark, kT));
+    EXPECT_NO_THROW(measureMasks(seq, flat, noArray(), kT));
+    std::vector<Mat> seven(seq.begin(), seq.end() - 1);
+    EXPECT_TRUE(throwsWith([&] { measureMasks(seven, flat, dark, kT); }, "7 captures for T = 8"));
+    std::vector<Mat> resized = seq;
+    resized[3] = Mat(Size(32, 48), CV_16U, Scalar(1000));
+    EXPECT_TRUE(throwsWith([&] { measureMasks(resized, flat, dark, kT); },
+                           "capture 3 is 32x48, but the flat is 64x48"));
+    std::vector<Mat> mixed = seq;
+    mixed[2] = Mat(s, CV_8U, Scalar(100));
+    EXPECT_TRUE(throwsWith([&] { measureMasks(mixed, flat, dark, kT); },
+                           "capture 2 is 64x48 CV_8UC1, but the flat is 64x48 CV_16UC1"));
+    std::vector<Mat> colour = seq;
+    colour[5] = Mat(s, CV_16UC3);
+    EXPECT_TRUE(throwsWith([&] { measureMasks(colour, flat, dark, kT); }, "capture 5 has 3 channels"));
+    EXPECT_TRUE(throwsWith([&] { measureMasks(seq, flat, Mat(Size(10, 10), CV_16U), kT); },
+                           "the dark frame is 10x10, but the flat is 64x48"));
+    EXPECT_TRUE(throwsWith([&] { measureMasks(seq, Mat(), dark, kT); }, "flat-field frame is empty"));
+    EXPECT_TRUE(throwsWith([&] { measureMasks(seq, dark, dark, kT); }, "the flat has no signal"));
+    EXPECT_TRUE(throwsWith([&] { measureMasks(seq, flat, dark, kT, noArray(), 0); }, "minFlat"));
+
+    const Mask eight = measureMasks(seq, flat, dark, kT);
+    const Mask four = measureMasks(std::vector<Mat>(seq.begin(), seq.begin() + 4), flat, dark, 4);
+    const Mask smaller = Mask::fromPatterns(std::vector<Mat>(kT, Mat(Size(32, 48), CV_32F, Scalar(0.5))));
+    EXPECT_TRUE(throwsWith([&] { compareMasks(eight, four); }, "8 measured masks but 4 predicted"));
+    EXPECT_TRUE(throwsWith([&] { compareMasks(eight, smaller); },
+                           "measured masks are 64x48, the predicted ones 32x48"));
+    EXPECT_TRUE(throwsWith([&] { compareMasks(eight, Mask()); }, "predicted masks are empty"));
+    EXPECT_TRUE(throwsWith([&] { compareMasks(eight, eight, 0); }, "threshold 0"));
+    EXPECT_TRUE(throwsWith([&] { compareMasks(eight, eight, 0.2, Mat(s, CV_32F)); }, "unmeasured map"));
+    const MaskComparison same = compareMasks(eight, eight);
+    EXPECT_EQ(same.flaggedCount, 0);
+    EXPECT_EQ(same.rmsDifference, 0);
+}
+
 }  // namespace
 }  // namespace opencv_test
