@@ -29,6 +29,17 @@ static const char* const keys =
     "{embed-design    | true     | store the design in calibration.yml, not only its path}"
     "{magnify         | 0        | residual vectors are drawn this many times their length (0: so that "
     "the RMS residual draws as 8 plot pixels)}"
+    "{sequence        |          | calibration sequence: printf pattern of T captures of a flat white "
+    "scene through the mask, index 0..T-1 (one per stage step, or --repeats whole sweeps)}"
+    "{flat            |          | --sequence: flat-field frame (the same scene and exposure, no mask)}"
+    "{dark            |          | --sequence: dark frame (default no offset)}"
+    "{repeats         | 1        | --sequence: sweeps recorded, index 0..repeats*T-1, averaged}"
+    "{moving          |          | --sequence: the stage moved during each capture (compare with the "
+    "motion-blurred prediction), not parked at each step}"
+    "{defect-threshold | 0.2     | --sequence: flag pixels where measured and predicted transmission "
+    "differ by more than this in some sub-frame}"
+    "{edge-blur       |          | --sequence: sigma in pixels of the printed edges' blur in the "
+    "prediction the measured masks are compared with (default 0; --demo: 0.3, as it simulates)}"
     "{print           |          | load a calibration file and print its summary}"
     "{demo            |          | simulate a misregistered capture in this folder, then calibrate it}"
     "{size            | 512      | --demo: square sensor size in pixels}"
@@ -195,7 +206,64 @@ struct Options
     double magnify = 0;
     std::string masksOut;
     int maskSamples = 8;
+    std::string sequence, flat, dark;
+    int repeats = 1;
+    bool moving = false;
+    double defectThreshold = 0.2;
+    double edgeBlur = 0;
 };
+
+Mat readFrame(const std::string& path, const char* what)
+{
+    const Mat m = imread(path, IMREAD_UNCHANGED);
+    if (m.empty())
+        CV_Error_(Error::StsObjectNotFound, ("cannot read the %s '%s'", what, path.c_str()));
+    return m;
+}
+
+/* Measures the effective masks from the sequence, stores them in the calibration and, when the fit
+   predicts masks, flags where the two disagree: defects.png (255 flagged) and difference.png (the
+   largest |measured - predicted| over the sub-frames, 1 as 255). */
+void measureSequence(cacti::MaskCalibration& c, const Options& o, const std::string& outDir,
+                     std::string& wrote)
+{
+    if (o.flat.empty())
+        CV_Error(Error::StsBadArg, "--sequence needs --flat (and usually --dark)");
+    if (o.repeats < 1)
+        CV_Error_(Error::StsBadArg, ("--repeats: %d; it must be at least 1", o.repeats));
+    if (format(o.sequence.c_str(), 0) == format(o.sequence.c_str(), 1))
+        CV_Error_(Error::StsBadArg,
+                  ("--sequence: '%s' is not a printf pattern of the capture index", o.sequence.c_str()));
+    std::vector<Mat> captures;
+    for (int i = 0; i < o.repeats * c.frames; i++)
+        captures.push_back(readFrame(format(o.sequence.c_str(), i), "sequence capture"));
+    const Mat flat = readFrame(o.flat, "flat-field frame");
+    const Mat dark = o.dark.empty() ? Mat() : readFrame(o.dark, "dark frame");
+    if (flat.size() != c.sensorSize)
+        CV_Error_(Error::StsBadSize,
+                  ("the flat '%s' is %dx%d, but the design's sensor area is %dx%d", o.flat.c_str(), flat.cols,
+                   flat.rows, c.sensorSize.width, c.sensorSize.height));
+    Mat lowFlat;
+    c.measured = cacti::measureMasks(captures, flat, dark, c.frames, lowFlat);
+    std::printf("measured masks: T = %d from %d captures (%d per step), %d pixels without flat signal\n",
+                c.frames, (int)captures.size(), o.repeats, countNonZero(lowFlat));
+    if (!c.fit.usable) {
+        std::printf("defects: not compared, the fit is not usable\n");
+        return;
+    }
+    cacti::StageMotion motion;
+    motion.continuous = o.moving;
+    const cacti::MaskComparison cmp = cacti::compareMasks(
+        c.measured, c.masks(motion, o.edgeBlur, o.maskSamples), o.defectThreshold, lowFlat);
+    std::printf("defects: %s\n", cmp.report.c_str());
+    std::printf("flagged: %d pixels\n", cmp.flaggedCount);
+    makeDirectory(outDir);
+    writeImage(outDir + "/defects.png", cmp.flagged);
+    Mat difference;
+    cmp.difference.convertTo(difference, CV_8U, 255);
+    writeImage(outDir + "/difference.png", difference);
+    wrote += " " + outDir + "/defects.png " + outDir + "/difference.png";
+}
 
 cacti::MaskCalibration calibrate(const std::string& capturePath, const std::string& designPath,
                                  const std::string& outDir, const Options& o)
@@ -230,11 +298,13 @@ cacti::MaskCalibration calibrate(const std::string& capturePath, const std::stri
     c.fiducialArm = d.arm;
     c.pitchUm = d.pitchUm;
 
+    std::string wrote = outDir + "/calibration.yml " + outDir + "/residuals.png";
+    if (!o.sequence.empty())
+        measureSequence(c, o, outDir, wrote);
     makeDirectory(outDir);
     c.save(outDir + "/calibration.yml");
     writeImage(outDir + "/residuals.png", residualPlot(capture, det, c, o.magnify));
     printSummary(c);
-    std::string wrote = outDir + "/calibration.yml " + outDir + "/residuals.png";
     if (!o.masksOut.empty()) {
         if (!c.fit.usable)
             CV_Error(Error::StsError, "--masks: the fit is not usable, so it predicts no masks");
@@ -267,6 +337,80 @@ void writeDemoDesign(const std::string& path, const cacti::Mask& mask, Size sens
     fs << "printed_width" << mask.data().cols << "printed_height" << mask.data().rows;
     fs << "origin" << origin;
     fs << "}";
+}
+
+// What the sequence of the demo sees: the true geometry, the stage moving, the printed edges' blur.
+cacti::Mask trueSequenceMasks(const cacti::Mask& mask, Size sensor, Point origin,
+                              const cacti::MaskGeometry& truth)
+{
+    cacti::StageMotion moving;
+    moving.continuous = true;
+    return cacti::projectMask(mask, sensor, origin, truth, moving, 0.3, 8);
+}
+
+/* A calibration sequence of the misregistered mask as a bench records it: one capture per stage step
+   of a white scene while the stage moves, a vignetted flat field (average of 16 frames), a dark
+   frame with a fixed-pattern offset, read noise of 1% of full scale, and a dust speck (σ 3 px,
+   stopping up to 70% of the light) on the mask side, so it is in the captures and not in the flat.
+   Writes seq_00.png.., flat.png and dark.png; returns the speck's transmission, and the true
+   effective masks in @p seen. */
+Mat simulateSequence(const std::string& dir, const cacti::Mask& mask, Size sensor, Point origin,
+                     const cacti::MaskGeometry& truth, RNG& rng, cacti::Mask& seen)
+{
+    seen = trueSequenceMasks(mask, sensor, origin, truth);
+    const double full = 4000;
+    Mat offset(sensor, CV_32F), signal(sensor, CV_32F), dust(sensor, CV_32F);
+    rng.fill(offset, RNG::UNIFORM, 54, 74);
+    const Point2d c((sensor.width - 1) / 2.0, (sensor.height - 1) / 2.0);
+    const Point2d speck(std::round(0.3 * sensor.width) + 0.5, std::round(0.6 * sensor.height) + 0.5);
+    for (int y = 0; y < sensor.height; y++)
+        for (int x = 0; x < sensor.width; x++) {
+            const Point2d p(x, y);
+            signal.at<float>(y, x) = (float)(full * (1 - 0.4 * (p - c).ddot(p - c) / c.ddot(c)));
+            dust.at<float>(y, x) =
+                (float)(1 - 0.7 * std::exp(-(p - speck).ddot(p - speck) / (2 * 3.0 * 3.0)));
+        }
+    auto frame = [&](const Mat& light, double sigma) {
+        Mat noise(sensor, CV_32F), out;
+        rng.fill(noise, RNG::NORMAL, 0, sigma);
+        Mat(offset + light + noise).convertTo(out, CV_16U);
+        return out;
+    };
+    writeImage(dir + "/dark.png", frame(Mat::zeros(sensor, CV_32F), 10));
+    writeImage(dir + "/flat.png", frame(signal, 10));
+    for (int t = 0; t < seen.frames(); t++)
+        writeImage(format("%s/seq_%02d.png", dir.c_str(), t),
+                   frame(seen.pattern(t).mul(signal).mul(dust), 40));
+    std::printf("demo: sequence of %d captures with the stage moving, flat, dark and a dust speck at (%.1f, "
+                "%.1f); wrote %s/seq_%%02d.png %s/flat.png %s/dark.png\n",
+                seen.frames(), speck.x, speck.y, dir.c_str(), dir.c_str(), dir.c_str());
+    return dust;
+}
+
+/* The demo knows where the dust is: a pixel must be flagged when the dust takes away well over the
+   threshold at its most open sub-frame, and must not be when it takes away well under it (the band of
+   0.1 either side may go either way). */
+void reportDust(const std::string& dir, const Mat& dust, const cacti::Mask& seen, double threshold)
+{
+    const Mat flagged = imread(dir + "/defects.png", IMREAD_GRAYSCALE);
+    if (flagged.empty())
+        CV_Error_(Error::StsError, ("cannot read back '%s/defects.png'", dir.c_str()));
+    Mat open(dust.size(), CV_32F, Scalar(0));
+    for (int t = 0; t < seen.frames(); t++)
+        open = max(open, seen.pattern(t));
+    const Mat loss = Mat(1 - dust).mul(open);
+    int found = 0, missed = 0, falseAlarms = 0;
+    for (int y = 0; y < loss.rows; y++)
+        for (int x = 0; x < loss.cols; x++) {
+            const float l = loss.at<float>(y, x);
+            const bool f = flagged.at<uchar>(y, x) != 0;
+            if (l > threshold + 0.1)
+                (f ? found : missed)++;
+            else if (l < threshold - 0.1 && f)
+                falseAlarms++;
+        }
+    std::printf("dust: %d of %d speck pixels flagged, %d flagged elsewhere\n", found, found + missed,
+                falseAlarms);
 }
 
 /* A capture as doc/calibration.md's trials make it: sub-frame 0 of the misregistered mask with
@@ -337,6 +481,13 @@ int demo(const std::string& dir, int size, uint64 seed, const std::string& desig
     if (designPath.empty())
         writeDemoDesign(designFile, mask, sensor, d.T, 3, origin.y, spacing, d.arm, origin);
     writeImage(dir + "/capture.png", capture);
+    cacti::Mask sequenceMasks;
+    const Mat dust = simulateSequence(dir, mask, sensor, origin, truth, rng, sequenceMasks);
+    o.sequence = dir + "/seq_%02d.png";
+    o.flat = dir + "/flat.png";
+    o.dark = dir + "/dark.png";
+    o.repeats = 1;
+    o.moving = true;
     {
         FileStorage fs(dir + "/truth.yml", FileStorage::WRITE);
         fs << "moved_marks" << moved << "dusty_marks" << dusty;
@@ -358,6 +509,8 @@ int demo(const std::string& dir, int size, uint64 seed, const std::string& desig
     row("shift_y_px", truth.shift.y, g.shift.y);
     row("magnif_x", truth.magnification.x, g.magnification.x);
     row("magnif_y", truth.magnification.y, g.magnification.y);
+    if (c.fit.usable)
+        reportDust(dir, dust, sequenceMasks, o.defectThreshold);
     return reportUnusable(c);
 }
 
@@ -365,17 +518,22 @@ int demo(const std::string& dir, int size, uint64 seed, const std::string& desig
 
 int main(int argc, char** argv)
 {
-    ArgumentParser arguments(argc, argv, keys, {"help", "h", "usage", "?", "radial"});
+    ArgumentParser arguments(argc, argv, keys, {"help", "h", "usage", "?", "radial", "moving"});
     CommandLineParser& parser = *arguments;
     parser.about(
         "cacti_calibrate: fits where the printed mask lands on the sensor from its fiducial marks.\n"
         "  cacti_calibrate --capture white.png --design design.yml [--guess rot,tx,ty,sx,sy] --out DIR\n"
+        "  cacti_calibrate --capture white.png --design design.yml --sequence seq_%02d.png --flat flat.png "
+        "--dark dark.png [--moving] --out DIR\n"
         "  cacti_calibrate --demo DIR [--size 512] [--seed 1]\n"
         "  cacti_calibrate --print DIR/calibration.yml\n"
         "Writes DIR/calibration.yml (MaskCalibration: geometry, sigmas, fit quality, stage step, T, "
         "the design) and DIR/residuals.png, and prints the parameters with their standard "
-        "deviations. --demo writes a simulated misregistered capture with design.yml and "
-        "truth.yml to DIR, calibrates it and prints true against fitted. See doc/calibration.md.");
+        "deviations. --sequence also measures the T effective masks (stored in calibration.yml), "
+        "compares them with the fit's prediction and writes DIR/defects.png (255: flagged) and "
+        "DIR/difference.png. --demo writes a simulated misregistered capture and sequence with "
+        "design.yml and truth.yml to DIR, calibrates it and prints true against fitted and the flagged dust. "
+        "See doc/calibration.md.");
     if (parser.has("help")) {
         parser.printMessage();
         return 0;
@@ -396,6 +554,22 @@ int main(int argc, char** argv)
         if (parser.has("masks"))
             o.masksOut = parser.get<String>("masks");
         o.maskSamples = option<int>(parser, "mask-samples");
+        if (parser.has("sequence"))
+            o.sequence = parser.get<String>("sequence");
+        if (parser.has("flat"))
+            o.flat = parser.get<String>("flat");
+        if (parser.has("dark"))
+            o.dark = parser.get<String>("dark");
+        o.repeats = option<int>(parser, "repeats");
+        o.moving = parser.has("moving");
+        o.defectThreshold = option<double>(parser, "defect-threshold");
+        o.edgeBlur = parser.has("edge-blur") ? option<double>(parser, "edge-blur")
+                     : parser.has("demo")    ? 0.3
+                                             : 0;
+        if (!(o.edgeBlur >= 0))
+            CV_Error_(Error::StsBadArg, ("--edge-blur: %g; it must not be negative", o.edgeBlur));
+        if (!(o.defectThreshold > 0 && o.defectThreshold < 1))
+            CV_Error_(Error::StsBadArg, ("--defect-threshold: %g; it must be in (0, 1)", o.defectThreshold));
         if (o.maskSamples < 1 || o.maskSamples > 16)
             CV_Error_(Error::StsBadArg, ("--mask-samples: %d; it must be in 1..16", o.maskSamples));
         if (parser.has("demo"))

@@ -293,10 +293,16 @@ calibrate)
         fail "cacti_calibrate --demo"
     fi
     cat "$work/log"
-    for f in design.yml capture.png truth.yml calibration.yml residuals.png; do
+    for f in design.yml capture.png truth.yml calibration.yml residuals.png seq_00.png seq_07.png flat.png dark.png \
+        defects.png difference.png; do
         [ -s "$work/d/$f" ] || fail "--demo wrote no $f"
     done
     [ "$(od -An -c -j1 -N3 "$work/d/residuals.png" | tr -d ' ')" = PNG ] || fail "residuals.png is not a PNG"
+    [ "$(od -An -c -j1 -N3 "$work/d/defects.png" | tr -d ' ')" = PNG ] || fail "defects.png is not a PNG"
+    # Measured masks: the dust speck is flagged, whole, and nothing else is.
+    grep -q '^flagged: [1-9][0-9]* pixels$' "$work/log" || fail "the sequence's dust was not flagged"
+    grep -Eq '^dust: ([0-9]+) of \1 speck pixels flagged, 0 flagged elsewhere$' "$work/log" ||
+        fail "the dust speck should be flagged whole and nothing else"
     # The issue's tolerances: rotation 0.01 deg, shift 0.05 px, magnification 1e-4.
     for p in rotation_deg:0.01 shift_x_px:0.05 shift_y_px:0.05 magnif_x:1e-4 magnif_y:1e-4; do
         name=${p%%:*} tol=${p#*:}
@@ -308,12 +314,21 @@ calibrate)
     "$cal" --print "$work/d/calibration.yml" >"$work/print" 2>&1 || { cat "$work/print" >&2; fail "--print"; }
     grep -q '^usable: yes' "$work/print" || fail "--print does not say the fit is usable"
     grep -q '^rotation: .* +- .* deg$' "$work/print" || fail "--print lacks the rotation with its sigma"
+    grep -q 'measured masks$' "$work/print" || fail "the calibration file lacks the measured masks"
     # The ordinary path, on the demo's files, with the predicted masks for cacti_reconstruct --mask.
     "$cal" --capture "$work/d/capture.png" --design "$work/d/design.yml" --out "$work/o" \
         --masks "$work/o/masks.yml" >"$work/log2" 2>&1 || { cat "$work/log2" >&2; fail "calibrate a capture"; }
     [ -s "$work/o/calibration.yml" ] && [ -s "$work/o/residuals.png" ] && [ -s "$work/o/masks.yml" ] ||
         fail "the capture's calibration, plot or masks are missing"
     grep -q '^cacti_mask:' "$work/o/masks.yml" || fail "masks.yml is not a Mask file"
+    "$cal" --capture "$work/d/capture.png" --design "$work/d/design.yml" --out "$work/s" --sequence "$work/d/seq_%02d.png" \
+        --flat "$work/d/flat.png" --dark "$work/d/dark.png" --moving --edge-blur 0.3 >"$work/log4" 2>&1 ||
+        { cat "$work/log4" >&2; fail "calibrate with a sequence"; }
+    [ "$(grep '^flagged:' "$work/log4")" = "$(grep '^flagged:' "$work/log")" ] && [ -s "$work/s/defects.png" ] ||
+        fail "--sequence should flag what --demo flagged and write defects.png"
+    expect_error "missing sequence capture" "cannot read the sequence capture '$work/d/seq_08.png'" "$cal" \
+        --capture "$work/d/capture.png" --design "$work/d/design.yml" --out "$work/x" --sequence "$work/d/seq_%02d.png" \
+        --repeats 2 --flat "$work/d/flat.png"
     # Bad inputs fail with a message that says what is wrong.
     expect_error "missing capture" "cannot read the capture '$work/none.png'" "$cal" --capture "$work/none.png" \
         --design "$work/d/design.yml" --out "$work/x"
