@@ -370,6 +370,18 @@ calibrate)
     awk -v t="$psnr_true" -v c="$psnr_calibrated" -v d="$psnr_designed" \
         'BEGIN { exit !(t != "" && c != "" && d != "" && t - c < 0.5 && c - d > 2) }' ||
         fail "calibrated masks should be within 0.5 dB of the true ones and beat the design by 2 dB"
+    # The calibration file itself: cacti_reconstruct --calibration predicts the same masks. (The demo's
+    # file also holds masks measured with a moving stage, which --calibration would prefer; calibrate
+    # the capture alone for a file with the fit only.)
+    "$cal" --capture "$work/cap/capture.png" --design "$work/des/design.yml" --out "$work/cap2" >/dev/null ||
+        fail "calibrate the demo's capture alone"
+    "$bin/cacti_reconstruct" --scene "$work/mis" --solver cls --calibration "$work/cap2/calibration.yml" \
+        >"$work/rc.log" 2>&1 || { cat "$work/rc.log" >&2; fail "reconstruct with --calibration"; }
+    psnr_file=$(psnr_of "$work/rc.log")
+    awk -v a="$psnr_file" -v b="$psnr_calibrated" 'BEGIN { d = a - b; exit !(a != "" && d < 0.05 && d > -0.05) }' ||
+        fail "--calibration gives $psnr_file dB, the predicted masks.yml $psnr_calibrated dB"
+    expect_error "calibration of another size" "is 512x512" "$bin/cacti_reconstruct" --scene "$work/mis" \
+        --calibration "$work/d/calibration.yml"
     ;;
 simulate)
     # Every built-in scene without effects and with each effect alone; each run writes a whole folder.
