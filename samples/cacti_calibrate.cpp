@@ -253,8 +253,10 @@ void measureSequence(cacti::MaskCalibration& c, const Options& o, const std::str
     }
     cacti::StageMotion motion;
     motion.continuous = o.moving;
-    const cacti::MaskComparison cmp = cacti::compareMasks(
-        c.measured, c.masks(motion, o.edgeBlur, o.maskSamples), o.defectThreshold, lowFlat);
+    const cacti::Mask predicted = c.masks(motion, o.edgeBlur, o.maskSamples);
+    const cacti::MaskComparison cmp = cacti::compareMasks(c.measured, predicted, o.defectThreshold, lowFlat);
+    // What the flat never lit, the fit fills in; the file then holds masks the solvers can use as they are.
+    c.measured = cacti::fillUnmeasured(c.measured, predicted, lowFlat);
     std::printf("defects: %s\n", cmp.report.c_str());
     std::printf("flagged: %d pixels\n", cmp.flaggedCount);
     makeDirectory(outDir);

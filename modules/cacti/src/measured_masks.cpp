@@ -154,5 +154,26 @@ MaskComparison compareMasks(const Mask& measured, const Mask& predicted, double 
     return c;
 }
 
+Mask fillUnmeasured(const Mask& measured, const Mask& predicted, InputArray unmeasuredIn)
+{
+    CV_Check(measured.frames(), !measured.empty() && !predicted.empty(), "fillUnmeasured: a mask is empty");
+    if (measured.frames() != predicted.frames() || measured.size() != predicted.size())
+        CV_Error_(Error::StsBadSize, ("fillUnmeasured: the measured masks are %dx%d with T = %d, the predicted ones "
+                                      "%dx%d with T = %d",
+                                      measured.size().width, measured.size().height, measured.frames(),
+                                      predicted.size().width, predicted.size().height, predicted.frames()));
+    const Mat unmeasured = unmeasuredIn.getMat();
+    if (unmeasured.size() != measured.size() || unmeasured.type() != CV_8U)
+        CV_Error_(Error::StsBadArg, ("fillUnmeasured: the unmeasured map is %s; it must be CV_8U of the masks' size "
+                                     "%dx%d",
+                                     describe(unmeasured).c_str(), measured.size().width, measured.size().height));
+    std::vector<Mat> patterns(measured.frames());
+    for (int t = 0; t < measured.frames(); t++) {
+        patterns[t] = measured.pattern(t).clone();
+        predicted.pattern(t).copyTo(patterns[t], unmeasured);
+    }
+    return Mask::fromPatterns(patterns);
+}
+
 }  // namespace cacti
 }  // namespace cv

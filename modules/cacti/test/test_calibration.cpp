@@ -799,3 +799,42 @@ TEST(CactiCalibration, measured_mask_bad_inputs_name_the_problem)
 
 }  // namespace
 }  // namespace opencv_test
+
+namespace opencv_test {
+namespace {
+
+TEST(CactiCalibration, unmeasured_pixels_are_filled_from_the_model_and_measured_ones_kept)
+{
+    const Mask predicted = Mask::shiftedNormalized(Size(40, 30), 6, 2, 3);
+    std::vector<Mat> noisy;
+    predicted.patterns(noisy);
+    RNG rng(5);
+    for (Mat& p : noisy) {
+        Mat n(p.size(), CV_32F);
+        rng.fill(n, RNG::UNIFORM, 0.0, 0.1);
+        // A new Mat: assigning the expression to the view would write into the predicted masks.
+        Mat measuredPattern = min(max(p + n - 0.05, 0.0), 1.0);
+        p = measuredPattern;
+    }
+    Mat unmeasured = Mat::zeros(predicted.size(), CV_8U);
+    unmeasured(Rect(5, 4, 10, 6)).setTo(255);
+    for (Mat& p : noisy)
+        p.setTo(0, unmeasured);  // what measureMasks() leaves where the flat had no signal
+    const Mask measured = Mask::fromPatterns(noisy);
+    const Mask filled = fillUnmeasured(measured, predicted, unmeasured);
+    for (int t = 0; t < 6; t++) {
+        EXPECT_EQ(norm(filled.pattern(t), predicted.pattern(t), NORM_INF, unmeasured), 0.0) << t;
+        EXPECT_EQ(norm(filled.pattern(t), measured.pattern(t), NORM_INF, 255 - unmeasured), 0.0) << t;
+    }
+    // The model did put something there: the region is not closed in every pattern.
+    double changed = 0;
+    for (int t = 0; t < 6; t++)
+        changed = std::max(changed, norm(filled.pattern(t), measured.pattern(t), NORM_INF));
+    EXPECT_GT(changed, 0.5);
+    EXPECT_TRUE(throwsWith([&] { fillUnmeasured(measured, Mask::shiftedNormalized(Size(40, 30), 5, 2, 3), unmeasured); },
+                           "T = 5"));
+    EXPECT_TRUE(throwsWith([&] { fillUnmeasured(measured, predicted, Mat::zeros(3, 3, CV_8U)); }, "unmeasured map"));
+}
+
+}  // namespace
+}  // namespace opencv_test

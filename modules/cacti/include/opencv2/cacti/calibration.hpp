@@ -256,6 +256,15 @@ not positive.
 CV_EXPORTS_W MaskComparison compareMasks(const Mask& measured, const Mask& predicted, double threshold = 0.2,
                                          InputArray unmeasured = noArray());
 
+/** @brief Measured masks with their gaps filled by the model: where @p unmeasured (CV_8U, e.g.
+measureMasks()' lowFlat) is non-zero, the predicted transmissions; elsewhere the measured ones.
+
+Pixels the flat field never lit have no measurement, but the geometric fit still knows what the mask
+does there. Pixels that are measured but disagree with the model (compareMasks()' flags) keep their
+measurement: dust on the mask really does dim them, and the sensing operator must know it.
+*/
+CV_EXPORTS_W Mask fillUnmeasured(const Mask& measured, const Mask& predicted, InputArray unmeasured);
+
 //! @}
 
 }  // namespace cacti
