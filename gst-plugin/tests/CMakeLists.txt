@@ -1,0 +1,35 @@
+# GStreamer tests of the plugin: GstHarness unit tests and gst-inspect/gst-launch smoke tests.
+pkg_check_modules(GST_CHECK IMPORTED_TARGET gstreamer-check-1.0)
+# Each test has its own registry file, so that tests running in parallel do not share one.
+set(gst_env
+    GST_PLUGIN_PATH_1_0=$<TARGET_FILE_DIR:gstcacti>
+    GST_PLUGIN_SYSTEM_PATH_1_0=
+    # In-process scanning: the plugin scanner is not instrumented and cannot load a sanitized plugin.
+    GST_REGISTRY_FORK=no)
+if(GST_CHECK_FOUND)
+  add_executable(test_gst_cactidec test_cactidec.cpp)
+  target_link_libraries(test_gst_cactidec PRIVATE PkgConfig::GST PkgConfig::GST_CHECK opencv_cacti)
+  add_dependencies(test_gst_cactidec gstcacti)
+  foreach(case caps-downstream caps-upstream timestamps missing-mask size-mismatch)
+    add_test(NAME gst.cactidec.${case} COMMAND test_gst_cactidec ${case})
+    # The test program ends with gst_deinit(), which frees GStreamer's global allocations, so
+    # LeakSanitizer stays on (checked: no report under -DCACTI_SANITIZE=address,undefined).
+    set_tests_properties(gst.cactidec.${case} PROPERTIES LABELS gst TIMEOUT 120
+                         ENVIRONMENT "${gst_env};GST_REGISTRY_1_0=${CMAKE_CURRENT_BINARY_DIR}/registry-${case}.bin")
+  endforeach()
+else()
+  message(STATUS "gst-plugin: gstreamer-check-1.0 not found, the GstHarness tests are not built")
+endif()
+
+# The sanitized plugin cannot load into the uninstrumented gst-inspect/gst-launch: skipped there.
+if(CACTI_SANITIZE)
+  set(gst_sanitized 1)
+else()
+  set(gst_sanitized 0)
+endif()
+foreach(case inspect launch)
+  add_test(NAME gst.smoke.${case}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/smoke.sh ${case} ${gst_sanitized})
+  set_tests_properties(gst.smoke.${case} PROPERTIES LABELS gst SKIP_RETURN_CODE 77 TIMEOUT 120
+                       ENVIRONMENT "${gst_env};GST_REGISTRY_1_0=${CMAKE_CURRENT_BINARY_DIR}/registry-${case}.bin")
+endforeach()
