@@ -144,6 +144,35 @@ static int timestamps()
     return 0;
 }
 
+// Units: with the built-in design (T = 5, every pixel open P = 2 times) a static scene at half the
+// peak codes to 2 · 0.5 = 1, the full 8-bit value; the sub-frames come back at half the peak.
+static int values()
+{
+    GstHarness* h = gst_harness_new_parse("cactidec frames-per-exposure=5 solver=cls");
+    gst_harness_set_src_caps_str(h, kCaps);
+    GstBuffer* in = gst_buffer_new_allocate(NULL, 32 * 24, NULL);
+    gst_buffer_memset(in, 0, 255, 32 * 24);
+    GST_BUFFER_PTS(in) = 0;
+    GST_BUFFER_DURATION(in) = GST_SECOND / 30;
+    CHECK(gst_harness_push(h, in) == GST_FLOW_OK);
+    CHECK(gst_harness_buffers_in_queue(h) == 5u);
+    for (int k = 0; k < 5; ++k) {
+        GstBuffer* b = gst_harness_pull(h);
+        GstMapInfo map;
+        gst_buffer_map(b, &map, GST_MAP_READ);
+        double sum = 0;
+        for (gsize i = 0; i < map.size; ++i)
+            sum += map.data[i];
+        const double mean = sum / map.size;
+        std::printf("sub-frame %d: mean %.2f\n", k, mean);
+        CHECK(mean > 117.5 && mean < 137.5);
+        gst_buffer_unmap(b, &map);
+        gst_buffer_unref(b);
+    }
+    gst_harness_teardown(h);
+    return 0;
+}
+
 static std::string error_text(GstBus* bus)
 {
     GstMessage* m = gst_bus_pop_filtered(bus, GST_MESSAGE_ERROR);
@@ -213,6 +242,8 @@ int main(int argc, char** argv)
         rc = caps_upstream();
     else if (which == "timestamps")
         rc = timestamps();
+    else if (which == "values")
+        rc = values();
     else if (which == "missing-mask")
         rc = missing_mask();
     else if (which == "size-mismatch")
