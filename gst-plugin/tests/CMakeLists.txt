@@ -10,7 +10,7 @@ if(GST_CHECK_FOUND)
   add_executable(test_gst_cactidec test_cactidec.cpp)
   target_link_libraries(test_gst_cactidec PRIVATE PkgConfig::GST PkgConfig::GST_CHECK opencv_cacti)
   add_dependencies(test_gst_cactidec gstcacti)
-  foreach(case caps-downstream caps-upstream timestamps values missing-mask size-mismatch)
+  foreach(case caps-downstream caps-upstream timestamps values calibration missing-mask size-mismatch)
     add_test(NAME gst.cactidec.${case} COMMAND test_gst_cactidec ${case})
     # The test program ends with gst_deinit(), which frees GStreamer's global allocations, so
     # LeakSanitizer stays on (checked: no report under -DCACTI_SANITIZE=address,undefined).

@@ -14,6 +14,7 @@
 #include <gst/gst.h>
 
 #include <opencv2/cacti.hpp>
+#include <opencv2/cacti/calibration.hpp>
 
 #define CHECK(cond)                                                                                          \
     do {                                                                                                     \
@@ -189,6 +190,35 @@ static std::string error_text(GstBus* bus)
     return text;
 }
 
+// A mask calibration as location: its masks() are used, and T comes from the file.
+static int calibration()
+{
+    cv::cacti::MaskCalibration c;
+    c.sensorSize = cv::Size(32, 24);
+    c.frames = 4;
+    c.origin = cv::Point(4, 4);
+    c.design = cv::cacti::Mask::shiftedNormalized(cv::Size(32 + 12, 24 + 12), 4, 2, 3);
+    c.fit.usable = true;
+    gchar* path = g_build_filename(g_get_tmp_dir(), "cactidec-calibration.yml", NULL);
+    c.save(path);
+    GstElement* e = gst_element_factory_make("cactidec", NULL);
+    g_object_set(e, "location", path, "frames-per-exposure", 10, "solver", 0, NULL);
+    GstHarness* h = gst_harness_new_with_element(e, "sink", "src");
+    gst_object_unref(e);
+    gst_harness_set_src_caps_str(h, kCaps);
+    CHECK(gst_harness_push(h, coded_buffer(32 * 24, 0, GST_SECOND / 30, 0)) == GST_FLOW_OK);
+    CHECK(gst_harness_buffers_in_queue(h) == 4u);
+    GstCaps* caps = gst_pad_get_current_caps(h->sinkpad);
+    gint n = 0, d = 0;
+    CHECK(gst_structure_get_fraction(gst_caps_get_structure(caps, 0), "framerate", &n, &d));
+    CHECK(n == 120 && d == 1);
+    gst_caps_unref(caps);
+    gst_harness_teardown(h);
+    g_remove(path);
+    g_free(path);
+    return 0;
+}
+
 // A missing mask file fails the state change with a message naming the file.
 static int missing_mask()
 {
@@ -244,6 +274,8 @@ int main(int argc, char** argv)
         rc = timestamps();
     else if (which == "values")
         rc = values();
+    else if (which == "calibration")
+        rc = calibration();
     else if (which == "missing-mask")
         rc = missing_mask();
     else if (which == "size-mismatch")
