@@ -408,15 +408,7 @@ int main(int argc, char** argv)
         parser.printMessage();
         return 0;
     }
-    auto typed = [&](const std::string& key) {
-        for (int i = 1; i < argc; i++) {
-            std::string a = argv[i];
-            a = a.substr(0, a.find('='));
-            if (a == "-" + key || a == "--" + key)
-                return true;
-        }
-        return false;
-    };
+    auto typed = [&](const char* key) { return typedOption(argc, argv, key); };
     try {
         if (parser.has("verify"))
             return verify(parser.get<String>("verify"),

@@ -87,20 +87,10 @@ int main(int argc, char** argv)
         if (threads >= 0)
             setNumThreads(threads);
         const bool quick = !parser.has("description");
-        // CommandLineParser::has() is true for any key with a default, so look at what was typed.
-        auto typed = [&](const std::string& key) {
-            for (int i = 1; i < argc; i++) {
-                std::string a = argv[i];
-                a = a.substr(0, a.find('='));
-                if (a == "-" + key || a == "--" + key)
-                    return true;
-            }
-            return false;
-        };
         if (!quick)
             for (const char* k : {"scene", "size", "measurements", "T", "frames", "P", "open", "design", "motion",
                                   "effects", "seed"})
-                if (typed(k))
+                if (typedOption(argc, argv, k))
                     CV_Error_(Error::StsBadArg, ("--%s is a quick option; with --description, set it in the file", k));
         const cacti::Simulation sim = quick ? cacti::Simulation::parse(quickDescription(parser))
                                             : cacti::Simulation::load(parser.get<String>("description"));

@@ -69,6 +69,19 @@ private:
     std::unique_ptr<cv::CommandLineParser> parser_;
 };
 
+/* Whether -key or --key (with or without =value) is on the command line. CommandLineParser::has() is
+   true for every key with a default, so it cannot tell an option the user typed from its default. */
+inline bool typedOption(int argc, char** argv, const std::string& key)
+{
+    for (int i = 1; i < argc; i++) {
+        std::string a = argv[i];
+        a = a.substr(0, a.find('='));
+        if (a == "-" + key || a == "--" + key)
+            return true;
+    }
+    return false;
+}
+
 /* parser.get<T>(name), but a value that does not parse (--iterations abc) is an error, not a silent
    0 that would be reported as some other problem later. */
 template <typename T> T option(const cv::CommandLineParser& parser, const std::string& name)
