@@ -24,6 +24,8 @@ static const char* const keys =
         "default: every P from 1 to T-1)}"
     "{P-stride       |                | without --P-list: every P-stride-th P from 1, and T-1 (default 1)}"
     "{solver         | fista          | solver name}"
+    "{params         |                | solver parameters: a .yml file as the solver's write() makes, or "
+        "key=value pairs, e.g. lambda=0.03,temporal_dct=0}"
     "{iterations     |                | iterations per solve, tolerance off (default: the solver's own limit; "
         "0: the solver's whole default stop, tolerance included)}"
     "{speed          | 1.5            | scene motion in pixels per frame, the same for every T}"
@@ -330,7 +332,7 @@ int main(int argc, char** argv)
         "every (T, P) and the best P per T against the paper's, and writes pt_sweep.csv,\n"
         "pt_sweep_runs.csv, pt_sweep.md and pt_sweep.png.\n"
         "  cacti_pt_sweep [--T-list 4,10,16,26,36] [--P-list 1,2,3 | --P-stride 1] [--solver fista]\n"
-        "                 [--iterations N] [--scene playing_card] [--size 128] [--speed 1.5]\n"
+        "                 [--params k=v,...] [--iterations N] [--scene playing_card] [--size 128] [--speed 1.5]\n"
         "                 [--frames 72] [--seeds 2] [--threads N] [--out DIR]\n"
         "Solvers: " +
         solverList());
@@ -345,6 +347,8 @@ int main(int argc, char** argv)
         const Options o = readOptions(parser);
         makeDirectory(o.out);
         Ptr<cacti::Solver> solver = cacti::Solver::create(o.solver);
+        if (parser.has("params"))
+            applySolverParams(*solver, parser.get<String>("params"));
         setStudyStop(parser, *solver);
         std::printf("threads: %d; %s (stop: %s); %s %dx%d at %g px per frame; "
                     "%d seed(s); %s\n",

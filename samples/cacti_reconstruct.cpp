@@ -37,35 +37,6 @@ static const char* const keys =
     "{out             |      | write the reconstructed frames (frame_NNN.png) and strips here}"
     "{threads         | -1   | worker threads (cv::setNumThreads; -1 = OpenCV's default)}";
 
-/* --params takes a FileStorage file (.yml, .yaml, .xml, .json) of the solver's parameters, as its
-   write() produces, or inline "key=value,key=value" pairs with the same keys. Either way the solver
-   reads them through cv::Algorithm::read, so this works for every solver without a flag each. */
-static void applySolverParams(cacti::Solver& solver, const std::string& spec)
-{
-    const size_t dot = spec.rfind('.');
-    const std::string ext = dot == std::string::npos ? "" : spec.substr(dot);
-    if (ext == ".yml" || ext == ".yaml" || ext == ".xml" || ext == ".json" || ext == ".gz") {
-        FileStorage fs(spec, FileStorage::READ);
-        if (!fs.isOpened())
-            CV_Error_(Error::StsObjectNotFound, ("cannot open the parameter file '%s'", spec.c_str()));
-        solver.read(fs.root());
-        return;
-    }
-    std::string yaml = "%YAML:1.0\n---\n";
-    size_t start = 0;
-    while (start < spec.size()) {
-        const size_t end = std::min(spec.find(',', start), spec.size());
-        const std::string pair = spec.substr(start, end - start);
-        const size_t eq = pair.find('=');
-        if (eq == std::string::npos || eq == 0 || eq + 1 == pair.size())
-            CV_Error_(Error::StsBadArg, ("--params: '%s' is not key=value", pair.c_str()));
-        yaml += pair.substr(0, eq) + ": " + pair.substr(eq + 1) + "\n";
-        start = end + 1;
-    }
-    FileStorage fs(yaml, FileStorage::READ | FileStorage::MEMORY);
-    solver.read(fs.root());
-}
-
 static Ptr<cacti::Solver> makeSolver(const CommandLineParser& parser)
 {
     const String name = parser.get<String>("solver");

@@ -93,6 +93,22 @@ template <typename T> T option(const cv::CommandLineParser& parser, const std::s
     return value;
 }
 
+/* --params takes a FileStorage file (.yml, .yaml, .xml, .json) of the solver's parameters, as its
+   write() produces, or inline "key=value,key=value" pairs with the same keys. */
+inline void applySolverParams(cv::cacti::Solver& solver, const std::string& spec)
+{
+    const size_t dot = spec.rfind('.');
+    const std::string ext = dot == std::string::npos ? "" : spec.substr(dot);
+    if (ext == ".yml" || ext == ".yaml" || ext == ".xml" || ext == ".json" || ext == ".gz") {
+        cv::FileStorage fs(spec, cv::FileStorage::READ);
+        if (!fs.isOpened())
+            CV_Error_(cv::Error::StsObjectNotFound, ("cannot open the parameter file '%s'", spec.c_str()));
+        solver.read(fs.root());
+        return;
+    }
+    cv::cacti::setSolverParameters(solver, spec);
+}
+
 //! The names Solver::create knows, separated by spaces, for --help.
 inline std::string solverList()
 {

@@ -157,6 +157,39 @@ Ptr<Solver> Solver::create(const String& name)
     CV_Error_(Error::StsBadArg, ("unknown solver '%s'; known solvers: %s", name.c_str(), known.c_str()));
 }
 
+void setSolverParameters(Solver& solver, const String& keyValues)
+{
+    // The solver's own write() is the list of keys it reads, so a typo is caught instead of ignored.
+    FileStorage current(".yml", FileStorage::WRITE | FileStorage::MEMORY);
+    solver.write(current);
+    FileStorage known(current.releaseAndGetString(), FileStorage::READ | FileStorage::MEMORY);
+    std::vector<String> keys;
+    for (const String& k : known.root().keys())
+        if (k != "format" && k != "name")  // what Algorithm::write adds about the file, not parameters
+            keys.push_back(k);
+    std::string yaml = "%YAML:1.0\n---\n";
+    size_t start = 0;
+    while (start < keyValues.size()) {
+        const size_t end = std::min(keyValues.find(',', start), keyValues.size());
+        const std::string pair = keyValues.substr(start, end - start);
+        start = end + 1;
+        const size_t eq = pair.find('=');
+        if (eq == std::string::npos || eq == 0 || eq + 1 == pair.size())
+            CV_Error_(Error::StsBadArg, ("solver parameters: '%s' is not key=value", pair.c_str()));
+        const std::string key = pair.substr(0, eq);
+        if (std::find(keys.begin(), keys.end(), key) == keys.end()) {
+            String list;
+            for (const String& k : keys)
+                list += (list.empty() ? "" : ", ") + k;
+            CV_Error_(Error::StsBadArg, ("solver %s has no parameter '%s'; it has %s", solver.getName().c_str(),
+                                         key.c_str(), list.c_str()));
+        }
+        yaml += key + ": " + pair.substr(eq + 1) + "\n";
+    }
+    FileStorage fs(yaml, FileStorage::READ | FileStorage::MEMORY);
+    solver.read(fs.root());
+}
+
 std::vector<String> Solver::names()
 {
     std::vector<String> out;

@@ -169,6 +169,25 @@ TEST_P(CactiAllSolvers, parameters_round_trip_through_FileStorage)
     EXPECT_NE(text.find("max_iterations"), std::string::npos);
 }
 
+TEST_P(CactiAllSolvers, text_parameters_name_an_unknown_key)
+{
+    Ptr<Solver> solver = Solver::create(GetParam());
+    EXPECT_TRUE(throwsWith([&] { setSolverParameters(*solver, "no_such_key=1"); }, "no parameter 'no_such_key'"));
+    EXPECT_TRUE(throwsWith([&] { setSolverParameters(*solver, "max_iterations"); }, "is not key=value"));
+}
+
+TEST(CactiSolverParameters, text_sets_the_named_keys_and_keeps_the_others)
+{
+    Ptr<FISTASolver> fista = FISTASolver::create();
+    const FISTASolver::Params before = fista->getParams();
+    setSolverParameters(*fista, "lambda=0.03,temporal_dct=0");
+    EXPECT_DOUBLE_EQ(fista->getParams().lambda, 0.03);
+    EXPECT_FALSE(fista->getParams().temporalDCT);
+    EXPECT_EQ(fista->getParams().blockSize, before.blockSize);
+    EXPECT_TRUE(throwsWith([&] { setSolverParameters(*fista, "lambda=-1"); }, "lambda must be finite and >= 0"));
+    EXPECT_TRUE(throwsWith([&] { setSolverParameters(*fista, "lamda=0.1"); }, "it has lambda"));
+}
+
 TEST_P(CactiAllSolvers, rejects_stop_criteria_that_never_stop)
 {
     Ptr<Solver> solver = Solver::create(GetParam());

@@ -110,6 +110,13 @@ public:
     CV_WRAP static std::vector<String> names();
 };
 
+/** @brief Sets some of a solver's parameters from text: "key=value" pairs separated by commas, with
+the keys its write() produces, e.g. "lambda=0.03,temporal_dct=0" for FISTA. Command lines and
+GStreamer properties pass parameters this way. Throws cv::Exception naming a key the solver does
+not have (with the keys it has), or a value its parameters reject.
+*/
+CV_EXPORTS_W void setSolverParameters(Solver& solver, const String& keyValues);
+
 //! @}
 
 }  // namespace cacti
