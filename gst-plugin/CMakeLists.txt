@@ -1,4 +1,4 @@
-# The GStreamer plugin "cacti" (libgstcacti.so): cactidec. See doc/gstreamer.md.
+# The GStreamer plugin "cacti" (libgstcacti.so): cactienc and cactidec. See doc/gstreamer.md.
 find_package(PkgConfig QUIET)
 if(PkgConfig_FOUND)
   pkg_check_modules(GST IMPORTED_TARGET gstreamer-1.0 gstreamer-base-1.0 gstreamer-video-1.0)
@@ -9,7 +9,8 @@ if(NOT GST_FOUND)
 endif()
 pkg_get_variable(GST_PLUGINS_DIR gstreamer-1.0 pluginsdir)
 
-add_library(gstcacti MODULE gstcacti.cpp gstcactidec.cpp gstcactidec.h)
+add_library(gstcacti MODULE gstcacti.cpp gstcactidec.cpp gstcactidec.h gstcactienc.cpp gstcactienc.h
+                            gstcactimask.cpp gstcactimask.h gstcacticaps.cpp gstcacticaps.h)
 target_link_libraries(gstcacti PRIVATE PkgConfig::GST opencv_cacti)
 target_compile_definitions(gstcacti PRIVATE PACKAGE="cacti" VERSION="${PROJECT_VERSION}"
                                             GST_PACKAGE_NAME="cacti" GST_PACKAGE_ORIGIN="https://github.com/")

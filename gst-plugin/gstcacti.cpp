@@ -5,10 +5,12 @@
 #include <gst/gst.h>
 
 #include "gstcactidec.h"
+#include "gstcactienc.h"
 
 static gboolean plugin_init(GstPlugin* plugin)
 {
-    return gst_element_register(plugin, "cactidec", GST_RANK_NONE, GST_TYPE_CACTI_DEC);
+    return gst_element_register(plugin, "cactidec", GST_RANK_NONE, GST_TYPE_CACTI_DEC) &&
+           gst_element_register(plugin, "cactienc", GST_RANK_NONE, GST_TYPE_CACTI_ENC);
 }
 
 GST_PLUGIN_DEFINE(GST_VERSION_MAJOR, GST_VERSION_MINOR, cacti,

@@ -5,6 +5,7 @@
 /**
  * SECTION:element-cactidec
  * @title: cactidec
+ * @see_also: cactienc
  *
  * Reconstructs T high-speed frames from each coded frame of a coded-aperture compressive
  * temporal imaging camera: one coded buffer in, T buffers out, at T times the frame rate.
@@ -12,27 +13,47 @@
  * The mask is read from #GstCactiDec:location, a mask file (cv::cacti::Mask::save) or a mask
  * calibration (cv::cacti::MaskCalibration::save); T then comes from the file. Without a file the
  * built-in design is used: Shifted-Normalized of the caps' size with T =
- * #GstCactiDec:frames-per-exposure, P = round(0.4 T) open sub-frames per pixel and seed 7.
+ * #GstCactiDec:frames-per-exposure, P = round(0.4 T) open sub-frames per pixel and seed 7, the
+ * same design #cactienc uses without a file.
+ *
+ * The full scale of a coded frame (255, 65535, or 2^#GstCactiDec:input-bit-depth - 1) stands for
+ * the most open pixel's mask sum, max over pixels of sum_t M_t, times the full scale of a
+ * sub-frame: a scene at its peak seen through that pixel just reaches it.
  *
  * Sub-frame k of a coded buffer with timestamp p, duration D and offset o gets timestamp
- * p + D·k/T, a duration that makes the output contiguous, and offset o·T + k.
+ * p + D·k/T, a duration that makes the output contiguous, and offset o·T + k. Metadata without
+ * tags is copied to every sub-frame, as GstBaseTransform does.
  *
- * ## Example launch line
+ * With QoS (on by default) a coded frame that is already late is dropped whole, all T sub-frames;
+ * a GAP event covers its interval and the next sub-frame is marked DISCONT. The element reports
+ * its reconstruction time in the latency query. With #GstCactiDec:post-messages it posts a
+ * "cactidec-stats" element message every #GstCactiDec:stats-interval coded frames and on every
+ * drop, with the fields processed, dropped (guint64), processing-time, mean-processing-time,
+ * latency (GstClockTime), iterations (gint) and residual (gdouble, ||y - Φx|| / ||y||).
+ *
+ * ## Example launch lines
  * |[
- * gst-launch-1.0 videotestsrc num-buffers=30 ! video/x-raw,format=GRAY8,width=320,height=240,framerate=30/1 !
- * cactidec frames-per-exposure=10 solver=cls ! video/x-raw,framerate=300/1 ! fakesink
- * ]|
+ * gst-launch-1.0 videotestsrc pattern=ball num-buffers=300 ! video/x-raw,format=GRAY8,width=320,height=240,framerate=300/1 !
+ *     cactienc frames-per-exposure=10 ! cactidec frames-per-exposure=10 solver=gaptv ! videoconvert ! autovideosink
+ * ]| A round trip: the optics in software, then the reconstruction, 30 coded frames/s into 300 frames/s.
+ * |[
+ * gst-launch-1.0 filesrc location=coded.raw ! rawvideoparse format=gray16-le width=640 height=480 framerate=74/1 !
+ *     cactidec location=calibration.yml input-bit-depth=12 solver=cls time-budget=0.01 ! videoconvert ! autovideosink
+ * ]| Coded 12-bit frames decoded with a calibrated mask, each within 10 ms.
  */
 
 #include "gstcactidec.h"
 
-#include <cmath>
+#include <algorithm>
 #include <deque>
 #include <string>
 #include <vector>
 
 #include <opencv2/cacti.hpp>
-#include <opencv2/cacti/calibration.hpp>
+#include <opencv2/core/utility.hpp>
+
+#include "gstcacticaps.h"
+#include "gstcactimask.h"
 
 GST_DEBUG_CATEGORY_STATIC(gst_cacti_dec_debug);
 #define GST_CAT_DEFAULT gst_cacti_dec_debug
@@ -50,19 +71,37 @@ enum CactiSolverId {
 #define DEFAULT_FRAMES 10
 #define DEFAULT_SOLVER CACTI_SOLVER_GAPTV
 #define DEFAULT_ITERATIONS 0
-#define DEFAULT_SEED 7
+#define DEFAULT_LAMBDA -1.0
+#define DEFAULT_TIME_BUDGET 0.0
+#define DEFAULT_N_THREADS -1
+#define DEFAULT_INPUT_BIT_DEPTH 0
+#define DEFAULT_POST_MESSAGES FALSE
+#define DEFAULT_STATS_INTERVAL 1
 
-enum { PROP_0, PROP_LOCATION, PROP_FRAMES_PER_EXPOSURE, PROP_SOLVER, PROP_ITERATIONS };
+enum {
+    PROP_0,
+    PROP_LOCATION,
+    PROP_FRAMES_PER_EXPOSURE,
+    PROP_SOLVER,
+    PROP_ITERATIONS,
+    PROP_LAMBDA,
+    PROP_PARAMETERS,
+    PROP_TIME_BUDGET,
+    PROP_N_THREADS,
+    PROP_INPUT_BIT_DEPTH,
+    PROP_POST_MESSAGES,
+    PROP_STATS_INTERVAL
+};
 
 // The nicks are the names cv::cacti::Solver::create knows.
 static GType gst_cacti_solver_get_type(void)
 {
     static GType type = 0;
     static const GEnumValue values[] = {
-        {CACTI_SOLVER_CLS, "Closed-form least squares with a temporal prior", "cls"},
+        {CACTI_SOLVER_CLS, "Constrained least squares with a high-pass regulariser", "cls"},
         {CACTI_SOLVER_GAPTV, "GAP with total variation", "gaptv"},
         {CACTI_SOLVER_ADMMTV, "ADMM with total variation", "admmtv"},
-        {CACTI_SOLVER_FISTA, "FISTA, sparse in a transform", "fista"},
+        {CACTI_SOLVER_FISTA, "FISTA, sparse in a DCT", "fista"},
         {CACTI_SOLVER_OMP, "Orthogonal matching pursuit on a patch dictionary", "omp"},
         {CACTI_SOLVER_PNP_NLM, "Plug-and-play GAP with a non-local means denoiser", "pnp-nlm"},
         {CACTI_SOLVER_PNP_TV, "Plug-and-play GAP with a TV denoiser", "pnp-tv"},
@@ -84,147 +123,123 @@ struct _GstCactiDec
     gint frames;
     gint solver;
     gint iterations;
+    gdouble lambda;
+    gchar* parameters;
+    gdouble time_budget;
+    gint n_threads;
+    gint input_bit_depth;
+    gboolean post_messages;
+    guint stats_interval;
+    gboolean solver_changed;  // a solver property changed: rebuild before the next coded frame
 
     // streaming state, under the stream lock
-    cv::cacti::Mask* fileMask;  // the mask of location, loaded in start(); NULL without a file
-    cv::cacti::Mask* mask;      // the mask in use, of the negotiated size
-    cv::Ptr<cv::cacti::Solver>* solverImpl;
-    GstVideoInfo inInfo;
-    GstVideoInfo outInfo;
+    cv::cacti::Mask* file_mask;  // the mask of location, loaded in start(); NULL without a file
+    cv::cacti::Mask* mask;       // the mask in use, of the negotiated size
+    double coded_scale;          // gst_cacti_coded_full_scale(*mask)
+    cv::Ptr<cv::cacti::Solver>* solver_impl;
+    GstVideoInfo in_info;
+    GstVideoInfo out_info;
     std::deque<GstBuffer*>* pending;
+    gboolean discont;  // the next sub-frame follows a dropped coded frame
+
+    // statistics, under the object lock (the latency query reads them from another thread)
+    guint64 processed;
+    guint64 dropped;
+    GstClockTime last_time;
+    GstClockTime total_time;
+    GstClockTime latency;  // what the latency query adds: the slowest reconstruction so far
+    gint last_iterations;
+    gdouble last_residual;
 };
 
 #define gst_cacti_dec_parent_class parent_class
 G_DEFINE_TYPE(GstCactiDec, gst_cacti_dec, GST_TYPE_BASE_TRANSFORM);
 
-#define CACTI_CAPS GST_VIDEO_CAPS_MAKE("{ GRAY8, GRAY16_LE }")
-
 static GstStaticPadTemplate sink_template =
-    GST_STATIC_PAD_TEMPLATE("sink", GST_PAD_SINK, GST_PAD_ALWAYS, GST_STATIC_CAPS(CACTI_CAPS));
+    GST_STATIC_PAD_TEMPLATE("sink", GST_PAD_SINK, GST_PAD_ALWAYS, GST_STATIC_CAPS(GST_CACTI_CAPS));
 static GstStaticPadTemplate src_template =
-    GST_STATIC_PAD_TEMPLATE("src", GST_PAD_SRC, GST_PAD_ALWAYS, GST_STATIC_CAPS(CACTI_CAPS));
+    GST_STATIC_PAD_TEMPLATE("src", GST_PAD_SRC, GST_PAD_ALWAYS, GST_STATIC_CAPS(GST_CACTI_CAPS));
 
 static gint dec_frames(GstCactiDec* self)
 {
-    if (self->fileMask)
-        return self->fileMask->frames();
+    if (self->file_mask)
+        return self->file_mask->frames();
     GST_OBJECT_LOCK(self);
-    gint t = self->frames;
+    const gint t = self->frames;
     GST_OBJECT_UNLOCK(self);
     return t;
 }
 
 static void clear_pending(GstCactiDec* self)
 {
-    if (!self->pending)
-        return;
     for (GstBuffer* b : *self->pending)
         gst_buffer_unref(b);
     self->pending->clear();
-}
-
-// n/d scaled by T (multiply) or 1/T; 0/1 stays 0/1, overflow saturates at G_MAXINT/1.
-static void scale_fraction(gint n, gint d, gint t, gboolean multiply, gint* rn, gint* rd)
-{
-    if (n == 0) {
-        *rn = 0;
-        *rd = 1;
-        return;
-    }
-    gboolean ok = multiply ? gst_util_fraction_multiply(n, d, t, 1, rn, rd)
-                           : gst_util_fraction_multiply(n, d, 1, t, rn, rd);
-    if (!ok) {
-        *rn = G_MAXINT;
-        *rd = 1;
-    }
-}
-
-static gboolean scale_framerate_value(const GValue* in, GValue* out, gint t, gboolean multiply)
-{
-    if (GST_VALUE_HOLDS_FRACTION(in)) {
-        gint n, d;
-        scale_fraction(gst_value_get_fraction_numerator(in), gst_value_get_fraction_denominator(in), t,
-                       multiply, &n, &d);
-        g_value_init(out, GST_TYPE_FRACTION);
-        gst_value_set_fraction(out, n, d);
-        return TRUE;
-    }
-    if (GST_VALUE_HOLDS_FRACTION_RANGE(in)) {
-        GValue lo = G_VALUE_INIT, hi = G_VALUE_INIT;
-        scale_framerate_value(gst_value_get_fraction_range_min(in), &lo, t, multiply);
-        scale_framerate_value(gst_value_get_fraction_range_max(in), &hi, t, multiply);
-        g_value_init(out, GST_TYPE_FRACTION_RANGE);
-        gst_value_set_fraction_range(out, &lo, &hi);
-        g_value_unset(&lo);
-        g_value_unset(&hi);
-        return TRUE;
-    }
-    if (GST_VALUE_HOLDS_LIST(in)) {
-        g_value_init(out, GST_TYPE_LIST);
-        for (guint i = 0; i < gst_value_list_get_size(in); ++i) {
-            GValue v = G_VALUE_INIT;
-            if (scale_framerate_value(gst_value_list_get_value(in, i), &v, t, multiply))
-                gst_value_list_append_and_take_value(out, &v);
-        }
-        return TRUE;
-    }
-    return FALSE;
 }
 
 static GstCaps* gst_cacti_dec_transform_caps(GstBaseTransform* trans, GstPadDirection direction,
                                              GstCaps* caps, GstCaps* filter)
 {
     GstCactiDec* self = GST_CACTI_DEC(trans);
-    const gint t = dec_frames(self);
     // Sink caps give src caps at T times the rate; src caps give sink caps at 1/T.
-    const gboolean multiply = direction == GST_PAD_SINK;
-    GstCaps* result = gst_caps_new_empty();
-    for (guint i = 0; i < gst_caps_get_size(caps); ++i) {
-        GstStructure* s = gst_structure_copy(gst_caps_get_structure(caps, i));
-        const GValue* rate = gst_structure_get_value(s, "framerate");
-        if (rate) {
-            GValue scaled = G_VALUE_INIT;
-            if (scale_framerate_value(rate, &scaled, t, multiply))
-                gst_structure_take_value(s, "framerate", &scaled);
-        }
-        // Either gray format on the other side, the same one first.
-        const gchar* format = gst_structure_get_string(s, "format");
-        GValue formats = G_VALUE_INIT, v = G_VALUE_INIT;
-        g_value_init(&formats, GST_TYPE_LIST);
-        const gchar* first = (format && g_str_equal(format, "GRAY16_LE")) ? "GRAY16_LE" : "GRAY8";
-        const gchar* second = g_str_equal(first, "GRAY8") ? "GRAY16_LE" : "GRAY8";
-        g_value_init(&v, G_TYPE_STRING);
-        g_value_set_string(&v, first);
-        gst_value_list_append_value(&formats, &v);
-        g_value_set_string(&v, second);
-        gst_value_list_append_value(&formats, &v);
-        g_value_unset(&v);
-        gst_structure_take_value(s, "format", &formats);
-        gst_caps_append_structure_full(result, s, gst_caps_features_copy(gst_caps_get_features(caps, i)));
-    }
-    if (filter) {
-        GstCaps* tmp = gst_caps_intersect_full(filter, result, GST_CAPS_INTERSECT_FIRST);
-        gst_caps_unref(result);
-        result = tmp;
-    }
+    GstCaps* result = gst_cacti_scale_caps(caps, filter, dec_frames(self), direction == GST_PAD_SINK);
     GST_DEBUG_OBJECT(self, "%s %" GST_PTR_FORMAT " -> %" GST_PTR_FORMAT,
                      direction == GST_PAD_SINK ? "sink" : "src", caps, result);
     return result;
 }
 
-static cv::Ptr<cv::cacti::Solver> make_solver(gint id, gint iterations)
+/* The regulariser weight of each solver, under the name its parameters use; NULL where there is no
+   single one (omp's sparsity, pnp-nlm's denoiser strength: set those through parameters). */
+static const char* lambda_key(const std::string& solver)
 {
+    if (solver == "cls" || solver == "fista")
+        return "lambda";
+    if (solver == "gaptv" || solver == "admmtv" || solver == "pnp-tv")
+        return "tv_weight";
+    return NULL;
+}
+
+// The solver the properties describe; posts a LIBRARY SETTINGS error and returns FALSE if they are wrong.
+static gboolean build_solver(GstCactiDec* self)
+{
+    GST_OBJECT_LOCK(self);
+    const gint id = self->solver, iterations = self->iterations;
+    const double lambda = self->lambda, budget = self->time_budget;
+    const std::string parameters = self->parameters ? self->parameters : "";
+    self->solver_changed = FALSE;
+    GST_OBJECT_UNLOCK(self);
+
     GEnumClass* klass = G_ENUM_CLASS(g_type_class_ref(GST_TYPE_CACTI_SOLVER));
     GEnumValue* value = g_enum_get_value(klass, id);
-    std::string name = value ? value->value_nick : "gaptv";
+    const std::string name = value ? value->value_nick : "gaptv";
     g_type_class_unref(klass);
-    cv::Ptr<cv::cacti::Solver> solver = cv::cacti::Solver::create(name);
-    if (iterations > 0) {
+    try {
+        cv::Ptr<cv::cacti::Solver> solver = cv::cacti::Solver::create(name);
+        if (lambda >= 0) {
+            const char* key = lambda_key(name);
+            if (!key)
+                CV_Error_(cv::Error::StsBadArg, ("lambda does not apply to %s; set its weight through parameters",
+                                                 name.c_str()));
+            cv::cacti::setSolverParameters(*solver, cv::format("%s=%.17g", key, lambda));
+        }
+        if (!parameters.empty())
+            cv::cacti::setSolverParameters(*solver, parameters);
         cv::cacti::StopCriteria stop = solver->getStopCriteria();
-        stop.maxIterations = iterations;
+        if (iterations > 0)
+            stop.maxIterations = iterations;
+        if (budget > 0)
+            stop.timeBudget = budget;
         solver->setStopCriteria(stop);
+        delete self->solver_impl;
+        self->solver_impl = new cv::Ptr<cv::cacti::Solver>(solver);
+        GST_INFO_OBJECT(self, "solver %s, %d iterations at most, time budget %g s", name.c_str(),
+                        stop.maxIterations, stop.timeBudget);
+    } catch (const cv::Exception& e) {
+        GST_ELEMENT_ERROR(self, LIBRARY, SETTINGS, ("Cannot set up the %s solver.", name.c_str()),
+                          ("%s", e.err.c_str()));
+        return FALSE;
     }
-    return solver;
+    return TRUE;
 }
 
 static gboolean gst_cacti_dec_start(GstBaseTransform* trans)
@@ -232,122 +247,142 @@ static gboolean gst_cacti_dec_start(GstBaseTransform* trans)
     GstCactiDec* self = GST_CACTI_DEC(trans);
     GST_OBJECT_LOCK(self);
     gchar* location = g_strdup(self->location);
+    const gint threads = self->n_threads;
+    self->processed = self->dropped = 0;
+    self->last_time = self->total_time = self->latency = 0;
+    self->last_iterations = 0;
+    self->last_residual = 0;
     GST_OBJECT_UNLOCK(self);
-    delete self->fileMask;
-    self->fileMask = NULL;
+    self->discont = FALSE;
+    // OpenCV has one thread pool per process: this sets it for every user of OpenCV in the process.
+    if (threads >= 0)
+        cv::setNumThreads(threads);
+    delete self->file_mask;
+    self->file_mask = NULL;
     if (location && *location) {
-        if (!g_file_test(location, G_FILE_TEST_EXISTS)) {
-            GST_ELEMENT_ERROR(self, RESOURCE, NOT_FOUND, ("Mask file \"%s\" does not exist.", location),
-                              ("location=%s", location));
-            g_free(location);
+        cv::cacti::Mask m;
+        const gboolean ok = gst_cacti_read_mask_file(GST_ELEMENT(self), location, m);
+        g_free(location);
+        if (!ok)
             return FALSE;
-        }
-        try {
-            cv::FileStorage fs(location, cv::FileStorage::READ);
-            const bool isCalibration = fs.isOpened() && !fs["cacti_calibration"].empty();
-            fs.release();
-            cv::cacti::Mask m = isCalibration ? cv::cacti::MaskCalibration::load(location).masks()
-                                              : cv::cacti::Mask::load(location);
-            if (m.empty())
-                CV_Error(cv::Error::StsParseError, "the file holds no mask");
-            self->fileMask = new cv::cacti::Mask(m);
-            GST_INFO_OBJECT(self, "%s %s: %dx%d, T=%d", isCalibration ? "calibration" : "mask", location,
-                            m.size().width, m.size().height, m.frames());
-        } catch (const cv::Exception& e) {
-            GST_ELEMENT_ERROR(self, RESOURCE, READ, ("Cannot read the mask file \"%s\".", location),
-                              ("%s", e.what()));
-            g_free(location);
-            return FALSE;
-        }
+        self->file_mask = new cv::cacti::Mask(m);
+    } else {
+        g_free(location);
     }
-    g_free(location);
-    return TRUE;
+    return build_solver(self);
 }
 
 static gboolean gst_cacti_dec_stop(GstBaseTransform* trans)
 {
     GstCactiDec* self = GST_CACTI_DEC(trans);
     clear_pending(self);
-    delete self->fileMask;
-    self->fileMask = NULL;
+    delete self->file_mask;
+    self->file_mask = NULL;
     delete self->mask;
     self->mask = NULL;
-    delete self->solverImpl;
-    self->solverImpl = NULL;
+    delete self->solver_impl;
+    self->solver_impl = NULL;
     return TRUE;
 }
 
 static gboolean gst_cacti_dec_set_caps(GstBaseTransform* trans, GstCaps* incaps, GstCaps* outcaps)
 {
     GstCactiDec* self = GST_CACTI_DEC(trans);
-    if (!gst_video_info_from_caps(&self->inInfo, incaps) ||
-        !gst_video_info_from_caps(&self->outInfo, outcaps))
+    if (!gst_video_info_from_caps(&self->in_info, incaps) || !gst_video_info_from_caps(&self->out_info, outcaps))
         return FALSE;
-    const cv::Size size(GST_VIDEO_INFO_WIDTH(&self->inInfo), GST_VIDEO_INFO_HEIGHT(&self->inInfo));
-    if (GST_VIDEO_INFO_WIDTH(&self->outInfo) != size.width ||
-        GST_VIDEO_INFO_HEIGHT(&self->outInfo) != size.height)
+    const cv::Size size(GST_VIDEO_INFO_WIDTH(&self->in_info), GST_VIDEO_INFO_HEIGHT(&self->in_info));
+    if (GST_VIDEO_INFO_WIDTH(&self->out_info) != size.width || GST_VIDEO_INFO_HEIGHT(&self->out_info) != size.height)
         return FALSE;
-    cv::cacti::Mask m;
-    if (self->fileMask) {
-        if (self->fileMask->size() != size) {
-            GST_ELEMENT_ERROR(self, CORE, NEGOTIATION, ("The mask does not fit the video."),
-                              ("the mask is %dx%d, the caps are %dx%d", self->fileMask->size().width,
-                               self->fileMask->size().height, size.width, size.height));
-            return FALSE;
-        }
-        m = *self->fileMask;
-    } else {
-        const int t = dec_frames(self);
-        m = cv::cacti::Mask::shiftedNormalized(size, t, std::max(1, (int)std::lround(0.4 * t)), DEFAULT_SEED);
+    GST_OBJECT_LOCK(self);
+    const gint depth = self->input_bit_depth;
+    GST_OBJECT_UNLOCK(self);
+    if (depth > 8 && GST_VIDEO_INFO_FORMAT(&self->in_info) == GST_VIDEO_FORMAT_GRAY8) {
+        GST_ELEMENT_ERROR(self, CORE, NEGOTIATION, ("input-bit-depth=%d does not fit GRAY8 input.", depth),
+                          ("GRAY8 holds at most 8 bits; use GRAY16_LE or input-bit-depth 0..8"));
+        return FALSE;
     }
+    cv::cacti::Mask m;
+    if (!gst_cacti_mask_for_size(GST_ELEMENT(self), self->file_mask, size, dec_frames(self), m))
+        return FALSE;
     delete self->mask;
     self->mask = new cv::cacti::Mask(m);
-    GST_OBJECT_LOCK(self);
-    const gint solver = self->solver, iterations = self->iterations;
-    GST_OBJECT_UNLOCK(self);
-    try {
-        delete self->solverImpl;
-        self->solverImpl = new cv::Ptr<cv::cacti::Solver>(make_solver(solver, iterations));
-    } catch (const cv::Exception& e) {
-        GST_ELEMENT_ERROR(self, LIBRARY, SETTINGS, ("Cannot create the solver."), ("%s", e.what()));
-        return FALSE;
+    self->coded_scale = gst_cacti_coded_full_scale(m);
+    clear_pending(self);
+    return TRUE;
+}
+
+// Copies the metadata that GstBaseTransform copies by default: that without tags.
+static gboolean copy_untagged_meta(GstBuffer* in, GstMeta** meta, gpointer user_data)
+{
+    GstBuffer* out = GST_BUFFER(user_data);
+    const GstMetaInfo* info = (*meta)->info;
+    const gchar* const* tags = gst_meta_api_type_get_tags(info->api);
+    if ((!tags || !tags[0]) && info->transform_func) {
+        GstMetaTransformCopy copy = {FALSE, 0, (gsize)-1};
+        info->transform_func(out, *meta, in, _gst_meta_transform_copy, &copy);
     }
     return TRUE;
+}
+
+static void post_stats(GstCactiDec* self)
+{
+    GST_OBJECT_LOCK(self);
+    const gboolean post = self->post_messages;
+    GstStructure* s = gst_structure_new(
+        "cactidec-stats", "processed", G_TYPE_UINT64, self->processed, "dropped", G_TYPE_UINT64, self->dropped,
+        "processing-time", G_TYPE_UINT64, (guint64)self->last_time, "mean-processing-time", G_TYPE_UINT64,
+        (guint64)(self->processed ? self->total_time / self->processed : 0), "latency", G_TYPE_UINT64,
+        (guint64)self->latency, "iterations", G_TYPE_INT, self->last_iterations, "residual", G_TYPE_DOUBLE,
+        self->last_residual, NULL);
+    GST_OBJECT_UNLOCK(self);
+    if (post)
+        gst_element_post_message(GST_ELEMENT(self), gst_message_new_element(GST_OBJECT(self), s));
+    else
+        gst_structure_free(s);
 }
 
 static gboolean reconstruct(GstCactiDec* self, GstBuffer* in)
 {
     const int t = self->mask->frames();
     GstVideoFrame frame;
-    if (!gst_video_frame_map(&frame, &self->inInfo, in, GST_MAP_READ)) {
+    if (!gst_video_frame_map(&frame, &self->in_info, in, GST_MAP_READ)) {
         GST_ELEMENT_ERROR(self, STREAM, FAILED, ("Cannot map the coded buffer."), (NULL));
         return FALSE;
     }
-    const bool in16 = GST_VIDEO_INFO_FORMAT(&self->inInfo) == GST_VIDEO_FORMAT_GRAY16_LE;
-    const cv::Mat raw(GST_VIDEO_FRAME_HEIGHT(&frame), GST_VIDEO_FRAME_WIDTH(&frame),
-                      in16 ? CV_16UC1 : CV_8UC1, GST_VIDEO_FRAME_PLANE_DATA(&frame, 0),
-                      GST_VIDEO_FRAME_PLANE_STRIDE(&frame, 0));
-    // Work in 0..1 of the input's peak; the output is scaled to its own peak.
+    const bool in16 = GST_VIDEO_INFO_FORMAT(&self->in_info) == GST_VIDEO_FORMAT_GRAY16_LE;
+    GST_OBJECT_LOCK(self);
+    const gint depth = self->input_bit_depth;
+    GST_OBJECT_UNLOCK(self);
+    const double in_full = depth > 0 ? (double)((1u << depth) - 1) : (in16 ? 65535.0 : 255.0);
+    const cv::Mat raw(GST_VIDEO_FRAME_HEIGHT(&frame), GST_VIDEO_FRAME_WIDTH(&frame), in16 ? CV_16UC1 : CV_8UC1,
+                      GST_VIDEO_FRAME_PLANE_DATA(&frame, 0), GST_VIDEO_FRAME_PLANE_STRIDE(&frame, 0));
+    // In units of a sub-frame's full scale, so the frames come out in 0..1.
     cv::Mat coded;
-    raw.convertTo(coded, CV_32F, 1.0 / (in16 ? 65535.0 : 255.0));
+    raw.convertTo(coded, CV_32F, self->coded_scale / in_full);
     gst_video_frame_unmap(&frame);
 
     std::vector<cv::Mat> frames;
+    const gint64 began = g_get_monotonic_time();
+    cv::cacti::SolveReport report;
     try {
-        (*self->solverImpl)->reconstruct(coded, *self->mask, frames);
+        (*self->solver_impl)->reconstruct(coded, *self->mask, frames);
+        report = (*self->solver_impl)->getLastReport();
     } catch (const cv::Exception& e) {
-        GST_ELEMENT_ERROR(self, LIBRARY, FAILED, ("Reconstruction failed."), ("%s", e.what()));
+        GST_ELEMENT_ERROR(self, LIBRARY, FAILED, ("Reconstruction failed."), ("%s", e.err.c_str()));
         return FALSE;
     }
-    const bool out16 = GST_VIDEO_INFO_FORMAT(&self->outInfo) == GST_VIDEO_FORMAT_GRAY16_LE;
-    const double outPeak = out16 ? 65535.0 : 255.0;
+    const GstClockTime took = (GstClockTime)(g_get_monotonic_time() - began) * GST_USECOND;
 
+    const bool out16 = GST_VIDEO_INFO_FORMAT(&self->out_info) == GST_VIDEO_FORMAT_GRAY16_LE;
+    const double out_peak = out16 ? 65535.0 : 255.0;
     const GstClockTime pts = GST_BUFFER_PTS(in), duration = GST_BUFFER_DURATION(in);
     const guint64 offset = GST_BUFFER_OFFSET(in);
+    const gboolean discont = self->discont || GST_BUFFER_FLAG_IS_SET(in, GST_BUFFER_FLAG_DISCONT);
+    self->discont = FALSE;
     for (int k = 0; k < t; ++k) {
-        GstBuffer* out = gst_buffer_new_allocate(NULL, GST_VIDEO_INFO_SIZE(&self->outInfo), NULL);
+        GstBuffer* out = gst_buffer_new_allocate(NULL, GST_VIDEO_INFO_SIZE(&self->out_info), NULL);
         GstVideoFrame of;
-        if (!gst_video_frame_map(&of, &self->outInfo, out, GST_MAP_WRITE)) {
+        if (!gst_video_frame_map(&of, &self->out_info, out, GST_MAP_WRITE)) {
             gst_buffer_unref(out);
             GST_ELEMENT_ERROR(self, STREAM, FAILED, ("Cannot map an output buffer."), (NULL));
             return FALSE;
@@ -355,7 +390,7 @@ static gboolean reconstruct(GstCactiDec* self, GstBuffer* in)
         cv::Mat dst(GST_VIDEO_FRAME_HEIGHT(&of), GST_VIDEO_FRAME_WIDTH(&of), out16 ? CV_16UC1 : CV_8UC1,
                     GST_VIDEO_FRAME_PLANE_DATA(&of, 0), GST_VIDEO_FRAME_PLANE_STRIDE(&of, 0));
         // convertTo rounds and saturates.
-        frames[k].convertTo(dst, dst.type(), outPeak);
+        frames[k].convertTo(dst, dst.type(), out_peak);
         gst_video_frame_unmap(&of);
 
         if (GST_CLOCK_TIME_IS_VALID(pts) && GST_CLOCK_TIME_IS_VALID(duration)) {
@@ -364,7 +399,7 @@ static gboolean reconstruct(GstCactiDec* self, GstBuffer* in)
             GST_BUFFER_PTS(out) = start;
             GST_BUFFER_DURATION(out) = end - start;
         } else {
-            GST_BUFFER_PTS(out) = pts;
+            GST_BUFFER_PTS(out) = k == 0 ? pts : GST_CLOCK_TIME_NONE;
             GST_BUFFER_DURATION(out) = GST_CLOCK_TIME_NONE;
         }
         GST_BUFFER_DTS(out) = GST_CLOCK_TIME_NONE;
@@ -372,15 +407,56 @@ static gboolean reconstruct(GstCactiDec* self, GstBuffer* in)
             GST_BUFFER_OFFSET(out) = offset * t + k;
             GST_BUFFER_OFFSET_END(out) = offset * t + k + 1;
         }
-        if (k == 0 && GST_BUFFER_FLAG_IS_SET(in, GST_BUFFER_FLAG_DISCONT))
+        if (k == 0 && discont)
             GST_BUFFER_FLAG_SET(out, GST_BUFFER_FLAG_DISCONT);
+        gst_buffer_foreach_meta(in, copy_untagged_meta, out);
         self->pending->push_back(out);
     }
+
+    GST_OBJECT_LOCK(self);
+    self->processed++;
+    self->last_time = took;
+    self->total_time += took;
+    self->last_iterations = report.iterations;
+    self->last_residual = report.residual;
+    const GstClockTime budget = self->time_budget > 0 ? (GstClockTime)(self->time_budget * GST_SECOND) : 0;
+    const GstClockTime old_latency = self->latency;
+    // The budget bounds the solve, not the set-up and the copies around it: the slowest so far counts.
+    self->latency = std::max(self->latency, std::max(took, budget));
+    const gboolean due = self->stats_interval > 0 && self->processed % self->stats_interval == 0;
+    // Ask the pipeline to query the latency again when it grew by more than a tenth.
+    const gboolean grew = self->latency > old_latency + old_latency / 10;
+    GST_OBJECT_UNLOCK(self);
+    if (grew)
+        gst_element_post_message(GST_ELEMENT(self), gst_message_new_latency(GST_OBJECT(self)));
+    if (due)
+        post_stats(self);
     return TRUE;
 }
 
-// The default submit_input_buffer keeps BaseTransform's QoS and queues the coded buffer; this
-// reconstructs it on the first call and then hands out its T frames one per call.
+/* GstBaseTransform's own submit_input_buffer does the QoS: a coded frame whose running time is
+   already past the earliest time downstream wants is dropped before anything is computed. */
+static GstFlowReturn gst_cacti_dec_submit_input_buffer(GstBaseTransform* trans, gboolean is_discont, GstBuffer* in)
+{
+    GstCactiDec* self = GST_CACTI_DEC(trans);
+    const GstClockTime pts = GST_BUFFER_PTS(in), duration = GST_BUFFER_DURATION(in);
+    const GstFlowReturn ret = GST_BASE_TRANSFORM_CLASS(parent_class)->submit_input_buffer(trans, is_discont, in);
+    if (ret != GST_BASE_TRANSFORM_FLOW_DROPPED)
+        return ret;
+    GST_OBJECT_LOCK(self);
+    self->dropped++;
+    GST_OBJECT_UNLOCK(self);
+    GST_DEBUG_OBJECT(self, "dropped the late coded frame at %" GST_TIME_FORMAT, GST_TIME_ARGS(pts));
+    // Downstream learns that nothing comes for the T sub-frames of this exposure.
+    if (GST_CLOCK_TIME_IS_VALID(pts))
+        gst_pad_push_event(GST_BASE_TRANSFORM_SRC_PAD(trans), gst_event_new_gap(pts, duration));
+    self->discont = TRUE;
+    post_stats(self);
+    return ret;
+}
+
+// The default submit_input_buffer queues the coded buffer; this reconstructs it on the first call
+// and then hands out its T frames one per call.
 static GstFlowReturn gst_cacti_dec_generate_output(GstBaseTransform* trans, GstBuffer** outbuf)
 {
     GstCactiDec* self = GST_CACTI_DEC(trans);
@@ -388,9 +464,16 @@ static GstFlowReturn gst_cacti_dec_generate_output(GstBaseTransform* trans, GstB
     if (self->pending->empty() && trans->queued_buf) {
         GstBuffer* in = trans->queued_buf;
         trans->queued_buf = NULL;
-        if (!self->mask || !self->solverImpl) {
+        if (!self->mask) {
             gst_buffer_unref(in);
             return GST_FLOW_NOT_NEGOTIATED;
+        }
+        GST_OBJECT_LOCK(self);
+        const gboolean changed = self->solver_changed;
+        GST_OBJECT_UNLOCK(self);
+        if ((changed || !self->solver_impl) && !build_solver(self)) {
+            gst_buffer_unref(in);
+            return GST_FLOW_ERROR;
         }
         const gboolean ok = reconstruct(self, in);
         gst_buffer_unref(in);
@@ -406,9 +489,37 @@ static GstFlowReturn gst_cacti_dec_generate_output(GstBaseTransform* trans, GstB
 
 static gboolean gst_cacti_dec_sink_event(GstBaseTransform* trans, GstEvent* event)
 {
-    if (GST_EVENT_TYPE(event) == GST_EVENT_FLUSH_STOP)
-        clear_pending(GST_CACTI_DEC(trans));
+    GstCactiDec* self = GST_CACTI_DEC(trans);
+    if (GST_EVENT_TYPE(event) == GST_EVENT_FLUSH_STOP) {
+        clear_pending(self);
+        self->discont = FALSE;
+    }
     return GST_BASE_TRANSFORM_CLASS(parent_class)->sink_event(trans, event);
+}
+
+// The latency query: upstream's, plus the slowest reconstruction so far (or the time budget).
+static gboolean gst_cacti_dec_query(GstBaseTransform* trans, GstPadDirection direction, GstQuery* query)
+{
+    GstCactiDec* self = GST_CACTI_DEC(trans);
+    if (direction != GST_PAD_SRC || GST_QUERY_TYPE(query) != GST_QUERY_LATENCY)
+        return GST_BASE_TRANSFORM_CLASS(parent_class)->query(trans, direction, query);
+    if (!gst_pad_peer_query(GST_BASE_TRANSFORM_SINK_PAD(trans), query))
+        return FALSE;
+    gboolean live;
+    GstClockTime min, max;
+    gst_query_parse_latency(query, &live, &min, &max);
+    GST_OBJECT_LOCK(self);
+    GstClockTime own = self->latency;
+    if (own == 0 && self->time_budget > 0)
+        own = (GstClockTime)(self->time_budget * GST_SECOND);
+    GST_OBJECT_UNLOCK(self);
+    min += own;
+    if (GST_CLOCK_TIME_IS_VALID(max))
+        max += own;
+    GST_DEBUG_OBJECT(self, "latency: live %d, min %" GST_TIME_FORMAT " (own %" GST_TIME_FORMAT ")", live,
+                     GST_TIME_ARGS(min), GST_TIME_ARGS(own));
+    gst_query_set_latency(query, live, min, max);
+    return TRUE;
 }
 
 static void gst_cacti_dec_set_property(GObject* object, guint prop_id, const GValue* value, GParamSpec* pspec)
@@ -425,9 +536,36 @@ static void gst_cacti_dec_set_property(GObject* object, guint prop_id, const GVa
         break;
     case PROP_SOLVER:
         self->solver = g_value_get_enum(value);
+        self->solver_changed = TRUE;
         break;
     case PROP_ITERATIONS:
         self->iterations = g_value_get_int(value);
+        self->solver_changed = TRUE;
+        break;
+    case PROP_LAMBDA:
+        self->lambda = g_value_get_double(value);
+        self->solver_changed = TRUE;
+        break;
+    case PROP_PARAMETERS:
+        g_free(self->parameters);
+        self->parameters = g_value_dup_string(value);
+        self->solver_changed = TRUE;
+        break;
+    case PROP_TIME_BUDGET:
+        self->time_budget = g_value_get_double(value);
+        self->solver_changed = TRUE;
+        break;
+    case PROP_N_THREADS:
+        self->n_threads = g_value_get_int(value);
+        break;
+    case PROP_INPUT_BIT_DEPTH:
+        self->input_bit_depth = g_value_get_int(value);
+        break;
+    case PROP_POST_MESSAGES:
+        self->post_messages = g_value_get_boolean(value);
+        break;
+    case PROP_STATS_INTERVAL:
+        self->stats_interval = g_value_get_uint(value);
         break;
     default:
         G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
@@ -453,6 +591,27 @@ static void gst_cacti_dec_get_property(GObject* object, guint prop_id, GValue* v
     case PROP_ITERATIONS:
         g_value_set_int(value, self->iterations);
         break;
+    case PROP_LAMBDA:
+        g_value_set_double(value, self->lambda);
+        break;
+    case PROP_PARAMETERS:
+        g_value_set_string(value, self->parameters);
+        break;
+    case PROP_TIME_BUDGET:
+        g_value_set_double(value, self->time_budget);
+        break;
+    case PROP_N_THREADS:
+        g_value_set_int(value, self->n_threads);
+        break;
+    case PROP_INPUT_BIT_DEPTH:
+        g_value_set_int(value, self->input_bit_depth);
+        break;
+    case PROP_POST_MESSAGES:
+        g_value_set_boolean(value, self->post_messages);
+        break;
+    case PROP_STATS_INTERVAL:
+        g_value_set_uint(value, self->stats_interval);
+        break;
     default:
         G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
         break;
@@ -465,10 +624,11 @@ static void gst_cacti_dec_finalize(GObject* object)
     GstCactiDec* self = GST_CACTI_DEC(object);
     clear_pending(self);
     delete self->pending;
-    delete self->fileMask;
+    delete self->file_mask;
     delete self->mask;
-    delete self->solverImpl;
+    delete self->solver_impl;
     g_free(self->location);
+    g_free(self->parameters);
     G_OBJECT_CLASS(parent_class)->finalize(object);
 }
 
@@ -484,27 +644,68 @@ static void gst_cacti_dec_class_init(GstCactiDecClass* klass)
     gobject_class->get_property = gst_cacti_dec_get_property;
     gobject_class->finalize = gst_cacti_dec_finalize;
 
-    const GParamFlags flags =
-        (GParamFlags)(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_READY);
+    // What shapes the stream can change only in READY; how it is solved can change while PLAYING.
+    const GParamFlags ready = (GParamFlags)(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_READY);
+    const GParamFlags playing =
+        (GParamFlags)(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_PLAYING);
     g_object_class_install_property(
         gobject_class, PROP_LOCATION,
         g_param_spec_string("location", "Location",
                             "Mask file (cv::cacti::Mask) or mask calibration (cv::cacti::MaskCalibration); "
                             "empty: the built-in Shifted-Normalized design",
-                            NULL, flags));
+                            NULL, ready));
     g_object_class_install_property(
         gobject_class, PROP_FRAMES_PER_EXPOSURE,
         g_param_spec_int("frames-per-exposure", "Frames per exposure",
-                         "T, sub-frames per coded frame, when no mask file gives it", 1, 1024, DEFAULT_FRAMES,
-                         flags));
+                         "T, sub-frames per coded frame, when no mask file gives it", 2, 1024, DEFAULT_FRAMES, ready));
     g_object_class_install_property(gobject_class, PROP_SOLVER,
                                     g_param_spec_enum("solver", "Solver", "Reconstruction algorithm",
-                                                      GST_TYPE_CACTI_SOLVER, DEFAULT_SOLVER, flags));
+                                                      GST_TYPE_CACTI_SOLVER, DEFAULT_SOLVER, playing));
     g_object_class_install_property(
         gobject_class, PROP_ITERATIONS,
         g_param_spec_int("iterations", "Iterations",
-                         "Iteration limit of an iterative solver; 0 keeps the solver's default", 0, G_MAXINT,
-                         DEFAULT_ITERATIONS, flags));
+                         "Iteration limit of the solver; 0 keeps the solver's default", 0, G_MAXINT,
+                         DEFAULT_ITERATIONS, playing));
+    g_object_class_install_property(
+        gobject_class, PROP_LAMBDA,
+        g_param_spec_double("lambda", "Lambda",
+                            "Regulariser weight: cls and fista lambda, gaptv, admmtv and pnp-tv tv_weight; "
+                            "-1 keeps the solver's default",
+                            -1.0, G_MAXDOUBLE, DEFAULT_LAMBDA, playing));
+    g_object_class_install_property(
+        gobject_class, PROP_PARAMETERS,
+        g_param_spec_string("parameters", "Solver parameters",
+                            "More solver parameters as key=value pairs separated by commas, with the keys of "
+                            "the solver's write(), e.g. \"tv_iterations=3,temporal_weight=0.5\"",
+                            NULL, playing));
+    g_object_class_install_property(
+        gobject_class, PROP_TIME_BUDGET,
+        g_param_spec_double("time-budget", "Time budget",
+                            "Seconds of solving per coded frame (anytime reconstruction: the estimate when the "
+                            "budget runs out); 0: no budget",
+                            0.0, 3600.0, DEFAULT_TIME_BUDGET, playing));
+    g_object_class_install_property(
+        gobject_class, PROP_N_THREADS,
+        g_param_spec_int("n-threads", "Threads",
+                         "Worker threads of OpenCV's pool (cv::setNumThreads, process-wide), set on start; "
+                         "-1 keeps OpenCV's default, 0 runs in the streaming thread",
+                         -1, 1024, DEFAULT_N_THREADS, ready));
+    g_object_class_install_property(
+        gobject_class, PROP_INPUT_BIT_DEPTH,
+        g_param_spec_int("input-bit-depth", "Input bit depth",
+                         "Significant bits of the coded frames, e.g. 12 for a Mono12 camera that Aravis "
+                         "delivers as GRAY16_LE; 0: the format's (8 or 16)",
+                         0, 16, DEFAULT_INPUT_BIT_DEPTH, ready));
+    g_object_class_install_property(
+        gobject_class, PROP_POST_MESSAGES,
+        g_param_spec_boolean("post-messages", "Post messages",
+                             "Post cactidec-stats element messages on the bus", DEFAULT_POST_MESSAGES, playing));
+    g_object_class_install_property(
+        gobject_class, PROP_STATS_INTERVAL,
+        g_param_spec_uint("stats-interval", "Statistics interval",
+                          "Coded frames between two cactidec-stats messages (drops are always posted); 0: "
+                          "only on drops",
+                          0, G_MAXUINT, DEFAULT_STATS_INTERVAL, playing));
 
     gst_element_class_set_static_metadata(element_class, "Cacti decoder", "Filter/Video",
                                           "Reconstructs T high-speed frames from each coded frame of a "
@@ -518,8 +719,10 @@ static void gst_cacti_dec_class_init(GstCactiDecClass* klass)
     trans_class->set_caps = GST_DEBUG_FUNCPTR(gst_cacti_dec_set_caps);
     trans_class->start = GST_DEBUG_FUNCPTR(gst_cacti_dec_start);
     trans_class->stop = GST_DEBUG_FUNCPTR(gst_cacti_dec_stop);
+    trans_class->submit_input_buffer = GST_DEBUG_FUNCPTR(gst_cacti_dec_submit_input_buffer);
     trans_class->generate_output = GST_DEBUG_FUNCPTR(gst_cacti_dec_generate_output);
     trans_class->sink_event = GST_DEBUG_FUNCPTR(gst_cacti_dec_sink_event);
+    trans_class->query = GST_DEBUG_FUNCPTR(gst_cacti_dec_query);
 
     gst_type_mark_as_plugin_api(GST_TYPE_CACTI_SOLVER, (GstPluginAPIFlags)0);
 }
@@ -530,10 +733,25 @@ static void gst_cacti_dec_init(GstCactiDec* self)
     self->frames = DEFAULT_FRAMES;
     self->solver = DEFAULT_SOLVER;
     self->iterations = DEFAULT_ITERATIONS;
-    self->fileMask = NULL;
+    self->lambda = DEFAULT_LAMBDA;
+    self->parameters = NULL;
+    self->time_budget = DEFAULT_TIME_BUDGET;
+    self->n_threads = DEFAULT_N_THREADS;
+    self->input_bit_depth = DEFAULT_INPUT_BIT_DEPTH;
+    self->post_messages = DEFAULT_POST_MESSAGES;
+    self->stats_interval = DEFAULT_STATS_INTERVAL;
+    self->solver_changed = FALSE;
+    self->file_mask = NULL;
     self->mask = NULL;
-    self->solverImpl = NULL;
+    self->coded_scale = 1.0;
+    self->solver_impl = NULL;
     self->pending = new std::deque<GstBuffer*>();
-    gst_video_info_init(&self->inInfo);
-    gst_video_info_init(&self->outInfo);
+    self->discont = FALSE;
+    self->processed = self->dropped = 0;
+    self->last_time = self->total_time = self->latency = 0;
+    self->last_iterations = 0;
+    self->last_residual = 0;
+    gst_video_info_init(&self->in_info);
+    gst_video_info_init(&self->out_info);
+    gst_base_transform_set_qos_enabled(GST_BASE_TRANSFORM(self), TRUE);
 }

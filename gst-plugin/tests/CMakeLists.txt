@@ -10,12 +10,17 @@ if(GST_CHECK_FOUND)
   add_executable(test_gst_cactidec test_cactidec.cpp)
   target_link_libraries(test_gst_cactidec PRIVATE PkgConfig::GST PkgConfig::GST_CHECK opencv_cacti)
   add_dependencies(test_gst_cactidec gstcacti)
-  foreach(case caps-downstream caps-upstream timestamps values calibration missing-mask size-mismatch)
+  foreach(case caps-downstream caps-upstream timestamps values calibration missing-mask size-mismatch latency qos
+               eos-flush caps-change corrupt-file unsupported-format properties-playing metadata live)
     add_test(NAME gst.cactidec.${case} COMMAND test_gst_cactidec ${case})
     # The test program ends with gst_deinit(), which frees GStreamer's global allocations, so
     # LeakSanitizer stays on (checked: no report under -DCACTI_SANITIZE=address,undefined).
     set_tests_properties(gst.cactidec.${case} PROPERTIES LABELS gst TIMEOUT 120
                          ENVIRONMENT "${gst_env};GST_REGISTRY_1_0=${CMAKE_CURRENT_BINARY_DIR}/registry-${case}.bin")
+  endforeach()
+  # Whole pipelines need the system's plugins too (videotestsrc, fakesink).
+  foreach(case unsupported-format live)
+    set_property(TEST gst.cactidec.${case} APPEND PROPERTY ENVIRONMENT "GST_PLUGIN_SYSTEM_PATH_1_0=${GST_PLUGINS_DIR}")
   endforeach()
 else()
   message(STATUS "gst-plugin: gstreamer-check-1.0 not found, the GstHarness tests are not built")

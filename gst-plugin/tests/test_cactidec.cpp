@@ -6,9 +6,11 @@
 
 #include <cstdio>
 #include <cstring>
+#include <map>
 #include <string>
 
 #include <glib/gstdio.h>
+#include <gst/video/video.h>
 #include <gst/base/gstbasetransform.h>
 #include <gst/check/gstharness.h>
 #include <gst/gst.h>
@@ -16,13 +18,7 @@
 #include <opencv2/cacti.hpp>
 #include <opencv2/cacti/calibration.hpp>
 
-#define CHECK(cond)                                                                                          \
-    do {                                                                                                     \
-        if (!(cond)) {                                                                                       \
-            std::fprintf(stderr, "%s:%d: check failed: %s\n", __FILE__, __LINE__, #cond);                    \
-            return 1;                                                                                        \
-        }                                                                                                    \
-    } while (0)
+#include "gst_test_utils.hpp"
 
 static const char* kCaps = "video/x-raw,format=GRAY8,width=32,height=24,framerate=30/1";
 
@@ -145,14 +141,15 @@ static int timestamps()
     return 0;
 }
 
-// Units: with the built-in design (T = 5, every pixel open P = 2 times) a static scene at half the
-// peak codes to 2 · 0.5 = 1, the full 8-bit value; the sub-frames come back at half the peak.
+// Units: the coded full scale stands for the largest mask sum, here P = 2 of T = 5 (the built-in
+// design), so a coded 128 is a static scene at 128/255 of the peak, and the sub-frames come back
+// at 128.
 static int values()
 {
     GstHarness* h = gst_harness_new_parse("cactidec frames-per-exposure=5 solver=cls");
     gst_harness_set_src_caps_str(h, kCaps);
     GstBuffer* in = gst_buffer_new_allocate(NULL, 32 * 24, NULL);
-    gst_buffer_memset(in, 0, 255, 32 * 24);
+    gst_buffer_memset(in, 0, 128, 32 * 24);
     GST_BUFFER_PTS(in) = 0;
     GST_BUFFER_DURATION(in) = GST_SECOND / 30;
     CHECK(gst_harness_push(h, in) == GST_FLOW_OK);
@@ -166,28 +163,12 @@ static int values()
             sum += map.data[i];
         const double mean = sum / map.size;
         std::printf("sub-frame %d: mean %.2f\n", k, mean);
-        CHECK(mean > 117.5 && mean < 137.5);
+        CHECK(mean > 122 && mean < 134);
         gst_buffer_unmap(b, &map);
         gst_buffer_unref(b);
     }
     gst_harness_teardown(h);
     return 0;
-}
-
-static std::string error_text(GstBus* bus)
-{
-    GstMessage* m = gst_bus_pop_filtered(bus, GST_MESSAGE_ERROR);
-    if (!m)
-        return "";
-    GError* err = NULL;
-    gchar* dbg = NULL;
-    gst_message_parse_error(m, &err, &dbg);
-    std::string text = std::string(err->message) + " | " + (dbg ? dbg : "");
-    std::printf("error: %s\n", text.c_str());
-    g_error_free(err);
-    g_free(dbg);
-    gst_message_unref(m);
-    return text;
 }
 
 // A mask calibration as location: its masks() are used, and T comes from the file.
@@ -261,6 +242,429 @@ static int size_mismatch()
     return 0;
 }
 
+// The first cactidec-stats element message on @p bus, or NULL.
+static GstStructure* pop_stats(GstBus* bus)
+{
+    while (GstMessage* m = gst_bus_pop_filtered(bus, GST_MESSAGE_ELEMENT)) {
+        const GstStructure* s = gst_message_get_structure(m);
+        if (s && gst_structure_has_name(s, "cactidec-stats")) {
+            GstStructure* copy = gst_structure_copy(s);
+            gst_message_unref(m);
+            return copy;
+        }
+        gst_message_unref(m);
+    }
+    return NULL;
+}
+
+// The latency query adds the element's reconstruction time to upstream's: the time budget before
+// the first frame, then the slowest reconstruction so far.
+static int latency()
+{
+    GstHarness* h = gst_harness_new_parse("cactidec frames-per-exposure=4 solver=cls time-budget=0.05");
+    gst_harness_set_src_caps_str(h, kCaps);
+    gst_harness_set_upstream_latency(h, 33 * GST_MSECOND);
+    GstClockTime before = gst_harness_query_latency(h);
+    std::printf("latency before the first frame: %" GST_TIME_FORMAT "\n", GST_TIME_ARGS(before));
+    CHECK(before == 33 * GST_MSECOND + 50 * GST_MSECOND);
+    gst_harness_teardown(h);
+
+    h = gst_harness_new_parse("cactidec frames-per-exposure=4 solver=gaptv post-messages=true");
+    GstBus* bus = gst_bus_new();
+    gst_element_set_bus(h->element, bus);
+    gst_harness_set_src_caps_str(h, kCaps);
+    gst_harness_set_upstream_latency(h, 33 * GST_MSECOND);
+    CHECK(gst_harness_query_latency(h) == 33 * GST_MSECOND);
+    CHECK(gst_harness_push(h, coded_buffer(32 * 24, 0, GST_SECOND / 30, 0)) == GST_FLOW_OK);
+    GstStructure* stats = pop_stats(bus);
+    CHECK(stats != NULL);
+    guint64 own = 0;
+    CHECK(gst_structure_get_uint64(stats, "latency", &own));
+    gst_structure_free(stats);
+    const GstClockTime after = gst_harness_query_latency(h);
+    std::printf("own latency %" GST_TIME_FORMAT ", total %" GST_TIME_FORMAT "\n", GST_TIME_ARGS(own),
+                GST_TIME_ARGS(after));
+    CHECK(own > 0);
+    CHECK(after == 33 * GST_MSECOND + own);
+    gst_element_set_bus(h->element, NULL);
+    gst_object_unref(bus);
+    gst_harness_teardown(h);
+    return 0;
+}
+
+// A QoS event that says downstream is late drops the next coded frame whole: no sub-frame, a GAP
+// event over its interval, a count in the stats and a QoS message; the next one on time comes out
+// whole with DISCONT on its first sub-frame.
+static int qos()
+{
+    const int T = 4;
+    const GstClockTime D = GST_SECOND / 30;
+    GstHarness* h = gst_harness_new_parse("cactidec frames-per-exposure=4 solver=cls post-messages=true");
+    GstBus* bus = gst_bus_new();
+    gst_element_set_bus(h->element, bus);
+    gst_harness_set_src_caps_str(h, kCaps);
+    CHECK(gst_harness_push(h, coded_buffer(32 * 24, 0, D, 0)) == GST_FLOW_OK);
+    CHECK(gst_harness_buffers_in_queue(h) == (guint)T);
+    for (int k = 0; k < T; ++k)
+        gst_buffer_unref(gst_harness_pull(h));
+    while (GstEvent* e = gst_harness_try_pull_event(h))
+        gst_event_unref(e);
+    // Downstream: the sub-frame due at 1 s was late, so nothing that starts before 1 s is wanted.
+    CHECK(gst_harness_push_upstream_event(h, gst_event_new_qos(GST_QOS_TYPE_UNDERFLOW, 2.0, 0, GST_SECOND)));
+    CHECK(gst_harness_push(h, coded_buffer(32 * 24, 20 * D, D, 20)) == GST_FLOW_OK);
+    CHECK(gst_harness_buffers_in_queue(h) == 0u);
+    GstEvent* gap = gst_harness_try_pull_event(h);
+    CHECK(gap != NULL && GST_EVENT_TYPE(gap) == GST_EVENT_GAP);
+    GstClockTime gap_start, gap_duration;
+    gst_event_parse_gap(gap, &gap_start, &gap_duration);
+    CHECK(gap_start == 20 * D && gap_duration == D);
+    gst_event_unref(gap);
+    GstStructure* stats = NULL;
+    while (GstStructure* s = pop_stats(bus)) {  // the last one: the drop's
+        if (stats)
+            gst_structure_free(stats);
+        stats = s;
+    }
+    CHECK(stats != NULL);
+    guint64 processed = 0, dropped = 0;
+    CHECK(gst_structure_get_uint64(stats, "processed", &processed));
+    CHECK(gst_structure_get_uint64(stats, "dropped", &dropped));
+    std::printf("processed %" G_GUINT64_FORMAT ", dropped %" G_GUINT64_FORMAT "\n", processed, dropped);
+    CHECK(processed == 1 && dropped == 1);
+    gst_structure_free(stats);
+    gst_bus_set_flushing(bus, FALSE);
+    // The next coded frame is on time.
+    CHECK(gst_harness_push(h, coded_buffer(32 * 24, 40 * D, D, 40)) == GST_FLOW_OK);
+    CHECK(gst_harness_buffers_in_queue(h) == (guint)T);
+    for (int k = 0; k < T; ++k) {
+        GstBuffer* b = gst_harness_pull(h);
+        CHECK(GST_BUFFER_PTS(b) == 40 * D + gst_util_uint64_scale_int(D, k, T));
+        CHECK(GST_BUFFER_OFFSET(b) == (guint64)(40 * T + k));
+        CHECK(GST_BUFFER_FLAG_IS_SET(b, GST_BUFFER_FLAG_DISCONT) == (k == 0));
+        gst_buffer_unref(b);
+    }
+    gst_element_set_bus(h->element, NULL);
+    gst_object_unref(bus);
+    gst_harness_teardown(h);
+    return 0;
+}
+
+// EOS passes after the last coded frame's sub-frames; a flush mid-stream resets, and the stream
+// goes on with exact timestamps.
+static int eos_flush()
+{
+    const int T = 3;
+    const GstClockTime D = GST_SECOND / 30;
+    GstHarness* h = gst_harness_new_parse("cactidec frames-per-exposure=3 solver=cls");
+    gst_harness_set_src_caps_str(h, kCaps);
+    CHECK(gst_harness_push(h, coded_buffer(32 * 24, 0, D, 0)) == GST_FLOW_OK);
+    CHECK(gst_harness_push_event(h, gst_event_new_flush_start()));
+    CHECK(gst_harness_push_event(h, gst_event_new_flush_stop(TRUE)));
+    GstSegment segment;
+    gst_segment_init(&segment, GST_FORMAT_TIME);
+    CHECK(gst_harness_push_event(h, gst_event_new_segment(&segment)));
+    // The harness keeps what was pushed before the flush; count only what comes after.
+    while (GstBuffer* b = gst_harness_try_pull(h))
+        gst_buffer_unref(b);
+    CHECK(gst_harness_push(h, coded_buffer(32 * 24, 5 * D, D, 5)) == GST_FLOW_OK);
+    CHECK(gst_harness_push_event(h, gst_event_new_eos()));
+    CHECK(gst_harness_buffers_in_queue(h) == (guint)T);
+    for (int k = 0; k < T; ++k) {
+        GstBuffer* b = gst_harness_pull(h);
+        CHECK(GST_BUFFER_PTS(b) == 5 * D + gst_util_uint64_scale_int(D, k, T));
+        gst_buffer_unref(b);
+    }
+    gboolean eos = FALSE;
+    while (GstEvent* e = gst_harness_try_pull_event(h)) {
+        eos = eos || GST_EVENT_TYPE(e) == GST_EVENT_EOS;
+        gst_event_unref(e);
+    }
+    CHECK(eos);
+    gst_harness_teardown(h);
+    return 0;
+}
+
+// New caps mid-stream: the built-in mask is made again for the new size; a file's mask that no
+// longer fits is a negotiation error.
+static int caps_change()
+{
+    GstHarness* h = gst_harness_new_parse("cactidec frames-per-exposure=4 solver=cls");
+    gst_harness_set_src_caps_str(h, kCaps);
+    CHECK(gst_harness_push(h, coded_buffer(32 * 24, 0, GST_SECOND / 30, 0)) == GST_FLOW_OK);
+    CHECK(gst_harness_buffers_in_queue(h) == 4u);
+    gst_harness_set_src_caps_str(h, "video/x-raw,format=GRAY16_LE,width=48,height=40,framerate=30/1");
+    CHECK(gst_harness_push(h, coded_buffer(48 * 40 * 2, GST_SECOND / 30, GST_SECOND / 30, 1)) == GST_FLOW_OK);
+    CHECK(gst_harness_buffers_in_queue(h) == 8u);
+    for (int k = 0; k < 8; ++k) {
+        GstBuffer* b = gst_harness_pull(h);
+        CHECK(gst_buffer_get_size(b) == (k < 4 ? 32u * 24u : 48u * 40u * 2u));
+        gst_buffer_unref(b);
+    }
+    gst_harness_teardown(h);
+
+    gchar* path = g_build_filename(g_get_tmp_dir(), "cactidec-caps-change-mask.yml", NULL);
+    cv::cacti::Mask::shiftedNormalized(cv::Size(32, 24), 4, 2, 1).save(path);
+    GstElement* e = gst_element_factory_make("cactidec", NULL);
+    g_object_set(e, "location", path, "solver", 0, NULL);
+    h = gst_harness_new_with_element(e, "sink", "src");
+    gst_object_unref(e);
+    GstBus* bus = gst_bus_new();
+    gst_element_set_bus(h->element, bus);
+    gst_harness_set_src_caps_str(h, kCaps);
+    CHECK(gst_harness_push(h, coded_buffer(32 * 24, 0, GST_SECOND / 30, 0)) == GST_FLOW_OK);
+    gst_harness_set_src_caps_str(h, "video/x-raw,format=GRAY8,width=48,height=40,framerate=30/1");
+    CHECK(gst_harness_push(h, coded_buffer(48 * 40, GST_SECOND / 30, GST_SECOND / 30, 1)) != GST_FLOW_OK);
+    const std::string text = error_text(bus);
+    CHECK(text.find("32x24") != std::string::npos && text.find("48x40") != std::string::npos);
+    gst_element_set_bus(h->element, NULL);
+    gst_object_unref(bus);
+    gst_harness_teardown(h);
+    g_remove(path);
+    g_free(path);
+    return 0;
+}
+
+// A file that is not a mask fails the state change with a message naming the file.
+static int corrupt_file()
+{
+    gchar* path = g_build_filename(g_get_tmp_dir(), "cactidec-corrupt.yml", NULL);
+    CHECK(g_file_set_contents(path, "%YAML:1.0\n---\nframes: [ 1, 2\n  : : {{\n", -1, NULL));
+    gchar* empty = g_build_filename(g_get_tmp_dir(), "cactidec-not-a-mask.yml", NULL);
+    CHECK(g_file_set_contents(empty, "%YAML:1.0\n---\nsomething: 1\n", -1, NULL));
+    for (const gchar* file : {path, empty}) {
+        GstElement* e = gst_element_factory_make("cactidec", NULL);
+        g_object_set(e, "location", file, NULL);
+        GstBus* bus = gst_bus_new();
+        gst_element_set_bus(e, bus);
+        CHECK(gst_element_set_state(e, GST_STATE_PAUSED) == GST_STATE_CHANGE_FAILURE);
+        const std::string text = error_text(bus);
+        CHECK(text.find("Cannot read the mask file") != std::string::npos);
+        CHECK(text.find(file) != std::string::npos);
+        gst_element_set_state(e, GST_STATE_NULL);
+        gst_element_set_bus(e, NULL);
+        gst_object_unref(bus);
+        gst_object_unref(e);
+    }
+    g_remove(path);
+    g_remove(empty);
+    g_free(path);
+    g_free(empty);
+    return 0;
+}
+
+// Runs @p launch until EOS or ERROR (at most @p seconds); returns the error text, "" at EOS.
+static std::string run_pipeline(const char* launch, int seconds, GstElement** keep = NULL)
+{
+    GError* err = NULL;
+    GstElement* pipeline = gst_parse_launch(launch, &err);
+    if (!pipeline || err) {
+        std::string text = err ? err->message : "parse failed";
+        g_clear_error(&err);
+        return "parse: " + text;
+    }
+    GstBus* bus = gst_element_get_bus(pipeline);
+    gst_element_set_state(pipeline, GST_STATE_PLAYING);
+    GstMessage* m = gst_bus_timed_pop_filtered(bus, (GstClockTime)seconds * GST_SECOND,
+                                               (GstMessageType)(GST_MESSAGE_EOS | GST_MESSAGE_ERROR));
+    std::string text = m ? "" : "timeout";
+    if (m && GST_MESSAGE_TYPE(m) == GST_MESSAGE_ERROR) {
+        GError* e = NULL;
+        gchar* dbg = NULL;
+        gst_message_parse_error(m, &e, &dbg);
+        text = std::string(e->message) + " | " + (dbg ? dbg : "");
+        g_error_free(e);
+        g_free(dbg);
+    }
+    if (m)
+        gst_message_unref(m);
+    gst_element_set_state(pipeline, GST_STATE_NULL);
+    gst_object_unref(bus);
+    if (keep)
+        *keep = pipeline;
+    else
+        gst_object_unref(pipeline);
+    return text;
+}
+
+// A format cactidec does not take fails negotiation with an error, not a crash or a hang.
+static int unsupported_format()
+{
+    const std::string text = run_pipeline("videotestsrc num-buffers=2 ! video/x-raw,format=RGB,width=32,height=24 ! "
+                                          "cactidec ! fakesink",
+                                          20);
+    std::printf("RGB: %s\n", text.c_str());
+    CHECK(!text.empty() && text != "timeout");
+    CHECK(text.find("not-negotiated") != std::string::npos || text.find("negotiat") != std::string::npos ||
+          text.find("link") != std::string::npos);
+    return 0;
+}
+
+// How it solves can change while PLAYING: the next coded frame uses the new iterations; a wrong
+// solver parameter is an error that names it. A bad parameter at start fails the state change.
+static int properties_playing()
+{
+    GstElement* dec = gst_element_factory_make("cactidec", NULL);
+    g_object_set(dec, "frames-per-exposure", 4, "iterations", 3, "post-messages", TRUE, NULL);
+    GstHarness* h = gst_harness_new_with_element(dec, "sink", "src");
+    gst_object_unref(dec);
+    GstBus* bus = gst_bus_new();
+    gst_element_set_bus(h->element, bus);
+    gst_harness_set_src_caps_str(h, kCaps);
+    CHECK(gst_harness_push(h, coded_buffer(32 * 24, 0, GST_SECOND / 30, 0)) == GST_FLOW_OK);
+    GstStructure* stats = pop_stats(bus);
+    gint iterations = 0;
+    CHECK(stats && gst_structure_get_int(stats, "iterations", &iterations));
+    gst_structure_free(stats);
+    CHECK(iterations == 3);
+    g_object_set(h->element, "iterations", 7, "lambda", 0.1, NULL);
+    CHECK(gst_harness_push(h, coded_buffer(32 * 24, GST_SECOND / 30, GST_SECOND / 30, 1)) == GST_FLOW_OK);
+    stats = pop_stats(bus);
+    CHECK(stats && gst_structure_get_int(stats, "iterations", &iterations));
+    gst_structure_free(stats);
+    CHECK(iterations == 7);
+    g_object_set(h->element, "parameters", "tv_wieght=0.1", NULL);
+    CHECK(gst_harness_push(h, coded_buffer(32 * 24, 2 * GST_SECOND / 30, GST_SECOND / 30, 2)) == GST_FLOW_ERROR);
+    std::string text = error_text(bus);
+    CHECK(text.find("tv_wieght") != std::string::npos && text.find("tv_weight") != std::string::npos);
+    gst_element_set_bus(h->element, NULL);
+    gst_object_unref(bus);
+    gst_harness_teardown(h);
+
+    GstElement* e = gst_element_factory_make("cactidec", NULL);
+    g_object_set(e, "solver", 4 /* omp */, "lambda", 0.5, NULL);
+    bus = gst_bus_new();
+    gst_element_set_bus(e, bus);
+    CHECK(gst_element_set_state(e, GST_STATE_PAUSED) == GST_STATE_CHANGE_FAILURE);
+    text = error_text(bus);
+    CHECK(text.find("lambda does not apply to omp") != std::string::npos);
+    gst_element_set_state(e, GST_STATE_NULL);
+    gst_element_set_bus(e, NULL);
+    gst_object_unref(bus);
+    gst_object_unref(e);
+    return 0;
+}
+
+// Metadata without tags on a coded buffer is on each of its sub-frames.
+static int metadata()
+{
+    GstHarness* h = gst_harness_new_parse("cactidec frames-per-exposure=4 solver=cls");
+    gst_harness_set_src_caps_str(h, kCaps);
+    GstBuffer* in = coded_buffer(32 * 24, 0, GST_SECOND / 30, 0);
+    GstCaps* reference = gst_caps_from_string("timestamp/x-camera-clock");
+    gst_buffer_add_reference_timestamp_meta(in, reference, 123456789, GST_CLOCK_TIME_NONE);
+    CHECK(gst_harness_push(h, in) == GST_FLOW_OK);
+    for (int k = 0; k < 4; ++k) {
+        GstBuffer* b = gst_harness_pull(h);
+        GstReferenceTimestampMeta* meta = gst_buffer_get_reference_timestamp_meta(b, reference);
+        CHECK(meta != NULL && meta->timestamp == 123456789);
+        gst_buffer_unref(b);
+    }
+    gst_caps_unref(reference);
+    gst_harness_teardown(h);
+    return 0;
+}
+
+/* A live source faster than the reconstruction: 640x480 coded frames at 30/s into GAP-TV (a few
+   frames/s here) and a synchronised sink. The pipeline runs to EOS, drops whole coded frames and
+   says so on the bus, and every sub-frame that comes out has the exact timestamp and offset of
+   its place in its exposure. */
+struct LiveCheck
+{
+    guint64 buffers = 0, bad = 0, gaps = 0;
+    GstClockTime expected = GST_CLOCK_TIME_NONE;
+    std::map<guint64, std::pair<GstClockTime, GstClockTime>> coded;  // offset -> PTS, duration
+};
+
+static GstPadProbeReturn coded_probe(GstPad*, GstPadProbeInfo* info, gpointer data)
+{
+    GstBuffer* b = GST_PAD_PROBE_INFO_BUFFER(info);
+    static_cast<LiveCheck*>(data)->coded[GST_BUFFER_OFFSET(b)] = {GST_BUFFER_PTS(b), GST_BUFFER_DURATION(b)};
+    return GST_PAD_PROBE_OK;
+}
+
+static GstPadProbeReturn live_probe(GstPad*, GstPadProbeInfo* info, gpointer data)
+{
+    LiveCheck* c = static_cast<LiveCheck*>(data);
+    if (GST_PAD_PROBE_INFO_TYPE(info) & GST_PAD_PROBE_TYPE_EVENT_DOWNSTREAM) {
+        if (GST_EVENT_TYPE(GST_PAD_PROBE_INFO_EVENT(info)) == GST_EVENT_GAP)
+            c->gaps++;
+        return GST_PAD_PROBE_OK;
+    }
+    GstBuffer* b = GST_PAD_PROBE_INFO_BUFFER(info);
+    const guint64 o = GST_BUFFER_OFFSET(b), k = o % 10;
+    // Sub-frame k of the coded frame with offset o / 10, timestamp p and duration D is at p + D·k/10.
+    const auto coded = c->coded.find(o / 10);
+    const GstClockTime want = coded == c->coded.end()
+                                  ? GST_CLOCK_TIME_NONE
+                                  : coded->second.first + gst_util_uint64_scale_int(coded->second.second, (gint)k, 10);
+    const bool contiguous = k == 0 || GST_BUFFER_PTS(b) == c->expected;
+    if (GST_BUFFER_PTS(b) != want || !contiguous) {
+        if (c->bad++ < 3)
+            std::printf("sub-frame offset %" G_GUINT64_FORMAT ": PTS %" GST_TIME_FORMAT ", expected %" GST_TIME_FORMAT
+                        "\n", o, GST_TIME_ARGS(GST_BUFFER_PTS(b)), GST_TIME_ARGS(want));
+    }
+    c->expected = GST_BUFFER_PTS(b) + GST_BUFFER_DURATION(b);
+    c->buffers++;
+    return GST_PAD_PROBE_OK;
+}
+
+static int live()
+{
+    GError* err = NULL;
+    GstElement* pipeline = gst_parse_launch(
+        "videotestsrc is-live=true num-buffers=60 pattern=ball ! "
+        "video/x-raw,format=GRAY8,width=640,height=480,framerate=30/1 ! "
+        "cactidec name=dec frames-per-exposure=10 solver=gaptv post-messages=true stats-interval=0 ! "
+        "fakesink name=sink sync=true qos=true",
+        &err);
+    CHECK(pipeline != NULL && err == NULL);
+    LiveCheck check;
+    GstElement* sink = gst_bin_get_by_name(GST_BIN(pipeline), "sink");
+    GstPad* pad = gst_element_get_static_pad(sink, "sink");
+    gst_pad_add_probe(pad, (GstPadProbeType)(GST_PAD_PROBE_TYPE_BUFFER | GST_PAD_PROBE_TYPE_EVENT_DOWNSTREAM),
+                      live_probe, &check, NULL);
+    gst_object_unref(pad);
+    gst_object_unref(sink);
+    GstElement* dec = gst_bin_get_by_name(GST_BIN(pipeline), "dec");
+    pad = gst_element_get_static_pad(dec, "sink");
+    gst_pad_add_probe(pad, GST_PAD_PROBE_TYPE_BUFFER, coded_probe, &check, NULL);
+    gst_object_unref(pad);
+    gst_object_unref(dec);
+    GstBus* bus = gst_element_get_bus(pipeline);
+    gst_element_set_state(pipeline, GST_STATE_PLAYING);
+    guint64 dropped = 0, processed = 0, qos_messages = 0;
+    bool eos = false, error = false;
+    while (!eos && !error) {
+        GstMessage* m = gst_bus_timed_pop(bus, 60 * GST_SECOND);
+        if (!m)
+            break;
+        if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_EOS)
+            eos = true;
+        else if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_ERROR)
+            error = true;
+        else if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_QOS && g_str_equal(GST_OBJECT_NAME(GST_MESSAGE_SRC(m)), "dec"))
+            qos_messages++;
+        else if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_ELEMENT &&
+                 gst_structure_has_name(gst_message_get_structure(m), "cactidec-stats")) {
+            gst_structure_get_uint64(gst_message_get_structure(m), "dropped", &dropped);
+            gst_structure_get_uint64(gst_message_get_structure(m), "processed", &processed);
+        }
+        gst_message_unref(m);
+    }
+    gst_element_set_state(pipeline, GST_STATE_NULL);
+    gst_object_unref(bus);
+    gst_object_unref(pipeline);
+    std::printf("eos %d, error %d; processed %" G_GUINT64_FORMAT ", dropped %" G_GUINT64_FORMAT
+                " (%" G_GUINT64_FORMAT " QoS messages); %" G_GUINT64_FORMAT " sub-frames, %" G_GUINT64_FORMAT
+                " GAP events, %" G_GUINT64_FORMAT " with wrong timestamps\n",
+                eos, error, processed, dropped, qos_messages, check.buffers, check.gaps, check.bad);
+    CHECK(eos && !error);
+    CHECK(dropped > 0 && qos_messages == dropped && check.gaps == dropped);
+    CHECK(check.buffers >= 10 && check.buffers % 10 == 0);
+    CHECK(check.bad == 0);
+    return 0;
+}
+
 int main(int argc, char** argv)
 {
     gst_init(&argc, &argv);
@@ -280,6 +684,24 @@ int main(int argc, char** argv)
         rc = missing_mask();
     else if (which == "size-mismatch")
         rc = size_mismatch();
+    else if (which == "latency")
+        rc = latency();
+    else if (which == "qos")
+        rc = qos();
+    else if (which == "eos-flush")
+        rc = eos_flush();
+    else if (which == "caps-change")
+        rc = caps_change();
+    else if (which == "corrupt-file")
+        rc = corrupt_file();
+    else if (which == "unsupported-format")
+        rc = unsupported_format();
+    else if (which == "properties-playing")
+        rc = properties_playing();
+    else if (which == "metadata")
+        rc = metadata();
+    else if (which == "live")
+        rc = live();
     else
         std::fprintf(stderr, "unknown case '%s'\n", which.c_str());
     gst_deinit();

@@ -1,0 +1,92 @@
+// This file is part of the cacti project.
+// It is subject to the license terms in the LICENSE file found in the top-level directory
+// of this distribution.
+
+#include "gstcactimask.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include <opencv2/cacti/calibration.hpp>
+#include <opencv2/core.hpp>
+
+GST_DEBUG_CATEGORY_STATIC(gst_cacti_mask_debug);
+#define GST_CAT_DEFAULT gst_cacti_mask_debug
+
+static void ensure_debug_category()
+{
+    static gsize done = 0;
+    if (g_once_init_enter(&done)) {
+        GST_DEBUG_CATEGORY_INIT(gst_cacti_mask_debug, "cactimask", 0, "cacti masks");
+        g_once_init_leave(&done, 1);
+    }
+}
+
+int gst_cacti_default_open(int frames)
+{
+    return std::min(std::max(1, (int)std::lround(0.4 * frames)), std::max(1, frames - 1));
+}
+
+cv::cacti::Mask gst_cacti_default_mask(cv::Size size, int frames)
+{
+    return cv::cacti::Mask::shiftedNormalized(size, frames, gst_cacti_default_open(frames), GST_CACTI_DEFAULT_SEED);
+}
+
+gboolean gst_cacti_read_mask_file(GstElement* element, const gchar* location, cv::cacti::Mask& mask)
+{
+    ensure_debug_category();
+    if (!g_file_test(location, G_FILE_TEST_EXISTS)) {
+        GST_ELEMENT_ERROR(element, RESOURCE, NOT_FOUND, ("Mask file \"%s\" does not exist.", location),
+                          ("location=%s", location));
+        return FALSE;
+    }
+    try {
+        cv::FileStorage fs(location, cv::FileStorage::READ);
+        const bool isCalibration = fs.isOpened() && !fs["cacti_calibration"].empty();
+        fs.release();
+        cv::cacti::Mask m = isCalibration ? cv::cacti::MaskCalibration::load(location).masks()
+                                          : cv::cacti::Mask::load(location);
+        if (m.empty())
+            CV_Error(cv::Error::StsParseError, "the file holds no mask");
+        mask = m;
+        GST_INFO_OBJECT(element, "%s %s: %dx%d, T=%d", isCalibration ? "calibration" : "mask", location,
+                        m.size().width, m.size().height, m.frames());
+    } catch (const cv::Exception& e) {
+        GST_ELEMENT_ERROR(element, RESOURCE, READ, ("Cannot read the mask file \"%s\".", location),
+                          ("%s", e.what()));
+        return FALSE;
+    }
+    return TRUE;
+}
+
+gboolean gst_cacti_mask_for_size(GstElement* element, const cv::cacti::Mask* file_mask, cv::Size size,
+                                 int frames, cv::cacti::Mask& mask)
+{
+    ensure_debug_category();
+    if (!file_mask) {
+        mask = gst_cacti_default_mask(size, frames);
+        return TRUE;
+    }
+    if (file_mask->size() != size) {
+        GST_ELEMENT_ERROR(element, CORE, NEGOTIATION, ("The mask does not fit the video."),
+                          ("the mask is %dx%d, the caps are %dx%d", file_mask->size().width,
+                           file_mask->size().height, size.width, size.height));
+        return FALSE;
+    }
+    mask = *file_mask;
+    return TRUE;
+}
+
+double gst_cacti_coded_full_scale(const cv::cacti::Mask& mask)
+{
+    std::vector<cv::Mat> patterns;
+    mask.patterns(patterns);
+    cv::Mat sum = cv::Mat::zeros(mask.size(), CV_32F);
+    for (const cv::Mat& p : patterns)
+        cv::add(sum, p, sum, cv::noArray(), CV_32F);
+    double most = 0;
+    cv::minMaxLoc(sum, nullptr, &most);
+    // A mask shut everywhere codes nothing; 1 keeps the scale finite.
+    return most > 0 ? most : 1.0;
+}

@@ -1,0 +1,38 @@
+// This file is part of the cacti project.
+// It is subject to the license terms in the LICENSE file found in the top-level directory
+// of this distribution.
+
+// The mask that cactienc codes with and cactidec decodes with, and the scale of a coded frame.
+// Both elements must agree on both for `cactienc ! cactidec` to be a round trip.
+
+#ifndef GST_CACTI_MASK_H
+#define GST_CACTI_MASK_H
+
+#include <gst/gst.h>
+
+#include <opencv2/cacti/mask.hpp>
+
+//! The seed of the built-in design, so that an encoder and a decoder with no file agree.
+#define GST_CACTI_DEFAULT_SEED 7
+
+//! P of the built-in design: round(0.4 T), the open fraction the reference paper found best.
+int gst_cacti_default_open(int frames);
+
+//! The built-in design: Shifted-Normalized of @p size, T = @p frames, P = gst_cacti_default_open(T).
+cv::cacti::Mask gst_cacti_default_mask(cv::Size size, int frames);
+
+/* Reads @p location, a cv::cacti::Mask file or a cv::cacti::MaskCalibration (its masks()). On failure
+   posts a RESOURCE error on @p element that names the file and returns FALSE. */
+gboolean gst_cacti_read_mask_file(GstElement* element, const gchar* location, cv::cacti::Mask& mask);
+
+/* The mask for frames of @p size: @p file_mask when there is one (a CORE NEGOTIATION error on
+   @p element if its size differs), else the built-in design with @p frames sub-frames. */
+gboolean gst_cacti_mask_for_size(GstElement* element, const cv::cacti::Mask* file_mask, cv::Size size,
+                                 int frames, cv::cacti::Mask& mask);
+
+/* What the full scale of a coded frame stands for, in units of a sub-frame's full scale: the
+   largest number of sub-frames any pixel is open for, max over pixels of sum_t M_t. A scene at its
+   peak seen through the most open pixel then just reaches the coded format's full scale. */
+double gst_cacti_coded_full_scale(const cv::cacti::Mask& mask);
+
+#endif

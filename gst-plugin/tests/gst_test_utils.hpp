@@ -1,0 +1,66 @@
+// This file is part of the cacti project.
+// It is subject to the license terms in the LICENSE file found in the top-level directory
+// of this distribution.
+
+// What the GstHarness tests of cactienc and cactidec share.
+
+#ifndef GST_CACTI_TEST_UTILS_HPP
+#define GST_CACTI_TEST_UTILS_HPP
+
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include <gst/gst.h>
+#include <gst/video/video.h>
+
+#include <opencv2/core.hpp>
+
+#define CHECK(cond)                                                                                          \
+    do {                                                                                                     \
+        if (!(cond)) {                                                                                       \
+            std::fprintf(stderr, "%s:%d: check failed: %s\n", __FILE__, __LINE__, #cond);                    \
+            return 1;                                                                                        \
+        }                                                                                                    \
+    } while (0)
+
+//! The text of the first ERROR message on @p bus ("message | debug"), or "" when there is none.
+inline std::string error_text(GstBus* bus)
+{
+    GstMessage* m = gst_bus_pop_filtered(bus, GST_MESSAGE_ERROR);
+    if (!m)
+        return "";
+    GError* err = NULL;
+    gchar* dbg = NULL;
+    gst_message_parse_error(m, &err, &dbg);
+    std::string text = std::string(err->message) + " | " + (dbg ? dbg : "");
+    std::printf("error: %s\n", text.c_str());
+    g_error_free(err);
+    g_free(dbg);
+    gst_message_unref(m);
+    return text;
+}
+
+//! A gray buffer holding @p image (CV_8U or CV_16U, packed rows of even width).
+inline GstBuffer* image_buffer(const cv::Mat& image, GstClockTime pts, GstClockTime duration, guint64 offset)
+{
+    const gsize size = image.total() * image.elemSize();
+    GstBuffer* b = gst_buffer_new_allocate(NULL, size, NULL);
+    gst_buffer_fill(b, 0, cv::Mat(image.clone()).data, size);
+    GST_BUFFER_PTS(b) = pts;
+    GST_BUFFER_DURATION(b) = duration;
+    GST_BUFFER_OFFSET(b) = offset;
+    return b;
+}
+
+//! The gray image of a buffer of @p rows × @p cols (@p type CV_8U or CV_16U), as a copy.
+inline cv::Mat buffer_image(GstBuffer* b, int rows, int cols, int type)
+{
+    GstMapInfo map;
+    gst_buffer_map(b, &map, GST_MAP_READ);
+    cv::Mat out = cv::Mat(rows, cols, type, map.data).clone();
+    gst_buffer_unmap(b, &map);
+    return out;
+}
+
+#endif
