@@ -342,8 +342,11 @@ static GstFlowReturn gst_cacti_enc_submit_input_buffer(GstBaseTransform* trans, 
         gst_buffer_unref(in);
         return GST_FLOW_NOT_NEGOTIATED;
     }
-    // A jump in the high-speed stream starts a new exposure: the frames before it are not one.
-    if (is_discont || GST_BUFFER_FLAG_IS_SET(in, GST_BUFFER_FLAG_DISCONT)) {
+    /* A jump in the high-speed stream starts a new exposure: the frames before it are not one. Only
+       the buffer's flag counts: is_discont stays set once BaseTransform's own generate_output,
+       which clears it, is replaced. */
+    (void)is_discont;
+    if (GST_BUFFER_FLAG_IS_SET(in, GST_BUFFER_FLAG_DISCONT)) {
         reset_group(self);
         self->group_discont = TRUE;
     }

@@ -77,7 +77,7 @@ std::vector<int> parseIntegers(const std::string& option, const std::string& tex
 
 struct Options
 {
-    std::string scene, solver, out;
+    std::string scene, solver, params, out;
     int size = 128, stride = 1, frames = 72, seeds = 2;
     double speed = 1.5, light = 0;
     std::vector<int> Ts, Ps;  // Ps empty: every P
@@ -103,6 +103,7 @@ Options readOptions(const CommandLineParser& parser)
     if (solver.size() != 1)
         CV_Error(Error::StsBadArg, "--solver takes one solver name");
     o.solver = solver[0];
+    o.params = parser.has("params") ? parser.get<String>("params") : "";
     o.speed = option<double>(parser, "speed");
     if (!(o.speed >= 0) || !std::isfinite(o.speed))
         CV_Error_(Error::StsBadArg, ("--speed must be a number of pixels per frame >= 0, not %g", o.speed));
@@ -167,10 +168,11 @@ std::string report(const Options& o, const std::string& stop, const std::vector<
                    const std::vector<Best>& best)
 {
     std::string t = format(
-        "Shifted-Normalized(P, T) masks, %s (stop: %s), mean PSNR over %d mask seed(s) ± their standard "
+        "Shifted-Normalized(P, T) masks, %s%s (stop: %s), mean PSNR over %d mask seed(s) ± their standard "
         "deviation; scene %s %dx%d moving %g px per frame (%g·T px per exposure); round(%d / T) "
         "measurements per T; %s; iterations: the solver's, averaged over the measurements.\n\n",
-        o.solver.c_str(), stop.c_str(), o.seeds, o.scene.c_str(), o.size, o.size, o.speed, o.speed, o.frames,
+        o.solver.c_str(), o.params.empty() ? "" : (" with " + o.params).c_str(), stop.c_str(), o.seeds,
+        o.scene.c_str(), o.size, o.size, o.speed, o.speed, o.frames,
         sensorText(o.light).c_str());
     t += "| T | P | P/T | measurements | mean PSNR (dB) | iterations | ms per measurement |\n"
          "| ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n";
@@ -269,8 +271,9 @@ Mat plotSweep(const Options& o, const std::vector<SweepPoint>& points, const std
     }
 
     putTextCentered(img,
-                    format("best open count of Shifted-Normalized(P, T): %s on %s %dx%d, %g px/frame",
-                           o.solver.c_str(), o.scene.c_str(), o.size, o.size, o.speed),
+                    format("best open count of Shifted-Normalized(P, T): %s%s on %s %dx%d, %g px/frame",
+                           o.solver.c_str(), o.params.empty() ? "" : (" (" + o.params + ")").c_str(),
+                           o.scene.c_str(), o.size, o.size, o.speed),
                     Point(width / 2, 28), 0.65, kInk, 2);
     putTextCentered(img, "P / T (fraction of the exposure each pixel is open)",
                     Point(area.x + area.width / 2, height - 25), 0.55, kInk);

@@ -18,6 +18,14 @@ if(GST_CHECK_FOUND)
     set_tests_properties(gst.cactidec.${case} PROPERTIES LABELS gst TIMEOUT 120
                          ENVIRONMENT "${gst_env};GST_REGISTRY_1_0=${CMAKE_CURRENT_BINARY_DIR}/registry-${case}.bin")
   endforeach()
+  add_executable(test_gst_cactienc test_cactienc.cpp)
+  target_link_libraries(test_gst_cactienc PRIVATE PkgConfig::GST PkgConfig::GST_CHECK opencv_cacti)
+  add_dependencies(test_gst_cactienc gstcacti)
+  foreach(case timestamps matches-sense effects description-size round-trip)
+    add_test(NAME gst.cactienc.${case} COMMAND test_gst_cactienc ${case})
+    set_tests_properties(gst.cactienc.${case} PROPERTIES LABELS gst TIMEOUT 120
+                         ENVIRONMENT "${gst_env};GST_REGISTRY_1_0=${CMAKE_CURRENT_BINARY_DIR}/registry-enc-${case}.bin")
+  endforeach()
   # Whole pipelines need the system's plugins too (videotestsrc, fakesink).
   foreach(case unsupported-format live)
     set_property(TEST gst.cactidec.${case} APPEND PROPERTY ENVIRONMENT "GST_PLUGIN_SYSTEM_PATH_1_0=${GST_PLUGINS_DIR}")
@@ -32,7 +40,7 @@ if(CACTI_SANITIZE)
 else()
   set(gst_sanitized 0)
 endif()
-foreach(case inspect launch)
+foreach(case inspect launch round-trip)
   add_test(NAME gst.smoke.${case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/smoke.sh ${case} ${gst_sanitized})
   set_tests_properties(gst.smoke.${case} PROPERTIES LABELS gst SKIP_RETURN_CODE 77 TIMEOUT 120

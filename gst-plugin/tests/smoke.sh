@@ -17,10 +17,15 @@ case "$case" in
     inspect)
         out=$(gst-inspect-1.0 cacti)
         echo "$out"
-        grep -q cactidec <<<"$out"
+        grep -q cactidec <<<"$out" && grep -q cactienc <<<"$out" || { echo "cacti lacks an element"; exit 1; }
         props=$(gst-inspect-1.0 cactidec)
-        for p in location frames-per-exposure solver iterations pnp-nlm; do
+        for p in location frames-per-exposure solver iterations lambda parameters time-budget n-threads \
+                 input-bit-depth post-messages stats-interval pnp-nlm; do
             grep -q -- "$p" <<<"$props" || { echo "gst-inspect-1.0 cactidec lacks $p"; exit 1; }
+        done
+        props=$(gst-inspect-1.0 cactienc)
+        for p in location description frames-per-exposure effects seed; do
+            grep -q -- "$p" <<<"$props" || { echo "gst-inspect-1.0 cactienc lacks $p"; exit 1; }
         done
         ;;
     launch)
@@ -32,6 +37,21 @@ case "$case" in
         echo "$out" | tail -20
         n=$(grep -c "fakesink0: last-message = chain" <<<"$out" || true)
         [ "$n" -eq 30 ] || { echo "expected 30 buffers at fakesink, got $n"; exit 1; }
+        if grep -q "imperfect" <<<"$out"; then echo "imperfect timestamps or offsets"; exit 1; fi
+        ;;
+    round-trip)
+        # The README's line, headless: 300 frames at 300/s, coded into 30 and decoded into 300.
+        out=$(gst-launch-1.0 -m -v videotestsrc pattern=ball num-buffers=300 \
+            ! video/x-raw,format=GRAY8,width=160,height=120,framerate=300/1 \
+            ! cactienc frames-per-exposure=10 ! identity name=coded silent=false \
+            ! cactidec frames-per-exposure=10 ! video/x-raw,framerate=300/1 \
+            ! identity check-imperfect-timestamp=true check-imperfect-offset=true \
+            ! fakesink silent=false 2>&1)
+        echo "$out" | tail -5
+        n=$(grep -c "coded: last-message = chain" <<<"$out" || true)
+        [ "$n" -eq 30 ] || { echo "expected 30 coded frames, got $n"; exit 1; }
+        n=$(grep -c "fakesink0: last-message = chain" <<<"$out" || true)
+        [ "$n" -eq 300 ] || { echo "expected 300 frames at fakesink, got $n"; exit 1; }
         if grep -q "imperfect" <<<"$out"; then echo "imperfect timestamps or offsets"; exit 1; fi
         ;;
     *) echo "unknown case $case"; exit 2 ;;
