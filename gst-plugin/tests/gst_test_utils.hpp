@@ -9,6 +9,7 @@
 
 #include <cstdio>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <gst/gst.h>
@@ -39,6 +40,38 @@ inline std::string error_text(GstBus* bus)
     g_free(dbg);
     gst_message_unref(m);
     return text;
+}
+
+/* Takes @p element, tries to start it (NULL to PAUSED) and returns the error it fails with, or
+   "started" when it does not fail. */
+inline std::string start_error(GstElement* element)
+{
+    GstBus* bus = gst_bus_new();
+    gst_element_set_bus(element, bus);
+    const bool failed = gst_element_set_state(element, GST_STATE_PAUSED) == GST_STATE_CHANGE_FAILURE;
+    const std::string text = failed ? error_text(bus) : "started";
+    gst_element_set_state(element, GST_STATE_NULL);
+    gst_element_set_bus(element, NULL);
+    gst_object_unref(bus);
+    gst_object_unref(element);
+    return text;
+}
+
+typedef int (*TestCase)();
+
+//! A test program's main(): runs the case that argv[1] names; 2 for an unknown one.
+inline int run_case(int argc, char** argv, const std::vector<std::pair<std::string, TestCase>>& cases)
+{
+    gst_init(&argc, &argv);
+    const std::string which = argc > 1 ? argv[1] : "";
+    int rc = 2;
+    for (const auto& c : cases)
+        if (c.first == which)
+            rc = c.second();
+    if (rc == 2)
+        std::fprintf(stderr, "unknown case '%s'\n", which.c_str());
+    gst_deinit();
+    return rc;
 }
 
 //! A gray buffer holding @p image (CV_8U or CV_16U, packed rows of even width).

@@ -206,16 +206,9 @@ static int missing_mask()
     GstElement* e = gst_element_factory_make("cactidec", NULL);
     CHECK(e != NULL);
     g_object_set(e, "location", "/nonexistent/mask.yml", NULL);
-    GstBus* bus = gst_bus_new();
-    gst_element_set_bus(e, bus);
-    CHECK(gst_element_set_state(e, GST_STATE_PAUSED) == GST_STATE_CHANGE_FAILURE);
-    const std::string text = error_text(bus);
+    const std::string text = start_error(e);
     CHECK(text.find("/nonexistent/mask.yml") != std::string::npos);
     CHECK(text.find("does not exist") != std::string::npos);
-    gst_element_set_state(e, GST_STATE_NULL);
-    gst_element_set_bus(e, NULL);
-    gst_object_unref(bus);
-    gst_object_unref(e);
     return 0;
 }
 
@@ -434,16 +427,9 @@ static int corrupt_file()
     for (const gchar* file : {path, empty}) {
         GstElement* e = gst_element_factory_make("cactidec", NULL);
         g_object_set(e, "location", file, NULL);
-        GstBus* bus = gst_bus_new();
-        gst_element_set_bus(e, bus);
-        CHECK(gst_element_set_state(e, GST_STATE_PAUSED) == GST_STATE_CHANGE_FAILURE);
-        const std::string text = error_text(bus);
+        const std::string text = start_error(e);
         CHECK(text.find("Cannot read the mask file") != std::string::npos);
         CHECK(text.find(file) != std::string::npos);
-        gst_element_set_state(e, GST_STATE_NULL);
-        gst_element_set_bus(e, NULL);
-        gst_object_unref(bus);
-        gst_object_unref(e);
     }
     g_remove(path);
     g_remove(empty);
@@ -532,15 +518,7 @@ static int properties_playing()
 
     GstElement* e = gst_element_factory_make("cactidec", NULL);
     g_object_set(e, "solver", 4 /* omp */, "lambda", 0.5, NULL);
-    bus = gst_bus_new();
-    gst_element_set_bus(e, bus);
-    CHECK(gst_element_set_state(e, GST_STATE_PAUSED) == GST_STATE_CHANGE_FAILURE);
-    text = error_text(bus);
-    CHECK(text.find("lambda does not apply to omp") != std::string::npos);
-    gst_element_set_state(e, GST_STATE_NULL);
-    gst_element_set_bus(e, NULL);
-    gst_object_unref(bus);
-    gst_object_unref(e);
+    CHECK(start_error(e).find("lambda does not apply to omp") != std::string::npos);
     return 0;
 }
 
@@ -667,43 +645,21 @@ static int live()
 
 int main(int argc, char** argv)
 {
-    gst_init(&argc, &argv);
-    const std::string which = argc > 1 ? argv[1] : "";
-    int rc = 2;
-    if (which == "caps-downstream")
-        rc = caps_downstream();
-    else if (which == "caps-upstream")
-        rc = caps_upstream();
-    else if (which == "timestamps")
-        rc = timestamps();
-    else if (which == "values")
-        rc = values();
-    else if (which == "calibration")
-        rc = calibration();
-    else if (which == "missing-mask")
-        rc = missing_mask();
-    else if (which == "size-mismatch")
-        rc = size_mismatch();
-    else if (which == "latency")
-        rc = latency();
-    else if (which == "qos")
-        rc = qos();
-    else if (which == "eos-flush")
-        rc = eos_flush();
-    else if (which == "caps-change")
-        rc = caps_change();
-    else if (which == "corrupt-file")
-        rc = corrupt_file();
-    else if (which == "unsupported-format")
-        rc = unsupported_format();
-    else if (which == "properties-playing")
-        rc = properties_playing();
-    else if (which == "metadata")
-        rc = metadata();
-    else if (which == "live")
-        rc = live();
-    else
-        std::fprintf(stderr, "unknown case '%s'\n", which.c_str());
-    gst_deinit();
-    return rc;
+    return run_case(argc, argv,
+                    {{"caps-downstream", caps_downstream},
+                     {"caps-upstream", caps_upstream},
+                     {"timestamps", timestamps},
+                     {"values", values},
+                     {"calibration", calibration},
+                     {"missing-mask", missing_mask},
+                     {"size-mismatch", size_mismatch},
+                     {"latency", latency},
+                     {"qos", qos},
+                     {"eos-flush", eos_flush},
+                     {"caps-change", caps_change},
+                     {"corrupt-file", corrupt_file},
+                     {"unsupported-format", unsupported_format},
+                     {"properties-playing", properties_playing},
+                     {"metadata", metadata},
+                     {"live", live}});
 }

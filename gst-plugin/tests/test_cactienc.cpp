@@ -178,14 +178,7 @@ static int effects()
     for (const auto& c : bad) {
         GstElement* e = gst_element_factory_make("cactienc", NULL);
         g_object_set(e, "effects", c.effects, "location", c.location ? path : NULL, NULL);
-        GstBus* bus = gst_bus_new();
-        gst_element_set_bus(e, bus);
-        CHECK(gst_element_set_state(e, GST_STATE_PAUSED) == GST_STATE_CHANGE_FAILURE);
-        CHECK(error_text(bus).find(c.needle) != std::string::npos);
-        gst_element_set_state(e, GST_STATE_NULL);
-        gst_element_set_bus(e, NULL);
-        gst_object_unref(bus);
-        gst_object_unref(e);
+        CHECK(start_error(e).find(c.needle) != std::string::npos);
     }
     g_remove(path);
     g_free(path);
@@ -272,21 +265,10 @@ static int round_trip()
 
 int main(int argc, char** argv)
 {
-    gst_init(&argc, &argv);
-    const std::string which = argc > 1 ? argv[1] : "";
-    int rc = 2;
-    if (which == "timestamps")
-        rc = timestamps();
-    else if (which == "matches-sense")
-        rc = matches_sense();
-    else if (which == "effects")
-        rc = effects();
-    else if (which == "description-size")
-        rc = description_size();
-    else if (which == "round-trip")
-        rc = round_trip();
-    else
-        std::fprintf(stderr, "unknown case '%s'\n", which.c_str());
-    gst_deinit();
-    return rc;
+    return run_case(argc, argv,
+                    {{"timestamps", timestamps},
+                     {"matches-sense", matches_sense},
+                     {"effects", effects},
+                     {"description-size", description_size},
+                     {"round-trip", round_trip}});
 }
