@@ -446,6 +446,8 @@ static std::string run_pipeline(const char* launch, int seconds, GstElement** ke
     if (!pipeline || err) {
         std::string text = err ? err->message : "parse failed";
         g_clear_error(&err);
+        if (pipeline)
+            gst_object_unref(pipeline);
         return "parse: " + text;
     }
     GstBus* bus = gst_element_get_bus(pipeline);
