@@ -30,12 +30,15 @@ if(GST_CHECK_FOUND)
   foreach(case unsupported-format live)
     set_property(TEST gst.cactidec.${case} APPEND PROPERTY ENVIRONMENT "GST_PLUGIN_SYSTEM_PATH_1_0=${GST_PLUGINS_DIR}")
   endforeach()
-  # Under the sanitizers the live pipeline ends with one 16 KB g_malloc that LeakSanitizer calls
-  # leaked, with no frame beyond GLib (the system's plugins and GLib are not instrumented) to say
-  # whose it is; not yet found. Leak checking is off for this one test only: memory errors are still
-  # checked, and every other gst test keeps leak checking.
+  # Under the sanitizers, the first in-process scan of the system's plugins into a fresh registry
+  # (GST_REGISTRY_FORK=no) leaves one 16 KB g_malloc that LeakSanitizer calls leaked; a second run
+  # on the same registry reports nothing (checked with unsupported-format). Leak checking is off
+  # for these two tests only: memory errors are still checked, and every other gst test, which
+  # scans only this plugin, keeps leak checking.
   if(CACTI_SANITIZE)
-    set_property(TEST gst.cactidec.live APPEND PROPERTY ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+    foreach(case unsupported-format live)
+      set_property(TEST gst.cactidec.${case} APPEND PROPERTY ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+    endforeach()
   endif()
 else()
   message(STATUS "gst-plugin: gstreamer-check-1.0 not found, the GstHarness tests are not built")
