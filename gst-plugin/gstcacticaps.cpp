@@ -84,3 +84,20 @@ GstCaps* gst_cacti_scale_caps(GstCaps* caps, GstCaps* filter, gint frames, gbool
     }
     return result;
 }
+
+static bool is_gray16(const GstVideoInfo* info)
+{
+    return GST_VIDEO_INFO_FORMAT(info) == GST_VIDEO_FORMAT_GRAY16_LE;
+}
+
+cv::Mat gst_cacti_frame_mat(GstVideoFrame* frame)
+{
+    return cv::Mat(GST_VIDEO_FRAME_HEIGHT(frame), GST_VIDEO_FRAME_WIDTH(frame),
+                   is_gray16(&frame->info) ? CV_16UC1 : CV_8UC1, GST_VIDEO_FRAME_PLANE_DATA(frame, 0),
+                   GST_VIDEO_FRAME_PLANE_STRIDE(frame, 0));
+}
+
+double gst_cacti_format_full_scale(const GstVideoInfo* info)
+{
+    return is_gray16(info) ? 65535.0 : 255.0;
+}

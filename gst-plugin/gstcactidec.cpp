@@ -349,16 +349,13 @@ static gboolean reconstruct(GstCactiDec* self, GstBuffer* in)
         GST_ELEMENT_ERROR(self, STREAM, FAILED, ("Cannot map the coded buffer."), (NULL));
         return FALSE;
     }
-    const bool in16 = GST_VIDEO_INFO_FORMAT(&self->in_info) == GST_VIDEO_FORMAT_GRAY16_LE;
     GST_OBJECT_LOCK(self);
     const gint depth = self->input_bit_depth;
     GST_OBJECT_UNLOCK(self);
-    const double in_full = depth > 0 ? (double)((1u << depth) - 1) : (in16 ? 65535.0 : 255.0);
-    const cv::Mat raw(GST_VIDEO_FRAME_HEIGHT(&frame), GST_VIDEO_FRAME_WIDTH(&frame), in16 ? CV_16UC1 : CV_8UC1,
-                      GST_VIDEO_FRAME_PLANE_DATA(&frame, 0), GST_VIDEO_FRAME_PLANE_STRIDE(&frame, 0));
+    const double in_full = depth > 0 ? (double)((1u << depth) - 1) : gst_cacti_format_full_scale(&self->in_info);
     // In units of a sub-frame's full scale, so the frames come out in 0..1.
     cv::Mat coded;
-    raw.convertTo(coded, CV_32F, self->coded_scale / in_full);
+    gst_cacti_frame_mat(&frame).convertTo(coded, CV_32F, self->coded_scale / in_full);
     gst_video_frame_unmap(&frame);
 
     std::vector<cv::Mat> frames;
@@ -373,8 +370,7 @@ static gboolean reconstruct(GstCactiDec* self, GstBuffer* in)
     }
     const GstClockTime took = (GstClockTime)(g_get_monotonic_time() - began) * GST_USECOND;
 
-    const bool out16 = GST_VIDEO_INFO_FORMAT(&self->out_info) == GST_VIDEO_FORMAT_GRAY16_LE;
-    const double out_peak = out16 ? 65535.0 : 255.0;
+    const double out_peak = gst_cacti_format_full_scale(&self->out_info);
     const GstClockTime pts = GST_BUFFER_PTS(in), duration = GST_BUFFER_DURATION(in);
     const guint64 offset = GST_BUFFER_OFFSET(in);
     const gboolean discont = self->discont || GST_BUFFER_FLAG_IS_SET(in, GST_BUFFER_FLAG_DISCONT);
@@ -387,8 +383,7 @@ static gboolean reconstruct(GstCactiDec* self, GstBuffer* in)
             GST_ELEMENT_ERROR(self, STREAM, FAILED, ("Cannot map an output buffer."), (NULL));
             return FALSE;
         }
-        cv::Mat dst(GST_VIDEO_FRAME_HEIGHT(&of), GST_VIDEO_FRAME_WIDTH(&of), out16 ? CV_16UC1 : CV_8UC1,
-                    GST_VIDEO_FRAME_PLANE_DATA(&of, 0), GST_VIDEO_FRAME_PLANE_STRIDE(&of, 0));
+        cv::Mat dst = gst_cacti_frame_mat(&of);
         // convertTo rounds and saturates.
         frames[k].convertTo(dst, dst.type(), out_peak);
         gst_video_frame_unmap(&of);

@@ -79,7 +79,6 @@ struct _GstCactiEnc
     cv::cacti::Simulation* simulation;        // the one in use, for the negotiated size; NULL: no effects
     cv::cacti::Mask* mask;                    // the designed mask, for the negotiated size
     double coded_scale;                       // gst_cacti_coded_full_scale(*mask)
-    gint t;                                   // T
     GstVideoInfo in_info;
     GstVideoInfo out_info;
     std::vector<cv::Mat>* group;              // the sub-frames of the exposure so far, CV_32F in 0..frame_peak()
@@ -280,7 +279,6 @@ static gboolean gst_cacti_enc_set_caps(GstBaseTransform* trans, GstCaps* incaps,
     self->simulation = sim;
     delete self->mask;
     self->mask = new cv::cacti::Mask(mask);
-    self->t = mask.frames();
     self->coded_scale = gst_cacti_coded_full_scale(mask);
     reset_group(self);
     return TRUE;
@@ -305,7 +303,6 @@ static gboolean code_group(GstCactiEnc* self)
         GST_ELEMENT_ERROR(self, LIBRARY, FAILED, ("Coding the exposure failed."), ("%s", e.err.c_str()));
         return FALSE;
     }
-    const bool out16 = GST_VIDEO_INFO_FORMAT(&self->out_info) == GST_VIDEO_FORMAT_GRAY16_LE;
     GstBuffer* out = gst_buffer_new_allocate(NULL, GST_VIDEO_INFO_SIZE(&self->out_info), NULL);
     GstVideoFrame of;
     if (!gst_video_frame_map(&of, &self->out_info, out, GST_MAP_WRITE)) {
@@ -313,17 +310,17 @@ static gboolean code_group(GstCactiEnc* self)
         GST_ELEMENT_ERROR(self, STREAM, FAILED, ("Cannot map the coded buffer."), (NULL));
         return FALSE;
     }
-    cv::Mat dst(GST_VIDEO_FRAME_HEIGHT(&of), GST_VIDEO_FRAME_WIDTH(&of), out16 ? CV_16UC1 : CV_8UC1,
-                GST_VIDEO_FRAME_PLANE_DATA(&of, 0), GST_VIDEO_FRAME_PLANE_STRIDE(&of, 0));
+    cv::Mat dst = gst_cacti_frame_mat(&of);
     // convertTo rounds and saturates.
-    coded.convertTo(dst, dst.type(), (out16 ? 65535.0 : 255.0) / (self->coded_scale * frame_peak(self)));
+    coded.convertTo(dst, dst.type(),
+                    gst_cacti_format_full_scale(&self->out_info) / (self->coded_scale * frame_peak(self)));
     gst_video_frame_unmap(&of);
     GST_BUFFER_PTS(out) = self->group_pts;
     GST_BUFFER_DTS(out) = GST_CLOCK_TIME_NONE;
     GST_BUFFER_DURATION(out) = GST_CLOCK_TIME_IS_VALID(self->group_pts) && GST_CLOCK_TIME_IS_VALID(self->group_end)
                                    ? self->group_end - self->group_pts
                                    : GST_CLOCK_TIME_NONE;
-    const guint64 offset = self->group_offset != GST_BUFFER_OFFSET_NONE ? self->group_offset / self->t : self->exposures;
+    const guint64 offset = self->group_offset != GST_BUFFER_OFFSET_NONE ? self->group_offset / self->mask->frames() : self->exposures;
     GST_BUFFER_OFFSET(out) = offset;
     GST_BUFFER_OFFSET_END(out) = offset + 1;
     if (self->group_discont)
@@ -356,11 +353,8 @@ static GstFlowReturn gst_cacti_enc_submit_input_buffer(GstBaseTransform* trans, 
         GST_ELEMENT_ERROR(self, STREAM, FAILED, ("Cannot map a frame."), (NULL));
         return GST_FLOW_ERROR;
     }
-    const bool in16 = GST_VIDEO_INFO_FORMAT(&self->in_info) == GST_VIDEO_FORMAT_GRAY16_LE;
-    const cv::Mat raw(GST_VIDEO_FRAME_HEIGHT(&frame), GST_VIDEO_FRAME_WIDTH(&frame), in16 ? CV_16UC1 : CV_8UC1,
-                      GST_VIDEO_FRAME_PLANE_DATA(&frame, 0), GST_VIDEO_FRAME_PLANE_STRIDE(&frame, 0));
     cv::Mat x;
-    raw.convertTo(x, CV_32F, frame_peak(self) / (in16 ? 65535.0 : 255.0));
+    gst_cacti_frame_mat(&frame).convertTo(x, CV_32F, frame_peak(self) / gst_cacti_format_full_scale(&self->in_info));
     gst_video_frame_unmap(&frame);
     if (self->group->empty()) {
         self->group_pts = GST_BUFFER_PTS(in);
@@ -371,7 +365,7 @@ static GstFlowReturn gst_cacti_enc_submit_input_buffer(GstBaseTransform* trans, 
                           : GST_CLOCK_TIME_NONE;
     self->group->push_back(x);
     gst_buffer_unref(in);
-    if ((int)self->group->size() == self->t && !code_group(self))
+    if ((int)self->group->size() == self->mask->frames() && !code_group(self))
         return GST_FLOW_ERROR;
     return GST_FLOW_OK;
 }
@@ -534,7 +528,6 @@ static void gst_cacti_enc_init(GstCactiEnc* self)
     self->simulation = NULL;
     self->mask = NULL;
     self->coded_scale = 1.0;
-    self->t = DEFAULT_FRAMES;
     self->group = new std::vector<cv::Mat>();
     self->group_pts = self->group_end = GST_CLOCK_TIME_NONE;
     self->group_offset = GST_BUFFER_OFFSET_NONE;

@@ -350,8 +350,8 @@ int main(int argc, char** argv)
         const Options o = readOptions(parser);
         makeDirectory(o.out);
         Ptr<cacti::Solver> solver = cacti::Solver::create(o.solver);
-        if (parser.has("params"))
-            applySolverParams(*solver, parser.get<String>("params"));
+        if (!o.params.empty())
+            applySolverParams(*solver, o.params);
         setStudyStop(parser, *solver);
         std::printf("threads: %d; %s (stop: %s); %s %dx%d at %g px per frame; "
                     "%d seed(s); %s\n",

@@ -42,6 +42,16 @@ inline std::string error_text(GstBus* bus)
     return text;
 }
 
+//! The framerate of the first structure of @p caps as "n/d"; "" when there is none.
+inline std::string framerate_of(const GstCaps* caps)
+{
+    gint n = 0, d = 0;
+    if (!caps || gst_caps_is_empty(caps) ||
+        !gst_structure_get_fraction(gst_caps_get_structure(caps, 0), "framerate", &n, &d))
+        return "";
+    return std::to_string(n) + "/" + std::to_string(d);
+}
+
 /* Takes @p element, tries to start it (NULL to PAUSED) and returns the error it fails with, or
    "started" when it does not fail. */
 inline std::string start_error(GstElement* element)

@@ -46,11 +46,8 @@ static int caps_downstream()
     gst_buffer_unref(out);
     GstCaps* caps = gst_pad_get_current_caps(h->sinkpad);
     CHECK(caps != NULL);
-    GstStructure* s = gst_caps_get_structure(caps, 0);
-    gint n = 0, d = 0;
-    CHECK(gst_structure_get_fraction(s, "framerate", &n, &d));
-    CHECK(n == 300 && d == 1);
-    CHECK(g_str_equal(gst_structure_get_string(s, "format"), "GRAY8"));
+    CHECK(framerate_of(caps) == "300/1");
+    CHECK(g_str_equal(gst_structure_get_string(gst_caps_get_structure(caps, 0), "format"), "GRAY8"));
     gst_caps_unref(caps);
     gst_harness_teardown(h);
     return 0;
@@ -97,9 +94,7 @@ static int caps_upstream()
     GstCaps* peer = gst_pad_peer_query_caps(h->srcpad, NULL);
     CHECK(peer != NULL && !gst_caps_is_empty(peer));
     peer = gst_caps_fixate(peer);
-    gint n = 0, d = 0;
-    CHECK(gst_structure_get_fraction(gst_caps_get_structure(peer, 0), "framerate", &n, &d));
-    CHECK(n == 30 && d == 1);
+    CHECK(framerate_of(peer) == "30/1");
     gst_caps_unref(peer);
     gst_object_unref(sink);
     gst_object_unref(src);
@@ -133,9 +128,7 @@ static int timestamps()
         CHECK(expected == p + D);
     }
     GstCaps* caps = gst_pad_get_current_caps(h->sinkpad);
-    gint n = 0, d = 0;
-    CHECK(gst_structure_get_fraction(gst_caps_get_structure(caps, 0), "framerate", &n, &d));
-    CHECK(n == 210 && d == 1);
+    CHECK(framerate_of(caps) == "210/1");
     gst_caps_unref(caps);
     gst_harness_teardown(h);
     return 0;
@@ -190,9 +183,7 @@ static int calibration()
     CHECK(gst_harness_push(h, coded_buffer(32 * 24, 0, GST_SECOND / 30, 0)) == GST_FLOW_OK);
     CHECK(gst_harness_buffers_in_queue(h) == 4u);
     GstCaps* caps = gst_pad_get_current_caps(h->sinkpad);
-    gint n = 0, d = 0;
-    CHECK(gst_structure_get_fraction(gst_caps_get_structure(caps, 0), "framerate", &n, &d));
-    CHECK(n == 120 && d == 1);
+    CHECK(framerate_of(caps) == "120/1");
     gst_caps_unref(caps);
     gst_harness_teardown(h);
     g_remove(path);

@@ -67,9 +67,7 @@ static int timestamps()
     CHECK(gst_harness_push_event(h, gst_event_new_eos()));
     CHECK(gst_harness_buffers_in_queue(h) == 0u);
     GstCaps* caps = gst_pad_get_current_caps(h->sinkpad);
-    gint num = 0, den = 0;
-    CHECK(gst_structure_get_fraction(gst_caps_get_structure(caps, 0), "framerate", &num, &den));
-    CHECK(num == 60 && den == 1);
+    CHECK(framerate_of(caps) == "60/1");
     gst_caps_unref(caps);
     gst_harness_teardown(h);
 
@@ -80,8 +78,7 @@ static int timestamps()
     gst_object_unref(e);
     gst_harness_set_sink_caps_str(h, caps_text("GRAY16_LE", size, 30).c_str());
     GstCaps* peer = gst_caps_fixate(gst_pad_peer_query_caps(h->srcpad, NULL));
-    CHECK(gst_structure_get_fraction(gst_caps_get_structure(peer, 0), "framerate", &num, &den));
-    CHECK(num == 300 && den == 1);
+    CHECK(framerate_of(peer) == "300/1");
     gst_caps_unref(peer);
     gst_harness_teardown(h);
     return 0;
