@@ -601,15 +601,9 @@ int main(int argc, char** argv)
         "                  [--time-budgets 0.01,0.05] [--repeats 3] [--threads N] [--out DIR]\n"
         "Solvers: " +
         solverList());
-    if (parser.has("help")) {
-        parser.printMessage();
-        return 0;
-    }
-    int failures = 0;
-    try {
-        const int threads = option<int>(parser, "threads");
-        if (threads >= 0)
-            setNumThreads(threads);
+    return runSample("cacti_benchmark", parser, [&]() -> int {
+        int failures = 0;
+        applyThreadsOption(parser);
         const Options o = readOptions(parser);
         if (!parser.check()) {
             parser.printErrors();
@@ -665,16 +659,10 @@ int main(int argc, char** argv)
         std::printf("wrote %s/results.csv, %s/results.md, %s/trajectories.csv and %s/psnr_vs_time.png\n",
                     o.out.c_str(), o.out.c_str(), o.out.c_str(), o.out.c_str());
         std::fflush(stdout);
-    } catch (const cv::Exception& e) {
-        std::fprintf(stderr, "cacti_benchmark: error: %s\n", e.err.c_str());
-        return 1;
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "cacti_benchmark: error: %s\n", e.what());
-        return 1;
-    }
-    if (failures > 0) {
-        std::fprintf(stderr, "cacti_benchmark: %d solver run(s) failed; their rows are missing\n", failures);
-        return 1;
-    }
-    return 0;
+        if (failures > 0) {
+            std::fprintf(stderr, "cacti_benchmark: %d solver run(s) failed; their rows are missing\n", failures);
+            return 1;
+        }
+        return 0;
+    });
 }

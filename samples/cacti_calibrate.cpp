@@ -536,11 +536,7 @@ int main(int argc, char** argv)
         "DIR/difference.png. --demo writes a simulated misregistered capture and sequence with "
         "design.yml and truth.yml to DIR, calibrates it and prints true against fitted and the flagged dust. "
         "See doc/calibration.md.");
-    if (parser.has("help")) {
-        parser.printMessage();
-        return 0;
-    }
-    try {
+    return runSample("cacti_calibrate", parser, [&]() -> int {
         if (parser.has("print")) {
             const std::string path = parser.get<String>("print");
             printSummary(cacti::MaskCalibration::load(path));
@@ -584,8 +580,5 @@ int main(int argc, char** argv)
         const cacti::MaskCalibration c = calibrate(
             parser.get<String>("capture"), parser.get<String>("design"), parser.get<String>("out"), o);
         return reportUnusable(c);
-    } catch (const cv::Exception& e) {
-        std::fprintf(stderr, "cacti_calibrate: error: %s\n", e.err.c_str());
-        return 1;
-    }
+    });
 }

@@ -26,11 +26,7 @@ int main(int argc, char** argv)
     CommandLineParser& parser = *arguments;
     parser.about("cacti_demo: codes a built-in moving scene with a Shifted-Normalized mask, reconstructs it\n"
                  "with CLS, and writes the coded images, the frames and side-by-side strips.");
-    if (parser.has("help")) {
-        parser.printMessage();
-        return 0;
-    }
-    try {
+    return runSample("cacti_demo", parser, [&]() -> int {
         const int size = option<int>(parser, "size"), T = option<int>(parser, "T"),
                   P = option<int>(parser, "P");
         const int K = option<int>(parser, "measurements");
@@ -78,9 +74,6 @@ int main(int argc, char** argv)
                     outDir.c_str(), outDir.c_str(), outDir.c_str());
         printSummary(true, cacti::videoPSNR(scene.frames, estimates, scene.peak),
                      cacti::videoSSIM(scene.frames, estimates, scene.peak), 1e3 * median(seconds));
-    } catch (const cv::Exception& e) {
-        std::fprintf(stderr, "cacti_demo: error: %s\n", e.err.c_str());
-        return 1;
-    }
-    return 0;
+        return 0;
+    });
 }

@@ -404,12 +404,8 @@ int main(int argc, char** argv)
                  "one DIR/mask_NN.png per sub-frame and no SVG. The printed area is the sensor area plus "
                  "--margin cells on each side (plus T-1 columns for a shifted mask's travel), as "
                  "cacti_simulate prints it. See doc/printing_a_mask.md.");
-    if (parser.has("help")) {
-        parser.printMessage();
-        return 0;
-    }
     auto typed = [&](const char* key) { return typedOption(argc, argv, key); };
-    try {
+    return runSample("cacti_design_mask", parser, [&]() -> int {
         if (parser.has("verify"))
             return verify(parser.get<String>("verify"),
                           parser.has("ideal") ? parser.get<String>("ideal") : "");
@@ -523,9 +519,6 @@ int main(int argc, char** argv)
         for (const std::string& f : written)
             files += " " + f;
         std::printf("wrote:%s\n", files.c_str());
-    } catch (const cv::Exception& e) {
-        std::fprintf(stderr, "cacti_design_mask: error: %s\n", e.err.c_str());
-        return 1;
-    }
-    return 0;
+        return 0;
+    });
 }

@@ -338,14 +338,8 @@ int main(int argc, char** argv)
         "                   [--out DIR]\n"
         "Solvers: " +
         solverList());
-    if (parser.has("help")) {
-        parser.printMessage();
-        return 0;
-    }
-    try {
-        const int threads = option<int>(parser, "threads");
-        if (threads >= 0)
-            setNumThreads(threads);
+    return runSample("cacti_mask_study", parser, [&]() -> int {
+        applyThreadsOption(parser);
         const Options o = readOptions(parser);
         makeDirectory(o.out);
 
@@ -400,14 +394,6 @@ int main(int argc, char** argv)
         std::printf("wrote %s/mask_study.csv, %s/mask_study_runs.csv, %s/mask_study.md and %s/mask_study.png "
                     "(%.1f s)\n",
                     o.out.c_str(), o.out.c_str(), o.out.c_str(), o.out.c_str(), total.getTimeSec());
-    } catch (const cv::Exception& e) {
-        std::fflush(stdout);
-        std::fprintf(stderr, "cacti_mask_study: error: %s\n", e.err.c_str());
-        return 1;
-    } catch (const std::exception& e) {
-        std::fflush(stdout);
-        std::fprintf(stderr, "cacti_mask_study: error: %s\n", e.what());
-        return 1;
-    }
-    return 0;
+        return 0;
+    });
 }

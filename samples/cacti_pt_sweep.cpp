@@ -339,14 +339,8 @@ int main(int argc, char** argv)
         "                 [--frames 72] [--seeds 2] [--threads N] [--out DIR]\n"
         "Solvers: " +
         solverList());
-    if (parser.has("help")) {
-        parser.printMessage();
-        return 0;
-    }
-    try {
-        const int threads = option<int>(parser, "threads");
-        if (threads >= 0)
-            setNumThreads(threads);
+    return runSample("cacti_pt_sweep", parser, [&]() -> int {
+        applyThreadsOption(parser);
         const Options o = readOptions(parser);
         makeDirectory(o.out);
         Ptr<cacti::Solver> solver = cacti::Solver::create(o.solver);
@@ -403,14 +397,6 @@ int main(int argc, char** argv)
         std::printf(
             "wrote %s/pt_sweep.csv, %s/pt_sweep_runs.csv, %s/pt_sweep.md and %s/pt_sweep.png (%.1f s)\n",
             o.out.c_str(), o.out.c_str(), o.out.c_str(), o.out.c_str(), total.getTimeSec());
-    } catch (const cv::Exception& e) {
-        std::fflush(stdout);
-        std::fprintf(stderr, "cacti_pt_sweep: error: %s\n", e.err.c_str());
-        return 1;
-    } catch (const std::exception& e) {
-        std::fflush(stdout);
-        std::fprintf(stderr, "cacti_pt_sweep: error: %s\n", e.what());
-        return 1;
-    }
-    return 0;
+        return 0;
+    });
 }

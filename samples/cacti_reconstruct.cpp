@@ -134,11 +134,7 @@ int main(int argc, char** argv)
                  "  cacti_reconstruct --coded FILE --masks PATTERN -T N [options] [--out DIR]\n"
                  "Solvers: " +
                  solverList());
-    if (parser.has("help")) {
-        parser.printMessage();
-        return 0;
-    }
-    try {
+    return runSample("cacti_reconstruct", parser, [&]() -> int {
         const int threads = option<int>(parser, "threads");
         if (!parser.check()) {
             parser.printErrors();
@@ -194,9 +190,6 @@ int main(int argc, char** argv)
         const double meanSsim =
             scene.hasGroundTruth() ? cacti::videoSSIM(allTruth, allEstimates, scene.peak) : 0;
         printSummary(scene.hasGroundTruth(), meanPsnr, meanSsim, 1e3 * median(seconds));
-    } catch (const cv::Exception& e) {
-        std::fprintf(stderr, "cacti_reconstruct: error: %s\n", e.err.c_str());
-        return 1;
-    }
-    return 0;
+        return 0;
+    });
 }

@@ -76,16 +76,10 @@ int main(int argc, char** argv)
                  }() +
                  "\nThen: cacti_reconstruct --scene DIR (true masks) or add --mask DIR/ideal_mask.yml "
                  "(the design, as an uncalibrated camera would assume).");
-    if (parser.has("help")) {
-        parser.printMessage();
-        return 0;
-    }
-    try {
-        const int threads = option<int>(parser, "threads");
+    return runSample("cacti_simulate", parser, [&]() -> int {
+        applyThreadsOption(parser);
         const int repeat = option<int>(parser, "repeat");
         CV_Check(repeat, repeat >= 1, "--repeat must be at least 1");
-        if (threads >= 0)
-            setNumThreads(threads);
         const bool quick = !parser.has("description");
         if (!quick)
             for (const char* k : {"scene", "size", "measurements", "T", "frames", "P", "open", "design", "motion",
@@ -158,9 +152,6 @@ int main(int argc, char** argv)
         std::printf("wrote the scene folder %s/ (scene.yml, orig_*, mask_* as seen, meas_*), ideal_mask.yml, "
                     "description.yml and preview_NN.png\n",
                     outDir.c_str());
-    } catch (const cv::Exception& e) {
-        std::fprintf(stderr, "cacti_simulate: error: %s\n", e.err.c_str());
-        return 1;
-    }
-    return 0;
+        return 0;
+    });
 }

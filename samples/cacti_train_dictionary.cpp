@@ -85,11 +85,7 @@ int main(int argc, char** argv)
                  "from rendered moving card scenes, and optionally a scene folder or image files.\n"
                  "  cacti_train_dictionary [-T 8] [--patch 7] [--atoms K] [--out dictionary.yml]\n"
                  "Use it with OMPSolver::Params::dictionary = cv::cacti::PatchDictionary::load(file).");
-    if (parser.has("help")) {
-        parser.printMessage();
-        return 0;
-    }
-    try {
+    return runSample("cacti_train_dictionary", parser, [&]() -> int {
         const int T = option<int>(parser, "T"), patch = option<int>(parser, "patch");
         const int sparsity = option<int>(parser, "sparsity");
         int atoms = option<int>(parser, "atoms");
@@ -164,9 +160,6 @@ int main(int argc, char** argv)
         dictionary.save(parser.has("text") ? out : out + "?base64");
         std::printf("wrote %s (%s) in %.1f s\n", out.c_str(), dictionary.describe().c_str(),
                     timer.getTimeSec());
-    } catch (const cv::Exception& e) {
-        std::fprintf(stderr, "cacti_train_dictionary: error: %s\n", e.err.c_str());
-        return 1;
-    }
-    return 0;
+        return 0;
+    });
 }

@@ -109,6 +109,35 @@ inline void applySolverParams(cv::cacti::Solver& solver, const std::string& spec
     cv::cacti::setSolverParameters(solver, spec);
 }
 
+/* What every sample's main() does around its own work: --help prints the usage and returns 0; a
+   cv::Exception or another std::exception from @p body is printed as "NAME: error: MESSAGE" on
+   stderr, after what was already printed, and returns 1. Otherwise it returns what @p body returns. */
+template <typename Body> int runSample(const char* name, cv::CommandLineParser& parser, Body body)
+{
+    if (parser.has("help")) {
+        parser.printMessage();
+        return 0;
+    }
+    try {
+        return body();
+    } catch (const cv::Exception& e) {
+        std::fflush(stdout);
+        std::fprintf(stderr, "%s: error: %s\n", name, e.err.c_str());
+    } catch (const std::exception& e) {
+        std::fflush(stdout);
+        std::fprintf(stderr, "%s: error: %s\n", name, e.what());
+    }
+    return 1;
+}
+
+//! --threads N: cv::setNumThreads(N), unless N is -1 (OpenCV's default).
+inline void applyThreadsOption(const cv::CommandLineParser& parser)
+{
+    const int threads = option<int>(parser, "threads");
+    if (threads >= 0)
+        cv::setNumThreads(threads);
+}
+
 //! The names Solver::create knows, separated by spaces, for --help.
 inline std::string solverList()
 {
