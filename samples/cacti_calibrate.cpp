@@ -9,7 +9,7 @@
 
 #include <cmath>
 
-#include "sample_utils.hpp"
+#include "mask_design_file.hpp"
 
 using namespace cv;
 using namespace cacti_samples;
@@ -49,42 +49,24 @@ static const char* const keys =
 
 namespace {
 
-// What calibration needs of cacti_design_mask's design.yml.
-struct Design
+// What calibration needs of a design.yml: its parameters and the printed mask, checked to be one
+// that can be calibrated.
+struct PrintedDesign
 {
+    Design params;
     cacti::Mask mask;
-    Size sensor;
-    int T = 0, spacing = 0, arm = 0;
-    double pitchUm = 0;
-    Point origin;
 };
 
-Design readDesign(const std::string& path)
+PrintedDesign readPrintedDesign(const std::string& path)
 {
-    Design d;
-    d.mask = cacti::Mask::load(path);
-    FileStorage fs(path, FileStorage::READ);
-    const FileNode n = fs["cacti_mask_design"];
-    if (n.empty() || !n.isMap())
-        CV_Error_(Error::StsParseError,
-                  ("'%s' has no cacti_mask_design map (write it with cacti_design_mask)", path.c_str()));
-    for (const char* key : {"sensor_width", "sensor_height", "frames", "fiducial_spacing", "fiducial_arm",
-                            "pitch_um", "origin"})
-        if (n[key].empty())
-            CV_Error_(Error::StsParseError, ("'%s': cacti_mask_design lacks '%s'", path.c_str(), key));
-    d.sensor = Size((int)n["sensor_width"], (int)n["sensor_height"]);
-    d.T = (int)n["frames"];
-    d.spacing = (int)n["fiducial_spacing"];
-    d.arm = (int)n["fiducial_arm"];
-    d.pitchUm = (double)n["pitch_um"];
-    n["origin"] >> d.origin;
-    if (d.spacing <= 0)
+    const PrintedDesign d{readDesign(path), cacti::Mask::load(path)};
+    if (d.params.spacing <= 0)
         CV_Error_(Error::StsBadArg, ("'%s': the design has no fiducials (fiducial_spacing 0)", path.c_str()));
     if (!d.mask.isShifted())
         CV_Error_(
             Error::StsBadArg,
             ("'%s': an SLM design is displayed, not printed; there is nothing to calibrate", path.c_str()));
-    if (d.mask.frames() != d.T)
+    if (d.mask.frames() != d.params.T)
         CV_Error_(Error::StsParseError, ("'%s': the mask's T is not cacti_mask_design.frames", path.c_str()));
     return d;
 }
@@ -276,14 +258,15 @@ cacti::MaskCalibration calibrate(const std::string& capturePath, const std::stri
     if (capture.channels() != 1)
         CV_Error_(Error::StsBadArg, ("the capture '%s' has %d channels; it must be a single-channel image",
                                      capturePath.c_str(), capture.channels()));
-    const Design d = readDesign(designPath);
+    const PrintedDesign printed = readPrintedDesign(designPath);
+    const Design& d = printed.params;
     if (capture.size() != d.sensor)
         CV_Error_(Error::StsBadSize,
                   ("the capture '%s' is %dx%d, but the design's sensor area is %dx%d", capturePath.c_str(),
                    capture.cols, capture.rows, d.sensor.width, d.sensor.height));
 
     const cacti::FiducialDetections det =
-        cacti::detectFiducials(capture, d.mask, d.origin, d.spacing, d.arm, o.guess);
+        cacti::detectFiducials(capture, printed.mask, d.origin(), d.spacing, d.arm, o.guess);
     std::printf("detection: %s\n", det.report.c_str());
     cacti::GeometryFitOptions fitOptions;
     fitOptions.radialDistortion = o.radial;
@@ -292,10 +275,10 @@ cacti::MaskCalibration calibrate(const std::string& capturePath, const std::stri
     c.sensorSize = d.sensor;
     c.frames = d.T;
     c.stageStep = 1;
-    c.origin = d.origin;
+    c.origin = d.origin();
     c.designFile = designPath;
     if (o.embed)
-        c.design = d.mask;
+        c.design = printed.mask;
     c.fiducialSpacing = d.spacing;
     c.fiducialArm = d.arm;
     c.pitchUm = d.pitchUm;
@@ -316,29 +299,6 @@ cacti::MaskCalibration calibrate(const std::string& capturePath, const std::stri
     }
     std::printf("wrote: %s\n", wrote.c_str());
     return c;
-}
-
-// The printed design and its design.yml, in cacti_design_mask's format and with its defaults.
-void writeDemoDesign(const std::string& path, const cacti::Mask& mask, Size sensor, int T, int open,
-                     int margin, int spacing, int arm, Point origin)
-{
-    FileStorage fs(path, FileStorage::WRITE);
-    if (!fs.isOpened())
-        CV_Error_(Error::StsError, ("cannot write '%s'", path.c_str()));
-    fs << "cacti_mask"
-       << "{";
-    mask.write(fs);
-    fs << "}";
-    fs << "cacti_mask_design"
-       << "{";
-    fs << "design"
-       << "shifted_normalized"
-       << "sensor_width" << sensor.width << "sensor_height" << sensor.height << "frames" << T << "open"
-       << open << "seed" << 7.0 << "margin" << margin;
-    fs << "fiducial_spacing" << spacing << "fiducial_arm" << arm << "pitch_um" << 4.5;
-    fs << "printed_width" << mask.data().cols << "printed_height" << mask.data().rows;
-    fs << "origin" << origin;
-    fs << "}";
 }
 
 // What the sequence of the demo sees: the true geometry, the stage moving, the printed edges' blur.
@@ -421,25 +381,29 @@ void reportDust(const std::string& dir, const Mat& dust, const cacti::Mask& seen
 int demo(const std::string& dir, int size, uint64 seed, const std::string& designPath,
          const std::string& truthText, Options o)
 {
-    Design d;
+    PrintedDesign printed;
     if (!designPath.empty()) {
-        d = readDesign(designPath);
+        printed = readPrintedDesign(designPath);
     } else {
         if (size < 64)
             CV_Error_(Error::StsBadArg, ("--size: %d; the demo needs at least 64 pixels", size));
-        d.T = 8;
-        d.spacing = 32;
-        d.arm = 2;
-        d.pitchUm = 4.5;
-        d.sensor = Size(size, size);
-        const int margin = 8 + (int)std::ceil(0.04 * size);
-        d.origin = Point(margin + d.T - 1, margin);
-        d.mask = cacti::Mask::shiftedNormalized(d.sensor + Size(2 * margin, 2 * margin), d.T, 3, 7)
-                     .withFiducials(d.spacing, d.arm);
+        // cacti_design_mask's defaults, but T = 8 and P = 3.
+        Design& p = printed.params;
+        p.name = "shifted_normalized";
+        p.kind = cacti::Mask::SHIFTED_NORMALIZED;
+        p.sensor = Size(size, size);
+        p.T = 8;
+        p.open = 3;
+        p.margin = 8 + (int)std::ceil(0.04 * size);
+        p.spacing = 32;
+        p.arm = 2;
+        p.pitchUm = 4.5;
+        printed.mask = p.make();
     }
+    const Design& d = printed.params;
     const Size sensor = d.sensor;
-    const Point origin = d.origin;
-    const cacti::Mask& mask = d.mask;
+    const Point origin = d.origin();
+    const cacti::Mask& mask = printed.mask;
     const int spacing = d.spacing;
     RNG rng(seed);
     cacti::MaskGeometry truth;
@@ -481,7 +445,7 @@ int demo(const std::string& dir, int size, uint64 seed, const std::string& desig
     makeDirectory(dir);
     const std::string designFile = designPath.empty() ? dir + "/design.yml" : designPath;
     if (designPath.empty())
-        writeDemoDesign(designFile, mask, sensor, d.T, 3, origin.y, spacing, d.arm, origin);
+        writeDesign(designFile, d, mask, printedLayout(mask));
     writeImage(dir + "/capture.png", capture);
     cacti::Mask sequenceMasks;
     const Mat dust = simulateSequence(dir, mask, sensor, origin, truth, rng, sequenceMasks);

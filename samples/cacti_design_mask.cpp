@@ -11,7 +11,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "sample_utils.hpp"
+#include "mask_design_file.hpp"
 
 using namespace cv;
 using namespace cacti_samples;
@@ -43,100 +43,6 @@ static const char* const keys =
 
 namespace {
 
-const char* const kDesignNames[] = {"slm_random", "slm_normalized", "shifted_random", "shifted_normalized"};
-
-int designIndex(const std::string& name)
-{
-    for (int i = 0; i < 4; i++)
-        if (name == kDesignNames[i])
-            return i;
-    return -1;
-}
-
-bool isRandom(int kind)
-{
-    return kind == cacti::Mask::SLM_RANDOM || kind == cacti::Mask::SHIFTED_RANDOM;
-}
-
-bool isShiftedDesign(int kind)
-{
-    return kind == cacti::Mask::SHIFTED_RANDOM || kind == cacti::Mask::SHIFTED_NORMALIZED;
-}
-
-// Everything that determines the printed pattern, plus how it sits on the sensor.
-struct Design
-{
-    std::string name;
-    int kind = -1;
-    Size sensor;
-    int T = 0;
-    int open = 0;          // normalized designs
-    double threshold = 0;  // random designs
-    double seed = 7;       // an integer below 2^53, so that YAML (which has no 64-bit integers) keeps it
-    int margin = 0;
-    int spacing = 0;  // 0: no fiducials
-    int arm = 0;
-    double pitchUm = 0;
-
-    Size printedArea() const { return sensor + Size(2 * margin, 2 * margin); }
-    // The printed cell under sensor pixel (0, 0) at sub-frame 0, as the simulator places it.
-    Point origin() const
-    {
-        return isShiftedDesign(kind) ? Point(margin + T - 1, margin) : Point(margin, margin);
-    }
-
-    cacti::Mask make() const
-    {
-        cacti::Mask m =
-            cacti::Mask::design(kind, printedArea(), T, isRandom(kind) ? threshold : open, (uint64)seed);
-        return spacing > 0 ? m.withFiducials(spacing, arm) : m;
-    }
-};
-
-// The mask-plane layers to print: the native pattern of a shifted mask, each pattern of an SLM.
-std::vector<Mat> layers(const cacti::Mask& mask)
-{
-    if (mask.isShifted())
-        return {mask.data()};
-    std::vector<Mat> p;
-    mask.patterns(p);
-    return p;
-}
-
-struct Run
-{
-    int row, col, length;
-};
-
-// Horizontal runs of open cells: one SVG rectangle each, which keeps the file a few times smaller than
-// a rectangle per cell.
-std::vector<Run> openRuns(const Mat& layer)
-{
-    std::vector<Run> runs;
-    for (int r = 0; r < layer.rows; r++) {
-        const float* row = layer.ptr<float>(r);
-        for (int c = 0; c < layer.cols;) {
-            if (row[c] < 0.5f) {
-                c++;
-                continue;
-            }
-            const int start = c;
-            while (c < layer.cols && row[c] >= 0.5f)
-                c++;
-            runs.push_back({r, start, c - start});
-        }
-    }
-    return runs;
-}
-
-std::vector<int> fiducialPositions(int extent, int spacing)
-{
-    std::vector<int> at;
-    if (spacing > 0)
-        for (int i = spacing / 2; i < extent; i += spacing)
-            at.push_back(i);
-    return at;
-}
 
 std::string um(double v)
 {
@@ -207,68 +113,6 @@ void writeSvg(const std::string& path, const Design& d, const Mat& layer, const 
         CV_Error_(Error::StsError, ("cannot write '%s'", path.c_str()));
 }
 
-void writeDesign(const std::string& path, const Design& d, const cacti::Mask& mask, size_t openCells,
-                 size_t runs)
-{
-    FileStorage fs(path, FileStorage::WRITE);
-    if (!fs.isOpened())
-        CV_Error_(Error::StsError, ("cannot write '%s'", path.c_str()));
-    // Under the key Mask::load reads, so that every tool that takes a mask takes this file.
-    fs << "cacti_mask"
-       << "{";
-    mask.write(fs);
-    fs << "}";
-    const Mat layer = layers(mask)[0];
-    fs << "cacti_mask_design"
-       << "{";
-    fs << "design" << d.name << "sensor_width" << d.sensor.width << "sensor_height" << d.sensor.height
-       << "frames" << d.T;
-    if (isRandom(d.kind))
-        fs << "threshold" << d.threshold;
-    else
-        fs << "open" << d.open;
-    fs << "seed" << d.seed << "margin" << d.margin;
-    fs << "fiducial_spacing" << d.spacing << "fiducial_arm" << d.arm;
-    fs << "fiducial_rows" << fiducialPositions(layer.rows, d.spacing);
-    fs << "fiducial_columns" << fiducialPositions(layer.cols, d.spacing);
-    fs << "pitch_um" << d.pitchUm;
-    fs << "printed_width" << layer.cols << "printed_height" << layer.rows;
-    fs << "physical_width_mm" << layer.cols * d.pitchUm / 1000 << "physical_height_mm"
-       << layer.rows * d.pitchUm / 1000;
-    fs << "origin" << d.origin();
-    fs << "open_cells" << (int)openCells << "open_runs" << (int)runs;
-    fs << "}";
-}
-
-Design readDesign(const std::string& path)
-{
-    FileStorage fs(path, FileStorage::READ);
-    if (!fs.isOpened())
-        CV_Error_(Error::StsObjectNotFound, ("cannot open '%s'", path.c_str()));
-    const FileNode n = fs["cacti_mask_design"];
-    if (n.empty() || !n.isMap())
-        CV_Error_(Error::StsParseError, ("'%s' has no cacti_mask_design map", path.c_str()));
-    for (const char* key : {"design", "sensor_width", "sensor_height", "frames", "seed", "margin",
-                            "fiducial_spacing", "fiducial_arm", "pitch_um"})
-        if (n[key].empty())
-            CV_Error_(Error::StsParseError, ("'%s': cacti_mask_design lacks '%s'", path.c_str(), key));
-    Design d;
-    n["design"] >> d.name;
-    d.kind = designIndex(d.name);
-    if (d.kind < 0)
-        CV_Error_(Error::StsParseError, ("'%s': unknown design '%s'", path.c_str(), d.name.c_str()));
-    n["sensor_width"] >> d.sensor.width;
-    n["sensor_height"] >> d.sensor.height;
-    n["frames"] >> d.T;
-    n["open"] >> d.open;
-    n["threshold"] >> d.threshold;
-    n["seed"] >> d.seed;
-    n["margin"] >> d.margin;
-    n["fiducial_spacing"] >> d.spacing;
-    n["fiducial_arm"] >> d.arm;
-    n["pitch_um"] >> d.pitchUm;
-    return d;
-}
 
 std::string layerFile(const std::string& dir, bool shifted, int t)
 {
@@ -473,20 +317,17 @@ int main(int argc, char** argv)
         // Everything is designed and checked before the folder is made, so an error writes nothing.
         const cacti::Mask mask = d.make();
         const bool shifted = mask.isShifted();
-        const std::vector<Mat> planes = layers(mask);
-        size_t openCells = 0, cells = 0;
-        for (const Mat& p : planes) {
-            openCells += (size_t)countNonZero(p >= 0.5f);
-            cells += p.total();
-        }
-        const std::vector<Run> runs = openRuns(planes[0]);
+        const PrintedLayout layout = printedLayout(mask);
+        const std::vector<Mat>& planes = layout.planes;
+        const size_t openCells = layout.openCells, cells = layout.cells;
+        const std::vector<Run>& runs = layout.runs;
         const Size printed = planes[0].size();
         const int markRows = (int)fiducialPositions(printed.height, d.spacing).size();
         const int markCols = (int)fiducialPositions(printed.width, d.spacing).size();
 
         makeDirectory(outDir);
         std::vector<std::string> written = {outDir + "/design.yml"};
-        writeDesign(written[0], d, mask, openCells, runs.size());
+        writeDesign(written[0], d, mask, layout);
         for (int t = 0; t < (int)planes.size(); t++) {
             Mat png;
             planes[t].convertTo(png, CV_8U, 255.0);
