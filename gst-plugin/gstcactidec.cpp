@@ -136,6 +136,7 @@ struct _GstCactiDec
     cv::cacti::Mask* file_mask;  // the mask of location, loaded in start(); NULL without a file
     cv::cacti::Mask* mask;       // the mask in use, of the negotiated size
     double coded_scale;          // gst_cacti_coded_full_scale(*mask)
+    double input_full_scale;     // the coded value that stands for coded_scale: 2^input-bit-depth - 1
     cv::Ptr<cv::cacti::Solver>* solver_impl;
     GstVideoInfo in_info;
     GstVideoInfo out_info;
@@ -307,6 +308,7 @@ static gboolean gst_cacti_dec_set_caps(GstBaseTransform* trans, GstCaps* incaps,
     delete self->mask;
     self->mask = new cv::cacti::Mask(m);
     self->coded_scale = gst_cacti_coded_full_scale(m);
+    self->input_full_scale = depth > 0 ? (double)((1u << depth) - 1) : gst_cacti_format_full_scale(&self->in_info);
     clear_pending(self);
     return TRUE;
 }
@@ -349,13 +351,9 @@ static gboolean reconstruct(GstCactiDec* self, GstBuffer* in)
         GST_ELEMENT_ERROR(self, STREAM, FAILED, ("Cannot map the coded buffer."), (NULL));
         return FALSE;
     }
-    GST_OBJECT_LOCK(self);
-    const gint depth = self->input_bit_depth;
-    GST_OBJECT_UNLOCK(self);
-    const double in_full = depth > 0 ? (double)((1u << depth) - 1) : gst_cacti_format_full_scale(&self->in_info);
     // In units of a sub-frame's full scale, so the frames come out in 0..1.
     cv::Mat coded;
-    gst_cacti_frame_mat(&frame).convertTo(coded, CV_32F, self->coded_scale / in_full);
+    gst_cacti_frame_mat(&frame).convertTo(coded, CV_32F, self->coded_scale / self->input_full_scale);
     gst_video_frame_unmap(&frame);
 
     std::vector<cv::Mat> frames;
@@ -739,6 +737,7 @@ static void gst_cacti_dec_init(GstCactiDec* self)
     self->file_mask = NULL;
     self->mask = NULL;
     self->coded_scale = 1.0;
+    self->input_full_scale = 255.0;
     self->solver_impl = NULL;
     self->pending = new std::deque<GstBuffer*>();
     self->discont = FALSE;

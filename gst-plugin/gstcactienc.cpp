@@ -267,14 +267,15 @@ static gboolean gst_cacti_enc_set_caps(GstBaseTransform* trans, GstCaps* incaps,
     const cv::Size size(GST_VIDEO_INFO_WIDTH(&self->in_info), GST_VIDEO_INFO_HEIGHT(&self->in_info));
     if (GST_VIDEO_INFO_WIDTH(&self->out_info) != size.width || GST_VIDEO_INFO_HEIGHT(&self->out_info) != size.height)
         return FALSE;
+    // The mask: the file's, else the simulation's design, else the built-in one.
     cv::cacti::Mask mask;
-    if (!gst_cacti_mask_for_size(GST_ELEMENT(self), self->file_mask, size, enc_frames(self), mask))
+    if (self->file_mask && !gst_cacti_mask_for_size(GST_ELEMENT(self), self->file_mask, size, enc_frames(self), mask))
         return FALSE;
     cv::cacti::Simulation* sim = NULL;
     if (!make_simulation(self, size, sim))
         return FALSE;
-    if (sim && !self->file_mask)
-        mask = sim->idealMask();
+    if (!self->file_mask)
+        mask = sim ? sim->idealMask() : gst_cacti_default_mask(size, enc_frames(self));
     delete self->simulation;
     self->simulation = sim;
     delete self->mask;
