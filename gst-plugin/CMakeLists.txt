@@ -1,4 +1,5 @@
-# The GStreamer plugin "cacti" (libgstcacti.so): cactienc and cactidec. See doc/gstreamer.md.
+# The GStreamer plugin "cacti" (libgstcacti.so): cactienc, cactidec, cactisrc and cacticamera.
+# See doc/gstreamer.md and doc/camera.md.
 find_package(PkgConfig QUIET)
 if(PkgConfig_FOUND)
   pkg_check_modules(GST IMPORTED_TARGET gstreamer-1.0 gstreamer-base-1.0 gstreamer-video-1.0)
@@ -8,10 +9,28 @@ if(NOT GST_FOUND)
   return()
 endif()
 pkg_get_variable(GST_PLUGINS_DIR gstreamer-1.0 pluginsdir)
+# The camera source needs Aravis 0.8 and libgpiod 1.x (scripts/install-deps.sh installs both).
+pkg_check_modules(CAMERA IMPORTED_TARGET aravis-0.8 libgpiod<2)
+if(NOT CAMERA_FOUND)
+  message(FATAL_ERROR "gst-plugin: cactisrc needs aravis-0.8 and libgpiod 1.x; run scripts/install-deps.sh, "
+                      "or configure with -DCACTI_BUILD_GST_PLUGIN=OFF")
+endif()
+
+# The camera's parts (capture backends, triggers, the capture meta), in a static library so that
+# the tests can drive them with fakes behind the same interfaces.
+add_library(gstcacti_camera STATIC
+            gstcacticapture.h gstcacticapturemeta.cpp gstcacticapturemeta.h
+            gstcactiaravis.cpp gstcactiaravis.h gstcactiv4l2.cpp gstcactiv4l2.h
+            gstcactitrigger.cpp gstcactitrigger.h gstcactigpio.cpp)
+set_target_properties(gstcacti_camera PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_include_directories(gstcacti_camera PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(gstcacti_camera PUBLIC PkgConfig::GST PkgConfig::CAMERA)
+target_compile_options(gstcacti_camera PRIVATE ${CACTI_WARNINGS})
 
 add_library(gstcacti MODULE gstcacti.cpp gstcactidec.cpp gstcactidec.h gstcactienc.cpp gstcactienc.h
-                            gstcactimask.cpp gstcactimask.h gstcacticaps.cpp gstcacticaps.h)
-target_link_libraries(gstcacti PRIVATE PkgConfig::GST opencv_cacti)
+                            gstcactimask.cpp gstcactimask.h gstcacticaps.cpp gstcacticaps.h
+                            gstcactisrc.cpp gstcactisrc.h gstcacticamera.cpp gstcacticamera.h)
+target_link_libraries(gstcacti PRIVATE PkgConfig::GST gstcacti_camera opencv_cacti)
 target_compile_definitions(gstcacti PRIVATE PACKAGE="cacti" VERSION="${PROJECT_VERSION}"
                                             GST_PACKAGE_NAME="cacti" GST_PACKAGE_ORIGIN="https://github.com/")
 target_compile_options(gstcacti PRIVATE ${CACTI_WARNINGS})

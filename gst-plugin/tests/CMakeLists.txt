@@ -40,6 +40,28 @@ if(GST_CHECK_FOUND)
       set_property(TEST gst.cactidec.${case} APPEND PROPERTY ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
     endforeach()
   endif()
+  # The V4L2 capture backend against a fake device behind its system-call seam (no V4L2 device here).
+  add_executable(test_gst_v4l2 test_v4l2.cpp)
+  target_link_libraries(test_gst_v4l2 PRIVATE PkgConfig::GST PkgConfig::GST_CHECK gstcacti_camera)
+  # V4L2-CASES-BEGIN (the list of test_v4l2.cpp's cases)
+  set(v4l2_cases open-missing)
+  # V4L2-CASES-END
+  foreach(case ${v4l2_cases})
+    add_test(NAME gst.v4l2.${case} COMMAND test_gst_v4l2 ${case})
+    set_tests_properties(gst.v4l2.${case} PROPERTIES LABELS gst TIMEOUT 120
+                         ENVIRONMENT "${gst_env};GST_REGISTRY_1_0=${CMAKE_CURRENT_BINARY_DIR}/registry-v4l2-${case}.bin")
+  endforeach()
+  # The GPIO trigger against a fake line, and libgpiod's real open of a chip that is not there.
+  add_executable(test_gst_trigger test_trigger.cpp)
+  target_link_libraries(test_gst_trigger PRIVATE PkgConfig::GST PkgConfig::GST_CHECK gstcacti_camera)
+  # TRIGGER-CASES-BEGIN (the list of test_trigger.cpp's cases)
+  set(trigger_cases missing-chip)
+  # TRIGGER-CASES-END
+  foreach(case ${trigger_cases})
+    add_test(NAME gst.trigger.${case} COMMAND test_gst_trigger ${case})
+    set_tests_properties(gst.trigger.${case} PROPERTIES LABELS gst TIMEOUT 120
+                         ENVIRONMENT "${gst_env};GST_REGISTRY_1_0=${CMAKE_CURRENT_BINARY_DIR}/registry-trigger-${case}.bin")
+  endforeach()
 else()
   message(STATUS "gst-plugin: gstreamer-check-1.0 not found, the GstHarness tests are not built")
 endif()
