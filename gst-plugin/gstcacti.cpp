@@ -4,13 +4,17 @@
 
 #include <gst/gst.h>
 
+#include "gstcacticamera.h"
 #include "gstcactidec.h"
 #include "gstcactienc.h"
+#include "gstcactisrc.h"
 
 static gboolean plugin_init(GstPlugin* plugin)
 {
     return gst_element_register(plugin, "cactidec", GST_RANK_NONE, GST_TYPE_CACTI_DEC) &&
-           gst_element_register(plugin, "cactienc", GST_RANK_NONE, GST_TYPE_CACTI_ENC);
+           gst_element_register(plugin, "cactienc", GST_RANK_NONE, GST_TYPE_CACTI_ENC) &&
+           gst_element_register(plugin, "cactisrc", GST_RANK_NONE, GST_TYPE_CACTI_SRC) &&
+           gst_element_register(plugin, "cacticamera", GST_RANK_NONE, GST_TYPE_CACTI_CAMERA);
 }
 
 GST_PLUGIN_DEFINE(GST_VERSION_MAJOR, GST_VERSION_MINOR, cacti,

@@ -52,6 +52,7 @@
 #include <opencv2/cacti.hpp>
 #include <opencv2/core/utility.hpp>
 
+#include "gstcacticapturemeta.h"
 #include "gstcacticaps.h"
 #include "gstcactimask.h"
 
@@ -135,6 +136,8 @@ struct _GstCactiDec
     // streaming state, under the stream lock
     cv::cacti::Mask* file_mask;  // the mask of location, loaded in start(); NULL without a file
     cv::cacti::Mask* mask;       // the mask in use, of the negotiated size
+    cv::cacti::Mask* reversed;   // mask->reversed(), made on the first back sweep; NULL until then
+    gint explicit_bit_depth;     // input-bit-depth as of the caps; 0: the capture meta's, or the format's
     double coded_scale;          // gst_cacti_coded_full_scale(*mask)
     double input_full_scale;     // the coded value that stands for coded_scale: 2^input-bit-depth - 1
     cv::Ptr<cv::cacti::Solver>* solver_impl;
@@ -281,6 +284,8 @@ static gboolean gst_cacti_dec_stop(GstBaseTransform* trans)
     self->file_mask = NULL;
     delete self->mask;
     self->mask = NULL;
+    delete self->reversed;
+    self->reversed = NULL;
     delete self->solver_impl;
     self->solver_impl = NULL;
     return TRUE;
@@ -307,6 +312,9 @@ static gboolean gst_cacti_dec_set_caps(GstBaseTransform* trans, GstCaps* incaps,
         return FALSE;
     delete self->mask;
     self->mask = new cv::cacti::Mask(m);
+    delete self->reversed;
+    self->reversed = NULL;
+    self->explicit_bit_depth = depth;
     self->coded_scale = gst_cacti_coded_full_scale(m);
     self->input_full_scale = depth > 0 ? (double)((1u << depth) - 1) : gst_cacti_format_full_scale(&self->in_info);
     clear_pending(self);
@@ -346,6 +354,25 @@ static void post_stats(GstCactiDec* self)
 static gboolean reconstruct(GstCactiDec* self, GstBuffer* in)
 {
     const int t = self->mask->frames();
+    const cv::cacti::Mask* mask = self->mask;
+    double input_full_scale = self->input_full_scale;
+    // What the camera knows about this exposure: how the stage swept, and the sensor's bit depth.
+    if (const GstCactiCaptureMeta* capture = gst_buffer_get_cacti_capture_meta(in)) {
+        if (capture->frames != 0 && (int)capture->frames != t) {
+            GST_ELEMENT_ERROR(self, STREAM, FORMAT, ("The camera's stage sweeps %u positions, the mask has %d.",
+                                                     capture->frames, t),
+                              ("set frames-per-exposure on the source to the mask's T (%d)", t));
+            return FALSE;
+        }
+        if (capture->direction == GST_CACTI_SWEEP_REVERSE) {
+            if (!self->reversed)
+                self->reversed = new cv::cacti::Mask(self->mask->reversed());
+            mask = self->reversed;
+        }
+        if (self->explicit_bit_depth == 0 && capture->bit_depth > 0 &&
+            capture->bit_depth < (GST_VIDEO_INFO_FORMAT(&self->in_info) == GST_VIDEO_FORMAT_GRAY8 ? 8u : 16u))
+            input_full_scale = (double)((1u << capture->bit_depth) - 1);
+    }
     GstVideoFrame frame;
     if (!gst_video_frame_map(&frame, &self->in_info, in, GST_MAP_READ)) {
         GST_ELEMENT_ERROR(self, STREAM, FAILED, ("Cannot map the coded buffer."), (NULL));
@@ -353,14 +380,15 @@ static gboolean reconstruct(GstCactiDec* self, GstBuffer* in)
     }
     // In units of a sub-frame's full scale, so the frames come out in 0..1.
     cv::Mat coded;
-    gst_cacti_frame_mat(&frame).convertTo(coded, CV_32F, self->coded_scale / self->input_full_scale);
+    gst_cacti_frame_mat(&frame).convertTo(coded, CV_32F, self->coded_scale / input_full_scale);
     gst_video_frame_unmap(&frame);
 
     std::vector<cv::Mat> frames;
     const gint64 began = g_get_monotonic_time();
     cv::cacti::SolveReport report;
     try {
-        (*self->solver_impl)->reconstruct(coded, *self->mask, frames);
+        // A back sweep's masks reversed give its frames in time order.
+        (*self->solver_impl)->reconstruct(coded, *mask, frames);
         report = (*self->solver_impl)->getLastReport();
     } catch (const cv::Exception& e) {
         GST_ELEMENT_ERROR(self, LIBRARY, FAILED, ("Reconstruction failed."), ("%s", e.err.c_str()));
@@ -619,6 +647,7 @@ static void gst_cacti_dec_finalize(GObject* object)
     delete self->pending;
     delete self->file_mask;
     delete self->mask;
+    delete self->reversed;
     delete self->solver_impl;
     g_free(self->location);
     g_free(self->parameters);
@@ -736,6 +765,8 @@ static void gst_cacti_dec_init(GstCactiDec* self)
     self->solver_changed = FALSE;
     self->file_mask = NULL;
     self->mask = NULL;
+    self->reversed = NULL;
+    self->explicit_bit_depth = 0;
     self->coded_scale = 1.0;
     self->input_full_scale = 255.0;
     self->solver_impl = NULL;

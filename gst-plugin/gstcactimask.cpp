@@ -45,7 +45,7 @@ gboolean gst_cacti_read_mask_file(GstElement* element, const gchar* location, cv
         cv::FileStorage fs(location, cv::FileStorage::READ);
         const bool isCalibration = fs.isOpened() && !fs["cacti_calibration"].empty();
         fs.release();
-        cv::cacti::Mask m = isCalibration ? cv::cacti::MaskCalibration::load(location).masks()
+        cv::cacti::Mask m = isCalibration ? cv::cacti::MaskCalibration::load(location).sensingMasks()
                                           : cv::cacti::Mask::load(location);
         if (m.empty())
             CV_Error(cv::Error::StsParseError, "the file holds no mask");

@@ -21,7 +21,8 @@ int gst_cacti_default_open(int frames);
 //! The built-in design: Shifted-Normalized of @p size, T = @p frames, P = gst_cacti_default_open(T).
 cv::cacti::Mask gst_cacti_default_mask(cv::Size size, int frames);
 
-/* Reads @p location, a cv::cacti::Mask file or a cv::cacti::MaskCalibration (its masks()). On failure
+/* Reads @p location, a cv::cacti::Mask file or a cv::cacti::MaskCalibration (its sensingMasks(): the
+   measured masks when it holds them, else those its fit predicts). On failure
    posts a RESOURCE error on @p element that names the file and returns FALSE. */
 gboolean gst_cacti_read_mask_file(GstElement* element, const gchar* location, cv::cacti::Mask& mask);
 

@@ -15,7 +15,10 @@
 
 #include "gstcacticapture.h"
 
-//! The system calls the V4L2 backend makes, and nothing else.
+/* The system calls the V4L2 backend makes on the device, and nothing else. poll() is called with
+   the device's fd together with the capture's own wakeup fd (an eventfd that unlock() signals), so
+   an implementation that owns only the device's fd must hand the others to the real ::poll in the
+   same wait (tests/fake_v4l2_device.hpp does). */
 class CactiV4l2Io
 {
 public:
@@ -36,11 +39,19 @@ CactiV4l2Io* cacti_v4l2_system_io();
    its V4L2 device through it instead of cacti_v4l2_system_io(). A test seam, not an API. */
 #define CACTI_V4L2_IO_DATA_KEY "cacti-v4l2-io"
 
-/* Opens settings.camera (a /dev/videoN path) through @p io, checks that it is a streaming capture
-   device, sets the format (Mono8 GREY, Mono12 Y12, Mono16 Y16) with the region's size, and the
-   exposure and gain controls when asked. Returns NULL with @p error set (GST_RESOURCE_ERROR
-   NOT_FOUND, OPEN_READ, SETTINGS; the message names the device) on failure. @p io must outlive the
-   capture. */
+/* Opens settings.camera (a /dev/videoN path; empty is /dev/video0) through @p io, checks that it is
+   a single-planar capture device with streaming I/O, crops to the region's offset when it has one
+   (V4L2_SEL_TGT_CROP), sets the format (Mono8 GREY, Mono12 Y12, Mono16 Y16) with the region's size
+   (an unset width or height keeps the device's, or the rest of the sensor from the offset; the
+   driver's adjusted size is taken unless the region gave one), and the exposure (manual, in
+   V4L2's 100 µs units, rounded, at least one) and gain controls when asked. Frames come out as
+   packed rows whatever the driver's bytesperline; frame ids are V4L2 sequence numbers unwrapped to
+   64 bits, counted afresh from each start() as the driver restarts them at VIDIOC_STREAMON.
+   The trigger modes NONE and GPIO need nothing of the device; with SOFTWARE the capture opens,
+   but software_trigger() fails with GST_CORE_ERROR_NOT_IMPLEMENTED.
+   Returns NULL with @p error set on failure, in GST_RESOURCE_ERROR: NOT_FOUND (no such device),
+   OPEN_READ_WRITE (cannot open it), BUSY (in use), SETTINGS (not a capture device, a format, size,
+   crop or control it refuses); the message names the device. @p io must outlive the capture. */
 std::unique_ptr<CactiCapture> cacti_capture_new_v4l2(const CactiCaptureSettings& settings, CactiV4l2Io* io,
                                                      GError** error);
 

@@ -93,7 +93,7 @@ static cacti::Scene loadInput(const CommandLineParser& parser)
                 assumed = cacti::Mask::load(file);
             } else {
                 const cacti::MaskCalibration calibration = cacti::MaskCalibration::load(file);
-                assumed = calibration.measured.empty() ? calibration.masks() : calibration.measured;
+                assumed = calibration.sensingMasks();
             }
             if (assumed.size() != scene.size() || assumed.frames() != scene.framesPerMeasurement())
                 CV_Error_(Error::StsBadSize, ("--%s '%s' is %dx%d with T = %d, but the scene is %dx%d with T = %d",

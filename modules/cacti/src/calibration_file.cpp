@@ -102,6 +102,15 @@ Mask MaskCalibration::masks(const StageMotion& motion, double edgeBlurSigma, int
     return predictMasks(printed, sensorSize, origin, fit, motion, edgeBlurSigma, areaSamples);
 }
 
+Mask MaskCalibration::sensingMasks() const
+{
+    if (measured.empty())
+        return masks();
+    CV_Check(measured.frames(), measured.frames() == frames, "the measured masks' T differs from the calibration's T");
+    CV_Check(measured.size(), measured.size() == sensorSize, "the measured masks' size differs from the sensor's");
+    return measured;
+}
+
 void MaskCalibration::write(FileStorage& fs) const
 {
     fs << "format"

@@ -184,6 +184,19 @@ Mask Mask::fromPatterns(InputArrayOfArrays patterns, double scale)
     return asShiftedIfTranslated(m);
 }
 
+Mask Mask::reversed() const
+{
+    CV_Check(frames_, !empty(), "cannot reverse an empty mask");
+    Mask m;
+    const Size size = this->size();
+    m.data_.create(frames_ * size.height, size.width, CV_32F);
+    m.frames_ = frames_;
+    m.shifted_ = false;
+    for (int t = 0; t < frames_; t++)
+        pattern(frames_ - 1 - t).copyTo(m.pattern(t));
+    return m;
+}
+
 Mask Mask::withFiducials(int spacing, int arm) const
 {
     CV_Check(frames_, !empty(), "cannot add fiducials to an empty mask");

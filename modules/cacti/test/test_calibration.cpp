@@ -798,7 +798,6 @@ TEST(CactiCalibration, measured_mask_bad_inputs_name_the_problem)
 }
 
 }  // namespace
-}  // namespace opencv_test
 
 namespace opencv_test {
 namespace {
@@ -837,4 +836,28 @@ TEST(CactiCalibration, unmeasured_pixels_are_filled_from_the_model_and_measured_
 }
 
 }  // namespace
+}  // namespace opencv_test
+
+// The masks to reconstruct with are the measured ones when there are any, else the prediction.
+TEST(CactiCalibration, sensing_masks_prefer_the_measured_masks)
+{
+    MaskCalibration c = exampleCalibration();
+    c.fit.k1 = 0;
+    const Mask sensed = c.sensingMasks();
+    ASSERT_EQ(sensed.frames(), 4);
+    for (int t = 0; t < 4; t++)
+        EXPECT_EQ(norm(sensed.pattern(t), c.measured.pattern(t), NORM_INF), 0.0) << "t=" << t;
+
+    const Mask measured = c.measured;
+    c.measured = Mask();
+    const Mask predicted = c.sensingMasks(), expected = c.masks();
+    // The prediction is not the measured random stack: the test above could not pass by accident.
+    EXPECT_GT(norm(predicted.pattern(0), measured.pattern(0), NORM_INF), 0.5);
+    for (int t = 0; t < 4; t++)
+        EXPECT_EQ(norm(predicted.pattern(t), expected.pattern(t), NORM_INF), 0.0) << "t=" << t;
+
+    c.measured = Mask::slmRandom(Size(40, 32), 3, 0.1, 5);
+    EXPECT_THROW(c.sensingMasks(), cv::Exception) << "measured masks of another T";
+}
+
 }  // namespace opencv_test

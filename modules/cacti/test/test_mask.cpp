@@ -65,6 +65,26 @@ TEST(CactiMask, shifted_patterns_move_one_column_right_per_sub_frame)
     }
 }
 
+// A back sweep: the mask moves one column left per sub-frame, and reversing twice is the identity.
+TEST(CactiMask, reversed_mask_is_the_back_sweep)
+{
+    const Mask m = Mask::shiftedNormalized(Size(23, 9), 6, 2, 5);
+    const Mask r = m.reversed();
+    ASSERT_EQ(r.frames(), 6);
+    ASSERT_EQ(r.size(), m.size());
+    for (int t = 0; t < 6; t++)
+        EXPECT_EQ(norm(r.pattern(t), m.pattern(5 - t), NORM_INF), 0.0) << "t=" << t;
+    for (int t = 0; t + 1 < 6; t++) {
+        const Mat a = r.pattern(t), b = r.pattern(t + 1);
+        // M'_{t+1}(r, c) = M'_t(r, c + 1)
+        EXPECT_EQ(norm(b.colRange(0, b.cols - 1), a.colRange(1, a.cols), NORM_INF), 0.0) << "t=" << t;
+    }
+    const Mask rr = r.reversed();
+    for (int t = 0; t < 6; t++)
+        EXPECT_EQ(norm(rr.pattern(t), m.pattern(t), NORM_INF), 0.0) << "t=" << t;
+    EXPECT_THROW(Mask().reversed(), cv::Exception);
+}
+
 TEST(CactiMask, shifted_normalized_rows_are_random_not_identical)
 {
     const Mask m = Mask::shiftedNormalized(Size(64, 64), 10, 4, 3);

@@ -183,6 +183,10 @@ public:
     CV_WRAP Mask masks(const StageMotion& motion = StageMotion(), double edgeBlurSigma = 0,
                        int areaSamples = 4) const;
 
+    /** @brief The masks to reconstruct with: the measured masks when the calibration holds them
+    (they include what the geometric model cannot, such as dust and print defects), else masks(). */
+    CV_WRAP Mask sensingMasks() const;
+
     //! Writes the fields under the current node (a map).
     void write(FileStorage& fs) const;
     //! Reads what write() wrote; a missing or malformed key throws StsParseError naming it.

@@ -79,6 +79,12 @@ public:
     */
     CV_WRAP Mask withFiducials(int spacing, int arm = 2) const;
 
+    /** @brief The same T patterns in reverse order: pattern t of the result is pattern T-1-t of this
+    mask. That is what the sensor sees while a piezo stage sweeps the mask back, so an exposure of a
+    back sweep is reconstructed with reversed() and its frames still come out in time order. The
+    result is a stack (isShifted() is false): it translates the other way. */
+    CV_WRAP Mask reversed() const;
+
     //! A shifted mask from its native H×(W+T-1) pattern (float 0..1, or integer divided by @p scale).
     CV_WRAP static Mask fromNativePattern(InputArray native, int frames, double scale = 1.0);
 
