@@ -200,7 +200,12 @@ struct _GstCactiSrc
     gboolean have_first;   // first_id is the first frame id seen
     guint64 first_id, last_id;
     GstClockTime last_end;
+    GstClockTime last_trigger;  // running time of the previous trigger
     guint64 lost;
+
+    // the wait for the stage to finish its sweep, under the object lock so that unlock() can end it
+    GstClockID sweep_wait;
+    gboolean flushing;
 
     // what the latency query reports, under the object lock
     GstClockTime latency;
@@ -228,6 +233,35 @@ static GstClockTime running_time_now(GstCactiSrc* self)
     gst_object_unref(clock);
     const GstClockTime base = gst_element_get_base_time(GST_ELEMENT(self));
     return now > base ? now - base : 0;
+}
+
+/* Waits until running time @p due on the element's clock; FALSE when unlock() ended the wait. A
+   stage sweep lasts one exposure: the next trigger must not come before it has ended, whatever the
+   camera does (a camera may send a triggered frame before its nominal exposure is over). */
+static gboolean wait_until(GstCactiSrc* self, GstClockTime due)
+{
+    GstClock* clock = gst_element_get_clock(GST_ELEMENT(self));
+    if (!clock)
+        return TRUE;
+    // Outside the object lock, which gst_element_get_base_time() takes.
+    const GstClockTime base = gst_element_get_base_time(GST_ELEMENT(self));
+    GST_OBJECT_LOCK(self);
+    if (self->flushing) {
+        GST_OBJECT_UNLOCK(self);
+        gst_object_unref(clock);
+        return FALSE;
+    }
+    self->sweep_wait = gst_clock_new_single_shot_id(clock, base + due);
+    GstClockID id = gst_clock_id_ref(self->sweep_wait);
+    GST_OBJECT_UNLOCK(self);
+    const GstClockReturn r = gst_clock_id_wait(id, NULL);
+    GST_OBJECT_LOCK(self);
+    gst_clock_id_unref(self->sweep_wait);
+    self->sweep_wait = NULL;
+    GST_OBJECT_UNLOCK(self);
+    gst_clock_id_unref(id);
+    gst_object_unref(clock);
+    return r != GST_CLOCK_UNSCHEDULED;
 }
 
 static void release(GstCactiSrc* self)
@@ -319,6 +353,7 @@ static gboolean gst_cacti_src_start(GstBaseSrc* base)
     self->have_frame = self->have_first = FALSE;
     self->first_id = self->last_id = 0;
     self->last_end = GST_CLOCK_TIME_NONE;
+    self->last_trigger = GST_CLOCK_TIME_NONE;
     self->lost = 0;
     GST_INFO_OBJECT(self, "%dx%d %s, %d bits, exposure %" GST_TIME_FORMAT, self->capture->width(),
                     self->capture->height(), gst_video_format_to_string(self->capture->format()),
@@ -362,6 +397,11 @@ static GstCaps* gst_cacti_src_get_caps(GstBaseSrc* base, GstCaps* filter)
 static gboolean gst_cacti_src_unlock(GstBaseSrc* base)
 {
     GstCactiSrc* self = GST_CACTI_SRC(base);
+    GST_OBJECT_LOCK(self);
+    self->flushing = TRUE;
+    if (self->sweep_wait)
+        gst_clock_id_unschedule(self->sweep_wait);
+    GST_OBJECT_UNLOCK(self);
     if (self->capture)
         self->capture->unlock();
     return TRUE;
@@ -370,6 +410,9 @@ static gboolean gst_cacti_src_unlock(GstBaseSrc* base)
 static gboolean gst_cacti_src_unlock_stop(GstBaseSrc* base)
 {
     GstCactiSrc* self = GST_CACTI_SRC(base);
+    GST_OBJECT_LOCK(self);
+    self->flushing = FALSE;
+    GST_OBJECT_UNLOCK(self);
     if (self->capture)
         self->capture->unlock_stop();
     return TRUE;
@@ -416,7 +459,11 @@ static GstFlowReturn gst_cacti_src_create(GstPushSrc* src, GstBuffer** out)
         guint64 sweep = self->sweeps;
         GError* err = NULL;
         if (self->trigger_impl) {
+            if (GST_CLOCK_TIME_IS_VALID(self->last_trigger) &&
+                !wait_until(self, self->last_trigger + self->exposure_time))
+                return GST_FLOW_FLUSHING;
             triggered = running_time_now(self);
+            self->last_trigger = triggered;
             if (!self->trigger_impl->pulse(&err)) {
                 POST_GERROR(self, err);
                 g_clear_error(&err);
@@ -794,7 +841,10 @@ static void gst_cacti_src_init(GstCactiSrc* self)
     self->have_frame = self->have_first = FALSE;
     self->first_id = self->last_id = 0;
     self->last_end = GST_CLOCK_TIME_NONE;
+    self->last_trigger = GST_CLOCK_TIME_NONE;
     self->lost = 0;
+    self->sweep_wait = NULL;
+    self->flushing = FALSE;
     self->latency = 0;
     gst_base_src_set_live(GST_BASE_SRC(self), TRUE);
     gst_base_src_set_format(GST_BASE_SRC(self), GST_FORMAT_TIME);

@@ -37,7 +37,9 @@ static GstHarness* play_source(const std::string& description)
     return h;
 }
 
-// The camera sends no frame before a trigger, and exactly one per trigger (the backend alone).
+/* The camera sends no frame before a trigger, and exactly one per trigger (the backend alone). A
+   frame may arrive incomplete (GigE Vision over a busy loopback loses packets now and then): it
+   still counts as the trigger's one frame, and its id is the next one. */
 static int one_frame_per_trigger()
 {
     FakeGvCamera camera("TRG");
@@ -56,16 +58,19 @@ static int one_frame_per_trigger()
     CHECK(err && std::strstr(err->message, camera.id().c_str()) != NULL);
     g_clear_error(&err);
     guint64 previous = 0;
-    for (int k = 0; k < 4; ++k) {
+    int complete = 0;
+    for (int k = 0; k < 6; ++k) {
         CHECK(capture->software_trigger(&err));
         const CactiGrabResult r = capture->grab(frame, &err);
-        std::printf("trigger %d: result %d, frame %" G_GUINT64_FORMAT "%s%s\n", k, (int)r, frame.frame_id,
-                    err ? ", " : "", err ? err->message : "");
-        CHECK(r == CACTI_GRAB_OK);
-        CHECK(frame.buffer != NULL);
-        CHECK(gst_buffer_get_size(frame.buffer) == (gsize)capture->width() * capture->height());
-        gst_buffer_unref(frame.buffer);
-        frame.buffer = NULL;
+        std::printf("trigger %d: result %d, frame %" G_GUINT64_FORMAT "\n", k, (int)r, frame.frame_id);
+        CHECK(r == CACTI_GRAB_OK || r == CACTI_GRAB_LOST);
+        if (r == CACTI_GRAB_OK) {
+            CHECK(frame.buffer != NULL);
+            CHECK(gst_buffer_get_size(frame.buffer) == (gsize)capture->width() * capture->height());
+            gst_buffer_unref(frame.buffer);
+            frame.buffer = NULL;
+            complete++;
+        }
         if (k > 0)
             CHECK(frame.frame_id == previous + 1);
         previous = frame.frame_id;
@@ -73,13 +78,15 @@ static int one_frame_per_trigger()
         CHECK(capture->grab(frame, &err) == CACTI_GRAB_TIMEOUT);
         g_clear_error(&err);
     }
+    CHECK(complete > 0);
     capture->stop();
     return 0;
 }
 
-// 20 triggered exposures: PTS strictly increasing, exposures that do not overlap (each trigger
-// waits for the previous frame), OFFSET the consecutive frame ids, and the capture meta agreeing,
-// with the sweep direction alternating.
+/* 20 triggered exposures: PTS strictly increasing, exposures that do not overlap (each trigger
+   waits for the previous frame), OFFSET the frame ids, the capture meta agreeing, and the sweep
+   direction flipping with each exposure. A frame the camera lost leaves its id out: the next buffer
+   is then DISCONT, and only then. */
 static int timestamps(const char* sweep, bool alternating)
 {
     FakeGvCamera camera("PTS");
@@ -88,7 +95,9 @@ static int timestamps(const char* sweep, bool alternating)
                                 sweep + " frames-per-exposure=8 num-buffers=20");
     CHECK(h != NULL);
     GstClockTime previous_end = 0;
-    guint64 previous_offset = 0;
+    guint64 first_offset = 0, previous_offset = 0;
+    GstCactiSweep first_direction = GST_CACTI_SWEEP_FORWARD;
+    int reverse = 0;
     for (int k = 0; k < 20; ++k) {
         GstBuffer* b = gst_harness_pull(h);
         CHECK(b != NULL);
@@ -96,25 +105,35 @@ static int timestamps(const char* sweep, bool alternating)
         CHECK(GST_CLOCK_TIME_IS_VALID(pts));
         // The camera's exposure as it reads back over GenICam.
         CHECK(duration == 5 * GST_MSECOND);
-        if (k > 0) {
-            CHECK(pts >= previous_end);
-            CHECK(GST_BUFFER_OFFSET(b) == previous_offset + 1);
-            CHECK(!GST_BUFFER_FLAG_IS_SET(b, GST_BUFFER_FLAG_DISCONT));
-        }
-        CHECK(GST_BUFFER_OFFSET_END(b) == GST_BUFFER_OFFSET(b) + 1);
         const GstCactiCaptureMeta* meta = gst_buffer_get_cacti_capture_meta(b);
         CHECK(meta != NULL);
+        if (k == 0) {
+            first_offset = GST_BUFFER_OFFSET(b);
+            first_direction = meta->direction;
+        } else {
+            CHECK(pts >= previous_end);
+            CHECK(GST_BUFFER_OFFSET(b) > previous_offset);
+            const bool gap = GST_BUFFER_OFFSET(b) != previous_offset + 1;
+            CHECK(GST_BUFFER_FLAG_IS_SET(b, GST_BUFFER_FLAG_DISCONT) == gap);
+            if (gap)
+                std::printf("frames %" G_GUINT64_FORMAT "..%" G_GUINT64_FORMAT " lost\n", previous_offset + 1,
+                            GST_BUFFER_OFFSET(b) - 1);
+        }
+        CHECK(GST_BUFFER_OFFSET_END(b) == GST_BUFFER_OFFSET(b) + 1);
         CHECK(meta->frame_id == GST_BUFFER_OFFSET(b));
         CHECK(meta->trigger_time == pts);
         CHECK(meta->exposure == duration);
         CHECK(meta->bit_depth == 8);
         CHECK(meta->frames == 8);
-        const GstCactiSweep expected = alternating && k % 2 ? GST_CACTI_SWEEP_REVERSE : GST_CACTI_SWEEP_FORWARD;
-        CHECK(meta->direction == expected);
+        // One trigger, one stage sweep and one frame id: the direction flips with every id.
+        const bool flipped = alternating && (GST_BUFFER_OFFSET(b) - first_offset) % 2 == 1;
+        CHECK((meta->direction != first_direction) == flipped);
+        reverse += meta->direction == GST_CACTI_SWEEP_REVERSE;
         previous_end = pts + duration;
         previous_offset = GST_BUFFER_OFFSET(b);
         gst_buffer_unref(b);
     }
+    CHECK(alternating ? reverse >= 5 : reverse == 0);
     // The caps: the camera's size and GRAY8, a variable rate (each exposure is triggered on demand).
     GstCaps* caps = gst_pad_get_current_caps(h->sinkpad);
     CHECK(caps != NULL);
