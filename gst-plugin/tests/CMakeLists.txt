@@ -8,10 +8,11 @@ set(gst_env
     GST_REGISTRY_FORK=no)
 if(GST_CHECK_FOUND)
   add_executable(test_gst_cactidec test_cactidec.cpp)
-  target_link_libraries(test_gst_cactidec PRIVATE PkgConfig::GST PkgConfig::GST_CHECK opencv_cacti)
+  target_link_libraries(test_gst_cactidec PRIVATE PkgConfig::GST PkgConfig::GST_CHECK gstcacti_camera opencv_cacti)
   add_dependencies(test_gst_cactidec gstcacti)
   foreach(case caps-downstream caps-upstream timestamps values calibration missing-mask size-mismatch latency qos
-               eos-flush caps-change corrupt-file unsupported-format properties-playing metadata live)
+               eos-flush caps-change corrupt-file unsupported-format properties-playing metadata live
+               reverse-sweep meta-bit-depth meta-frames-mismatch calibration-measured)
     add_test(NAME gst.cactidec.${case} COMMAND test_gst_cactidec ${case})
     # The test program ends with gst_deinit(), which frees GStreamer's global allocations, so
     # LeakSanitizer stays on (checked: no report under -DCACTI_SANITIZE=address,undefined).
@@ -92,9 +93,10 @@ if(CACTI_SANITIZE)
 else()
   set(gst_sanitized 0)
 endif()
-foreach(case inspect launch round-trip)
+foreach(case inspect launch round-trip camera camera-bin)
   add_test(NAME gst.smoke.${case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/smoke.sh ${case} ${gst_sanitized})
   set_tests_properties(gst.smoke.${case} PROPERTIES LABELS gst SKIP_RETURN_CODE 77 TIMEOUT 120
                        ENVIRONMENT "${gst_env};GST_REGISTRY_1_0=${CMAKE_CURRENT_BINARY_DIR}/registry-${case}.bin")
 endforeach()
+set_tests_properties(gst.smoke.camera gst.smoke.camera-bin PROPERTIES RESOURCE_LOCK fake_gv_camera)

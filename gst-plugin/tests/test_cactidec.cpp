@@ -4,10 +4,13 @@
 
 // GstHarness tests of cactidec: test_gst_cactidec CASE (see main()).
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <map>
 #include <string>
+#include <vector>
 
 #include <glib/gstdio.h>
 #include <gst/video/video.h>
@@ -19,6 +22,7 @@
 #include <opencv2/cacti/calibration.hpp>
 
 #include "gst_test_utils.hpp"
+#include "gstcacticapturemeta.h"
 
 static const char* kCaps = "video/x-raw,format=GRAY8,width=32,height=24,framerate=30/1";
 
@@ -636,6 +640,197 @@ static int live()
     return 0;
 }
 
+// ---- What the camera's capture meta tells the decoder -------------------------------------------
+
+static const cv::Size kSceneSize(64, 48);
+
+// T frames of a checkered card moving right, one pixel per sub-frame, in 0.1..0.9.
+static std::vector<cv::Mat> moving_scene(int frames)
+{
+    std::vector<cv::Mat> scene;
+    for (int t = 0; t < frames; ++t) {
+        cv::Mat f(kSceneSize, CV_32F);
+        for (int r = 0; r < f.rows; ++r)
+            for (int c = 0; c < f.cols; ++c) {
+                const int u = c - t;
+                const bool card = u >= 12 && u < 36 && r >= 10 && r < 38;
+                f.at<float>(r, c) = card ? (((u / 8 + r / 8) % 2) ? 0.9f : 0.5f) : 0.1f;
+            }
+        scene.push_back(f);
+    }
+    return scene;
+}
+
+/* The coded GRAY16_LE frame of @p scene seen through @p patterns, where sub-frame t is seen through
+   patterns[order[t]]: y = sum_t M_order[t] .* x_t, its full scale standing for the largest mask sum
+   (doc/gstreamer.md). Written out here, not with cv::cacti::sense, so that the order is the test's. */
+static cv::Mat code_scene(const std::vector<cv::Mat>& scene, const std::vector<cv::Mat>& patterns,
+                          const std::vector<int>& order, double full_scale)
+{
+    cv::Mat y = cv::Mat::zeros(kSceneSize, CV_32F), most = cv::Mat::zeros(kSceneSize, CV_32F);
+    for (size_t t = 0; t < scene.size(); ++t) {
+        y += patterns[order[t]].mul(scene[t]);
+        most += patterns[t];
+    }
+    double peak = 0;
+    cv::minMaxLoc(most, NULL, &peak);
+    cv::Mat coded;
+    y.convertTo(coded, CV_16U, full_scale / peak);
+    return coded;
+}
+
+static std::vector<int> forward_order(int frames)
+{
+    std::vector<int> order;
+    for (int t = 0; t < frames; ++t)
+        order.push_back(t);
+    return order;
+}
+
+static std::vector<int> reverse_order(int frames)
+{
+    std::vector<int> order = forward_order(frames);
+    std::reverse(order.begin(), order.end());
+    return order;
+}
+
+/* Decodes @p coded with cactidec location=@p location (GRAY16_LE in and out), with a capture meta
+   when @p direction >= 0, and returns the PSNR of its frames against @p scene; -1 on failure. */
+static double decode_psnr(const char* location, const cv::Mat& coded, int direction, guint bit_depth,
+                          const std::vector<cv::Mat>& scene)
+{
+    GstElement* e = gst_element_factory_make("cactidec", NULL);
+    g_object_set(e, "location", location, NULL);
+    gst_util_set_object_arg(G_OBJECT(e), "solver", "gaptv");
+    GstHarness* h = gst_harness_new_with_element(e, "sink", "src");
+    gst_object_unref(e);
+    gst_harness_set_src_caps_str(h, "video/x-raw,format=GRAY16_LE,width=64,height=48,framerate=30/1");
+    gst_harness_set_sink_caps_str(h, "video/x-raw,format=GRAY16_LE,width=64,height=48");
+    GstBuffer* in = image_buffer(coded, 0, GST_SECOND / 30, 0);
+    if (direction >= 0)
+        gst_buffer_add_cacti_capture_meta(in, 0, 0, GST_SECOND / 30, bit_depth, (guint)scene.size(),
+                                          (GstCactiSweep)direction);
+    double psnr = -1;
+    if (gst_harness_push(h, in) == GST_FLOW_OK && gst_harness_buffers_in_queue(h) == scene.size()) {
+        std::vector<cv::Mat> frames;
+        for (size_t k = 0; k < scene.size(); ++k) {
+            GstBuffer* b = gst_harness_pull(h);
+            cv::Mat f;
+            buffer_image(b, 48, 64, CV_16U).convertTo(f, CV_32F, 1.0 / 65535);
+            frames.push_back(f);
+            gst_buffer_unref(b);
+        }
+        psnr = cv::cacti::videoPSNR(scene, frames, 1.0);
+    }
+    gst_harness_teardown(h);
+    return psnr;
+}
+
+/* A back sweep: the frame was coded with the masks in reverse order. Told so by the capture meta,
+   the decoder uses them reversed and gets the scene back, frames in time order; decoding the same
+   frame with the forward masks is clearly worse. */
+static int reverse_sweep()
+{
+    const int T = 8;
+    const cv::cacti::Mask mask = cv::cacti::Mask::shiftedNormalized(kSceneSize, T, 3, 11);
+    gchar* path = g_build_filename(g_get_tmp_dir(), "cactidec-reverse-sweep.yml", NULL);
+    mask.save(path);
+    std::vector<cv::Mat> patterns;
+    mask.patterns(patterns);
+    const std::vector<cv::Mat> scene = moving_scene(T);
+
+    const cv::Mat back = code_scene(scene, patterns, reverse_order(T), 65535);
+    const double right = decode_psnr(path, back, GST_CACTI_SWEEP_REVERSE, 16, scene);
+    const double wrong = decode_psnr(path, back, -1, 16, scene);
+    // The forward sweep, for scale: the back sweep decodes as well as it does.
+    const cv::Mat forth = code_scene(scene, patterns, forward_order(T), 65535);
+    const double forward = decode_psnr(path, forth, GST_CACTI_SWEEP_FORWARD, 16, scene);
+    std::printf("back sweep decoded as such %.2f dB, as a forward one %.2f dB; forward sweep %.2f dB\n", right,
+                wrong, forward);
+    CHECK(right > 20);
+    CHECK(right > wrong + 3);
+    CHECK(std::fabs(right - forward) < 1.5);
+    g_remove(path);
+    g_free(path);
+    return 0;
+}
+
+// The meta's bit depth sets the coded frame's full scale: a 12-bit camera in GRAY16_LE.
+static int meta_bit_depth()
+{
+    const int T = 8;
+    const cv::cacti::Mask mask = cv::cacti::Mask::shiftedNormalized(kSceneSize, T, 3, 11);
+    gchar* path = g_build_filename(g_get_tmp_dir(), "cactidec-bit-depth.yml", NULL);
+    mask.save(path);
+    std::vector<cv::Mat> patterns;
+    mask.patterns(patterns);
+    const std::vector<cv::Mat> scene = moving_scene(T);
+    const cv::Mat coded12 = code_scene(scene, patterns, forward_order(T), 4095);
+    const double with_meta = decode_psnr(path, coded12, GST_CACTI_SWEEP_FORWARD, 12, scene);
+    // Read as 16-bit, the frames come out 16 times too dark.
+    const double without = decode_psnr(path, coded12, -1, 0, scene);
+    std::printf("12-bit coded frame: %.2f dB with its bit depth in the meta, %.2f dB without\n", with_meta,
+                without);
+    CHECK(with_meta > 20);
+    CHECK(without < with_meta - 10);
+    g_remove(path);
+    g_free(path);
+    return 0;
+}
+
+// A camera whose stage sweeps another T than the mask's is a stream error that gives both.
+static int meta_frames_mismatch()
+{
+    GstHarness* h = gst_harness_new_parse("cactidec frames-per-exposure=8 solver=cls");
+    GstBus* bus = gst_bus_new();
+    gst_element_set_bus(h->element, bus);
+    gst_harness_set_src_caps_str(h, kCaps);
+    GstBuffer* in = coded_buffer(32 * 24, 0, GST_SECOND / 30, 0);
+    gst_buffer_add_cacti_capture_meta(in, 0, 0, GST_SECOND / 30, 8, 6, GST_CACTI_SWEEP_FORWARD);
+    CHECK(gst_harness_push(h, in) == GST_FLOW_ERROR);
+    const std::string text = error_text(bus);
+    CHECK(text.find("sweeps 6 positions, the mask has 8") != std::string::npos);
+    gst_element_set_bus(h->element, NULL);
+    gst_object_unref(bus);
+    gst_harness_teardown(h);
+    return 0;
+}
+
+/* A calibration that holds measured masks decodes with them, as cacti_reconstruct --calibration
+   does: a frame coded through the measured masks comes back from the file, and not from the same
+   file without them (the masks its fit predicts). */
+static int calibration_measured()
+{
+    const int T = 8;
+    cv::cacti::MaskCalibration c;
+    c.sensorSize = kSceneSize;
+    c.frames = T;
+    c.origin = cv::Point(4, 4);
+    c.design = cv::cacti::Mask::shiftedNormalized(cv::Size(64 + 12, 48 + 12), T, 3, 3);
+    c.fit.usable = true;
+    c.measured = cv::cacti::Mask::slmNormalized(kSceneSize, T, 3, 21);
+    gchar* with = g_build_filename(g_get_tmp_dir(), "cactidec-calibration-measured.yml", NULL);
+    gchar* without = g_build_filename(g_get_tmp_dir(), "cactidec-calibration-predicted.yml", NULL);
+    c.save(with);
+    std::vector<cv::Mat> measured;
+    c.measured.patterns(measured);
+    c.measured = cv::cacti::Mask();
+    c.save(without);
+    const std::vector<cv::Mat> scene = moving_scene(T);
+    const cv::Mat coded = code_scene(scene, measured, forward_order(T), 65535);
+    const double psnr_measured = decode_psnr(with, coded, -1, 0, scene);
+    const double psnr_predicted = decode_psnr(without, coded, -1, 0, scene);
+    std::printf("decoded with the measured masks %.2f dB, with the predicted ones %.2f dB\n", psnr_measured,
+                psnr_predicted);
+    CHECK(psnr_measured > 20);
+    CHECK(psnr_measured > psnr_predicted + 3);
+    g_remove(with);
+    g_remove(without);
+    g_free(with);
+    g_free(without);
+    return 0;
+}
+
 int main(int argc, char** argv)
 {
     return run_case(argc, argv,
@@ -654,5 +849,9 @@ int main(int argc, char** argv)
                      {"unsupported-format", unsupported_format},
                      {"properties-playing", properties_playing},
                      {"metadata", metadata},
-                     {"live", live}});
+                     {"live", live},
+                     {"reverse-sweep", reverse_sweep},
+                     {"meta-bit-depth", meta_bit_depth},
+                     {"meta-frames-mismatch", meta_frames_mismatch},
+                     {"calibration-measured", calibration_measured}});
 }
