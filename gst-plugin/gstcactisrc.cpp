@@ -245,21 +245,27 @@ static gboolean wait_until(GstCactiSrc* self, GstClockTime due)
         return TRUE;
     // Outside the object lock, which gst_element_get_base_time() takes.
     const GstClockTime base = gst_element_get_base_time(GST_ELEMENT(self));
-    GST_OBJECT_LOCK(self);
-    if (self->flushing) {
+    GstClockReturn r;
+    // A clock may end a wait a little before its time (GstSystemClock: up to 100 ns, as OK or
+    // EARLY), and a trigger that early would still overlap the sweep: the wait ends when the clock
+    // has reached it.
+    do {
+        GST_OBJECT_LOCK(self);
+        if (self->flushing) {
+            GST_OBJECT_UNLOCK(self);
+            gst_object_unref(clock);
+            return FALSE;
+        }
+        self->sweep_wait = gst_clock_new_single_shot_id(clock, base + due);
+        GstClockID id = gst_clock_id_ref(self->sweep_wait);
         GST_OBJECT_UNLOCK(self);
-        gst_object_unref(clock);
-        return FALSE;
-    }
-    self->sweep_wait = gst_clock_new_single_shot_id(clock, base + due);
-    GstClockID id = gst_clock_id_ref(self->sweep_wait);
-    GST_OBJECT_UNLOCK(self);
-    const GstClockReturn r = gst_clock_id_wait(id, NULL);
-    GST_OBJECT_LOCK(self);
-    gst_clock_id_unref(self->sweep_wait);
-    self->sweep_wait = NULL;
-    GST_OBJECT_UNLOCK(self);
-    gst_clock_id_unref(id);
+        r = gst_clock_id_wait(id, NULL);
+        GST_OBJECT_LOCK(self);
+        gst_clock_id_unref(self->sweep_wait);
+        self->sweep_wait = NULL;
+        GST_OBJECT_UNLOCK(self);
+        gst_clock_id_unref(id);
+    } while (r != GST_CLOCK_UNSCHEDULED && gst_clock_get_time(clock) < base + due);
     gst_object_unref(clock);
     return r != GST_CLOCK_UNSCHEDULED;
 }

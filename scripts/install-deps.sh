@@ -12,9 +12,11 @@ packages=(
     # GStreamer: core, base, good, tools and the check library (in libgstreamer1.0-dev)
     libgstreamer1.0-dev libgstreamer-plugins-base1.0-dev
     gstreamer1.0-plugins-base gstreamer1.0-plugins-good gstreamer1.0-tools
-    # camera I/O: Aravis (+ its fake GigE camera tools), V4L2, GPIO
-    libaravis-dev aravis-tools aravis-tools-cli libusb-1.0-0-dev
-    libv4l-dev libgpiod-dev gpiod
+    # the camera source cactisrc: Aravis (libusb is in aravis-0.8.pc's Requires.private), libgpiod 1.x
+    # and the V4L2 kernel header (plain ioctl, no libv4l); the fake GigE Vision camera the tests
+    # use (arv-fake-gv-camera-0.8, in aravis-tools) and arv-tool-0.8 (aravis-tools-cli)
+    libaravis-dev libusb-1.0-0-dev libgpiod-dev linux-libc-dev
+    aravis-tools aravis-tools-cli
     # calibration
     libceres-dev libeigen3-dev
     # tests

@@ -42,16 +42,12 @@ if(GST_CHECK_FOUND)
     endforeach()
   endif()
   # The V4L2 capture backend against a fake device behind its system-call seam (no V4L2 device here).
+  # opencv_cacti only for gst_test_utils.hpp's image helpers.
   add_executable(test_gst_v4l2 test_v4l2.cpp)
-  target_link_libraries(test_gst_v4l2 PRIVATE PkgConfig::GST PkgConfig::GST_CHECK gstcacti_camera)
-  # V4L2-CASES-BEGIN (the list of test_v4l2.cpp's cases)
+  target_link_libraries(test_gst_v4l2 PRIVATE PkgConfig::GST PkgConfig::GST_CHECK gstcacti_camera opencv_cacti)
   set(v4l2_cases open-missing open-denied not-capture formats format-unsupported size-adjusted crop streaming
                  streaming-16bit sequence short-read vanish timeout unlock controls controls-missing
                  software-trigger buffers)
-  # gst_test_utils.hpp (CHECK, run_case) includes <opencv2/core.hpp> for its image helpers; the
-  # V4L2 tests need nothing of OpenCV but those headers.
-  target_link_libraries(test_gst_v4l2 PRIVATE opencv_cacti)
-  # V4L2-CASES-END
   foreach(case ${v4l2_cases})
     add_test(NAME gst.v4l2.${case} COMMAND test_gst_v4l2 ${case})
     set_tests_properties(gst.v4l2.${case} PROPERTIES LABELS gst TIMEOUT 120
@@ -59,13 +55,8 @@ if(GST_CHECK_FOUND)
   endforeach()
   # The GPIO trigger against a fake line, and libgpiod's real open of a chip that is not there.
   add_executable(test_gst_trigger test_trigger.cpp)
-  target_link_libraries(test_gst_trigger PRIVATE PkgConfig::GST PkgConfig::GST_CHECK gstcacti_camera)
-  # TRIGGER-CASES-BEGIN (the list of test_trigger.cpp's cases)
+  target_link_libraries(test_gst_trigger PRIVATE PkgConfig::GST PkgConfig::GST_CHECK gstcacti_camera opencv_cacti)
   set(trigger_cases missing-chip pulses active-low busy-line missing-line set-failure release width-zero)
-  # gst_test_utils.hpp (CHECK, run_case) includes <opencv2/core.hpp> for its image helpers; the
-  # trigger needs nothing of OpenCV but those headers.
-  target_link_libraries(test_gst_trigger PRIVATE opencv_cacti)
-  # TRIGGER-CASES-END
   foreach(case ${trigger_cases})
     add_test(NAME gst.trigger.${case} COMMAND test_gst_trigger ${case})
     set_tests_properties(gst.trigger.${case} PROPERTIES LABELS gst TIMEOUT 120
@@ -76,12 +67,23 @@ if(GST_CHECK_FOUND)
   add_executable(test_gst_cactisrc test_cactisrc.cpp)
   target_link_libraries(test_gst_cactisrc PRIVATE PkgConfig::GST PkgConfig::GST_CHECK gstcacti_camera opencv_cacti)
   add_dependencies(test_gst_cactisrc gstcacti)
-  foreach(case one-frame-per-trigger timestamps-bidirectional timestamps-flyback format-and-region end-to-end
+  foreach(case one-frame-per-trigger timestamps-bidirectional timestamps-flyback timestamps-free-running
+               format-and-region end-to-end
                camera-bin camera-stopped errors gpio-unlock)
     add_test(NAME gst.cactisrc.${case}
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_without_net_raw.sh $<TARGET_FILE:test_gst_cactisrc> ${case})
     set_tests_properties(gst.cactisrc.${case} PROPERTIES LABELS gst TIMEOUT 180 RESOURCE_LOCK fake_gv_camera
                          ENVIRONMENT "${gst_env};GST_PLUGIN_SYSTEM_PATH_1_0=${GST_PLUGINS_DIR};GST_REGISTRY_1_0=${CMAKE_CURRENT_BINARY_DIR}/registry-src-${case}.bin")
+  endforeach()
+  # cactisrc as an element with its V4L2 backend behind a fake device and its GPIO trigger behind a
+  # fake line: nothing shared between tests, so they may run in parallel.
+  add_executable(test_gst_cactisrc_v4l2 test_cactisrc_v4l2.cpp)
+  target_link_libraries(test_gst_cactisrc_v4l2 PRIVATE PkgConfig::GST PkgConfig::GST_CHECK gstcacti_camera opencv_cacti)
+  add_dependencies(test_gst_cactisrc_v4l2 gstcacti)
+  foreach(case negotiation short-read vanish gpio-per-frame bidirectional-direction missing-device busy-gpio-line)
+    add_test(NAME gst.cactisrc-v4l2.${case} COMMAND test_gst_cactisrc_v4l2 ${case})
+    set_tests_properties(gst.cactisrc-v4l2.${case} PROPERTIES LABELS gst TIMEOUT 120
+                         ENVIRONMENT "${gst_env};GST_PLUGIN_SYSTEM_PATH_1_0=${GST_PLUGINS_DIR};GST_REGISTRY_1_0=${CMAKE_CURRENT_BINARY_DIR}/registry-srcv4l2-${case}.bin")
   endforeach()
 else()
   message(STATUS "gst-plugin: gstreamer-check-1.0 not found, the GstHarness tests are not built")

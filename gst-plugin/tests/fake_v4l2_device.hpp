@@ -110,6 +110,8 @@ public:
     std::vector<std::pair<guint32, gint32>> controls_set;
     //! The count of the last REQBUFS as asked, and as granted.
     guint32 last_reqbufs_asked = 0, last_reqbufs_granted = 0;
+    //! g_get_monotonic_time() of every DQBUF that gave a frame, frame k at [k]: what a trigger must precede.
+    std::vector<gint64> dequeue_times_us;
 
     FakeV4l2Device() {}
     FakeV4l2Device(const FakeV4l2Device&) = delete;
@@ -666,6 +668,7 @@ private:
         b.field = V4L2_FIELD_NONE;
         b.sequence = sequence_of(k);
         const gint64 now = g_get_monotonic_time();
+        dequeue_times_us.push_back(now);
         b.timestamp.tv_sec = now / G_USEC_PER_SEC;
         b.timestamp.tv_usec = now % G_USEC_PER_SEC;
         return 0;

@@ -42,6 +42,28 @@ inline std::string error_text(GstBus* bus)
     return text;
 }
 
+/* Whether @p error is set, is @p code of @p domain, and its message has every one of @p parts
+   (printed, so that a failing check shows what was said). */
+inline bool gerror_is(const GError* error, GQuark domain, gint code, const std::vector<std::string>& parts)
+{
+    if (!error)
+        return false;
+    std::printf("error: %s\n", error->message);
+    if (!g_error_matches(error, domain, code))
+        return false;
+    const std::string message = error->message;
+    for (const std::string& part : parts)
+        if (message.find(part) == std::string::npos)
+            return false;
+    return true;
+}
+
+//! gerror_is() for GStreamer's resource errors, what the camera's backends and triggers report.
+inline bool resource_error_is(const GError* error, GstResourceError code, const std::vector<std::string>& parts)
+{
+    return gerror_is(error, GST_RESOURCE_ERROR, code, parts);
+}
+
 //! The framerate of the first structure of @p caps as "n/d"; "" when there is none.
 inline std::string framerate_of(const GstCaps* caps)
 {

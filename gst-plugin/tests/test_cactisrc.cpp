@@ -87,12 +87,12 @@ static int one_frame_per_trigger()
    waits for the previous frame), OFFSET the frame ids, the capture meta agreeing, and the sweep
    direction flipping with each exposure. A frame the camera lost leaves its id out: the next buffer
    is then DISCONT, and only then. */
-static int timestamps(const char* sweep, bool alternating)
+static int timestamps(const char* trigger, const char* sweep, bool alternating)
 {
     FakeGvCamera camera("PTS");
     CHECK(camera.running());
-    GstHarness* h = play_source("cactisrc camera=" + camera.id() + " trigger=software exposure=5000 sweep=" +
-                                sweep + " frames-per-exposure=8 num-buffers=20");
+    GstHarness* h = play_source("cactisrc camera=" + camera.id() + " trigger=" + trigger +
+                                " exposure=5000 sweep=" + sweep + " frames-per-exposure=8 num-buffers=20");
     CHECK(h != NULL);
     GstClockTime previous_end = 0;
     guint64 first_offset = 0, previous_offset = 0;
@@ -125,7 +125,8 @@ static int timestamps(const char* sweep, bool alternating)
         CHECK(meta->exposure == duration);
         CHECK(meta->bit_depth == 8);
         CHECK(meta->frames == 8);
-        // One trigger, one stage sweep and one frame id: the direction flips with every id.
+        // One trigger (or, free-running, one exposure of the camera's), one stage sweep and one
+        // frame id: the direction flips with every id.
         const bool flipped = alternating && (GST_BUFFER_OFFSET(b) - first_offset) % 2 == 1;
         CHECK((meta->direction != first_direction) == flipped);
         reverse += meta->direction == GST_CACTI_SWEEP_REVERSE;
@@ -134,6 +135,10 @@ static int timestamps(const char* sweep, bool alternating)
         gst_buffer_unref(b);
     }
     CHECK(alternating ? reverse >= 5 : reverse == 0);
+    // A live source whose latency covers at least the exposure before the frame can be read out.
+    const GstClockTime latency = gst_harness_query_latency(h);
+    std::printf("latency %" GST_TIME_FORMAT "\n", GST_TIME_ARGS(latency));
+    CHECK(GST_CLOCK_TIME_IS_VALID(latency) && latency >= 5 * GST_MSECOND);
     // The caps: the camera's size and GRAY8, a variable rate (each exposure is triggered on demand).
     GstCaps* caps = gst_pad_get_current_caps(h->sinkpad);
     CHECK(caps != NULL);
@@ -147,8 +152,10 @@ static int timestamps(const char* sweep, bool alternating)
     return 0;
 }
 
-static int timestamps_bidirectional() { return timestamps("bidirectional", true); }
-static int timestamps_flyback() { return timestamps("flyback", false); }
+static int timestamps_bidirectional() { return timestamps("software", "bidirectional", true); }
+static int timestamps_flyback() { return timestamps("software", "flyback", false); }
+// The camera free-running at its own 25 frames/s, its exposure output driving the stage.
+static int timestamps_free_running() { return timestamps("none", "bidirectional", true); }
 
 // Mono16 and a region of interest: GRAY16_LE of the region's size, bit depth 16 in the meta.
 static int format_and_region()
@@ -377,6 +384,7 @@ int main(int argc, char** argv)
                             {{"one-frame-per-trigger", one_frame_per_trigger},
                              {"timestamps-bidirectional", timestamps_bidirectional},
                              {"timestamps-flyback", timestamps_flyback},
+                             {"timestamps-free-running", timestamps_free_running},
                              {"format-and-region", format_and_region},
                              {"end-to-end", end_to_end},
                              {"camera-bin", camera_bin},

@@ -18,21 +18,6 @@
 #include "gst_test_utils.hpp"
 #include "gstcactitrigger.h"
 
-//! Whether @p error is set, is @p code of GST_RESOURCE_ERROR, and its message has every one of @p parts.
-static bool resource_error_is(const GError* error, GstResourceError code, const std::vector<std::string>& parts)
-{
-    if (!error)
-        return false;
-    std::printf("error: %s\n", error->message);
-    if (!g_error_matches(error, GST_RESOURCE_ERROR, code))
-        return false;
-    const std::string message = error->message;
-    for (const std::string& part : parts)
-        if (message.find(part) == std::string::npos)
-            return false;
-    return true;
-}
-
 /* The first N from @p from up with no /dev/gpiochipN: on a machine without GPIO (as the build
    machines are) @p from itself, and a machine with chips cannot make the test open a real one. */
 static guint absent_chip_number(guint from)

@@ -36,26 +36,6 @@ static CactiCaptureSettings fake_settings()
     return s;
 }
 
-//! Whether @p error is @p code of @p domain and its message has every one of @p parts.
-static bool error_is(const GError* error, GQuark domain, gint code, const std::vector<std::string>& parts)
-{
-    if (!error)
-        return false;
-    std::printf("error: %s\n", error->message);
-    if (!g_error_matches(error, domain, code))
-        return false;
-    const std::string message = error->message;
-    for (const std::string& part : parts)
-        if (message.find(part) == std::string::npos)
-            return false;
-    return true;
-}
-
-static bool resource_error_is(const GError* error, GstResourceError code, const std::vector<std::string>& parts)
-{
-    return error_is(error, GST_RESOURCE_ERROR, code, parts);
-}
-
 //! Whether @p buffer holds frame @p k of @p fake's ramp as packed rows of @p width × @p height.
 static bool holds_ramp(GstBuffer* buffer, guint64 k, guint32 width, guint32 height, guint32 pixelformat)
 {
@@ -661,7 +641,7 @@ static int software_trigger()
     std::unique_ptr<CactiCapture> capture = cacti_capture_new_v4l2(s, &fake, &error);
     CHECK(capture && !error);
     CHECK(!capture->software_trigger(&error));
-    CHECK(error_is(error, GST_CORE_ERROR, GST_CORE_ERROR_NOT_IMPLEMENTED,
+    CHECK(gerror_is(error, GST_CORE_ERROR, GST_CORE_ERROR_NOT_IMPLEMENTED,
                    {"V4L2 has no software trigger", "trigger=gpio"}));
     g_clear_error(&error);
     return 0;
