@@ -53,11 +53,14 @@ static const ProxiedProperty kProxied[] = {
     {"gpio-line", TO_SOURCE},      {"pulse-width", TO_SOURCE},
     {"active-low", TO_SOURCE},     {"exposure", TO_SOURCE},
     {"gain", TO_SOURCE},           {"pixel-format", TO_SOURCE},
+    {"roi-x", TO_SOURCE},          {"roi-y", TO_SOURCE},
+    {"roi-width", TO_SOURCE},      {"roi-height", TO_SOURCE},
     {"sweep", TO_SOURCE},          {"timeout", TO_SOURCE},
     {"num-buffers", TO_SOURCE},    {"frames-per-exposure", TO_BOTH},
     {"location", TO_DECODER},      {"solver", TO_DECODER},
-    {"iterations", TO_DECODER},    {"parameters", TO_DECODER},
-    {"time-budget", TO_DECODER},   {"n-threads", TO_DECODER},
+    {"iterations", TO_DECODER},    {"lambda", TO_DECODER},
+    {"parameters", TO_DECODER},    {"time-budget", TO_DECODER},
+    {"n-threads", TO_DECODER},     {"input-bit-depth", TO_DECODER},
 };
 static const guint kProxiedCount = G_N_ELEMENTS(kProxied);
 

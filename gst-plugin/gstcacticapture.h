@@ -37,7 +37,7 @@ struct CactiCaptureSettings
     // Region of interest; a width or height of 0 is the whole sensor from the offset.
     gint roi_x = 0, roi_y = 0, roi_width = 0, roi_height = 0;
     CactiTriggerMode trigger = CACTI_TRIGGER_NONE;
-    std::string trigger_source = "Line1";  //!< GenICam TriggerSource used with CACTI_TRIGGER_GPIO
+    std::string trigger_source = "Line0";  //!< GenICam TriggerSource used with CACTI_TRIGGER_GPIO
     guint timeout_ms = 1000;               //!< how long grab() waits for one frame
 };
 

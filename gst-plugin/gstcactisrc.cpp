@@ -346,6 +346,15 @@ static gboolean gst_cacti_src_start(GstBaseSrc* base)
         g_clear_error(&err);
         return FALSE;
     }
+    // The exposure is the sweep's length: the timestamps and the wait between triggers need it.
+    if (capture->exposure_us() <= 0) {
+        GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS,
+                          ("The camera \"%s\" reports no exposure time.", settings.camera.c_str()),
+                          ("it has no exposure control that cactisrc can read; cactisrc needs the exposure for "
+                           "the timestamps and the stage sweep"));
+        capture->stop();
+        return FALSE;
+    }
     if (settings.trigger == CACTI_TRIGGER_SOFTWARE)
         trigger.reset(new SoftwareTrigger(capture.get()));
 

@@ -285,8 +285,8 @@ public:
                     return dequeue_failed("dequeue a frame (VIDIOC_DQBUF)", saved_errno, error);
             }
             if (g_get_monotonic_time() >= deadline) {
-                g_set_error(error, GST_RESOURCE_ERROR, GST_RESOURCE_ERROR_READ, "no frame from %s within %u ms",
-                            dev(), settings_.timeout_ms);
+                g_set_error(error, GST_RESOURCE_ERROR, GST_RESOURCE_ERROR_READ,
+                            "No frame from V4L2 device \"%s\" within %u ms", dev(), settings_.timeout_ms);
                 return CACTI_GRAB_TIMEOUT;
             }
         }

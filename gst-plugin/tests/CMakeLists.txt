@@ -73,17 +73,27 @@ if(GST_CHECK_FOUND)
     add_test(NAME gst.cactisrc.${case}
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_without_net_raw.sh $<TARGET_FILE:test_gst_cactisrc> ${case})
     set_tests_properties(gst.cactisrc.${case} PROPERTIES LABELS gst TIMEOUT 180 RESOURCE_LOCK fake_gv_camera
-                         ENVIRONMENT "${gst_env};GST_PLUGIN_SYSTEM_PATH_1_0=${GST_PLUGINS_DIR};GST_REGISTRY_1_0=${CMAKE_CURRENT_BINARY_DIR}/registry-src-${case}.bin")
+                         ENVIRONMENT "${gst_env};GST_REGISTRY_1_0=${CMAKE_CURRENT_BINARY_DIR}/registry-src-${case}.bin")
+  endforeach()
+  # Whole pipelines need the system's plugins (queue, fakesink); under the sanitizers, leak checking
+  # is off for them, for the one-time scan of the system's plugins described below.
+  foreach(case end-to-end camera-bin camera-stopped gpio-unlock)
+    set_property(TEST gst.cactisrc.${case} APPEND PROPERTY ENVIRONMENT "GST_PLUGIN_SYSTEM_PATH_1_0=${GST_PLUGINS_DIR}")
+    if(CACTI_SANITIZE)
+      set_property(TEST gst.cactisrc.${case} APPEND PROPERTY ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+    endif()
   endforeach()
   # cactisrc as an element with its V4L2 backend behind a fake device and its GPIO trigger behind a
-  # fake line: nothing shared between tests, so they may run in parallel.
+  # fake line: nothing shared between tests, so they may run in parallel. Only this plugin is
+  # scanned (no system plugins are needed), which keeps LeakSanitizer on under CACTI_SANITIZE: the
+  # first in-process scan of the system's plugins into a fresh registry is what it reports.
   add_executable(test_gst_cactisrc_v4l2 test_cactisrc_v4l2.cpp)
   target_link_libraries(test_gst_cactisrc_v4l2 PRIVATE PkgConfig::GST PkgConfig::GST_CHECK gstcacti_camera opencv_cacti)
   add_dependencies(test_gst_cactisrc_v4l2 gstcacti)
   foreach(case negotiation short-read vanish gpio-per-frame bidirectional-direction missing-device busy-gpio-line)
     add_test(NAME gst.cactisrc-v4l2.${case} COMMAND test_gst_cactisrc_v4l2 ${case})
     set_tests_properties(gst.cactisrc-v4l2.${case} PROPERTIES LABELS gst TIMEOUT 120
-                         ENVIRONMENT "${gst_env};GST_PLUGIN_SYSTEM_PATH_1_0=${GST_PLUGINS_DIR};GST_REGISTRY_1_0=${CMAKE_CURRENT_BINARY_DIR}/registry-srcv4l2-${case}.bin")
+                         ENVIRONMENT "${gst_env};GST_REGISTRY_1_0=${CMAKE_CURRENT_BINARY_DIR}/registry-srcv4l2-${case}.bin")
   endforeach()
 else()
   message(STATUS "gst-plugin: gstreamer-check-1.0 not found, the GstHarness tests are not built")

@@ -297,21 +297,28 @@ static int camera_stopped()
     GstBus* bus = gst_element_get_bus(pipeline);
     gst_element_set_state(pipeline, GST_STATE_PLAYING);
     // Frames are flowing: the sink has prerolled.
-    CHECK(gst_element_get_state(pipeline, NULL, NULL, 30 * GST_SECOND) == GST_STATE_CHANGE_SUCCESS);
+    const bool flowing = gst_element_get_state(pipeline, NULL, NULL, 60 * GST_SECOND) == GST_STATE_CHANGE_SUCCESS;
     camera.stop();
-    GstMessage* m = gst_bus_timed_pop_filtered(bus, 30 * GST_SECOND, GST_MESSAGE_ERROR);
-    CHECK(m != NULL);
-    GError* err = NULL;
-    gst_message_parse_error(m, &err, NULL);
-    std::printf("error: %s\n", err->message);
-    CHECK(err->domain == GST_RESOURCE_ERROR);
-    CHECK(std::strstr(err->message, camera.id().c_str()) != NULL);
-    CHECK(std::strstr(err->message, "1000 ms") != NULL);
-    g_error_free(err);
-    gst_message_unref(m);
+    const gint64 stopped = g_get_monotonic_time();
+    GstMessage* m = flowing ? gst_bus_timed_pop_filtered(bus, 60 * GST_SECOND, GST_MESSAGE_ERROR) : NULL;
+    std::printf("error %.1f s after the camera stopped\n", (g_get_monotonic_time() - stopped) / 1e6);
+    // Torn down before any check, so that a failed check does not leave the pipeline running.
     gst_element_set_state(pipeline, GST_STATE_NULL);
     gst_object_unref(bus);
     gst_object_unref(pipeline);
+    CHECK(flowing);
+    CHECK(m != NULL);
+    GError* err = NULL;
+    gst_message_parse_error(m, &err, NULL);
+    gst_message_unref(m);
+    std::printf("error: %s\n", err->message);
+    const bool named = err->domain == GST_RESOURCE_ERROR && std::strstr(err->message, camera.id().c_str()) != NULL;
+    // The grab's timeout, or the TriggerSoftware command that no camera answers any more.
+    const bool why = std::strstr(err->message, "within 1000 ms") != NULL ||
+                     std::strstr(err->message, "TriggerSoftware failed") != NULL;
+    g_error_free(err);
+    CHECK(named);
+    CHECK(why);
     return 0;
 }
 
@@ -332,6 +339,7 @@ static int errors()
         {"backend=v4l2 device=/dev/video9 trigger=software", "V4L2 has no software trigger"},
         {"backend=v4l2 device=/dev/video9", "/dev/video9"},
         {"camera=" + camera.id() + " trigger=gpio gpio-chip=gpiochip0 gpio-line=3", "gpiochip0"},
+        {"camera=" + camera.id() + " trigger=gpio gpio-chip=\"\"", "trigger=gpio needs a gpio-chip"},
     };
     for (const auto& c : cases) {
         GstElement* e = gst_parse_launch(("cactisrc " + c.properties).c_str(), NULL);

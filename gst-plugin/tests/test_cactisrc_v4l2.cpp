@@ -70,6 +70,16 @@ static bool make_source(Source& s, const std::string& properties, FakeV4l2Device
     return true;
 }
 
+/* gst_harness_play(), but a source that cannot start fails the case with the element's error
+   instead of aborting the program. */
+static bool play(Source& s)
+{
+    if (gst_element_set_state(s.element(), GST_STATE_PLAYING) != GST_STATE_CHANGE_FAILURE)
+        return true;
+    std::printf("cannot start: %s\n", error_text(s.bus).c_str());
+    return false;
+}
+
 static std::string device_properties(const std::string& more = "")
 {
     return std::string("backend=v4l2 device=") + kFakePath + (more.empty() ? "" : " " + more);
@@ -159,7 +169,7 @@ static int negotiation()
                           device_properties(std::string("pixel-format=") + f.property +
                                             " roi-width=64 roi-height=48 num-buffers=3"),
                           &fake, NULL));
-        gst_harness_play(s.h);
+        CHECK(play(s));
         for (guint64 k = 0; k < 3; ++k) {
             GstBuffer* b = gst_harness_pull(s.h);
             CHECK(b != NULL);
@@ -257,7 +267,7 @@ static int short_read()
     gst_pad_add_probe(s.h->sinkpad,
                       (GstPadProbeType)(GST_PAD_PROBE_TYPE_BUFFER | GST_PAD_PROBE_TYPE_EVENT_DOWNSTREAM),
                       log_arrival, &log, NULL);
-    gst_harness_play(s.h);
+    CHECK(play(s));
     std::vector<GstBuffer*> buffers;
     for (int k = 0; k < 6; ++k) {
         GstBuffer* b = gst_harness_pull(s.h);
@@ -268,10 +278,10 @@ static int short_read()
     const bool eos = pull_until_eos(s.h, &gaps);
     // The sweep the lost frame took counts: the stage swept for it, so the direction follows the
     // frame id (one trigger per id), not the count of pushed buffers.
-    std::vector<GstCactiSweep> directions;
+    std::vector<int> directions;
     for (GstBuffer* b : buffers) {
         const GstCactiCaptureMeta* meta = gst_buffer_get_cacti_capture_meta(b);
-        directions.push_back(meta ? meta->direction : (GstCactiSweep)-1);
+        directions.push_back(meta ? (int)meta->direction : -1);
         gst_buffer_unref(b);
     }
     CHECK(eos);
@@ -294,7 +304,7 @@ static int short_read()
     for (size_t i = 0; i < items.size(); ++i) {
         const Arrival& a = items[i];
         if (a.gap) {
-            CHECK(next == 3);
+            CHECK(next == 3 && i + 1 < items.size());
             const Arrival& before = items[i - 1];
             const Arrival& after = items[i + 1];
             CHECK(!before.gap && !after.gap);
@@ -308,7 +318,7 @@ static int short_read()
         CHECK(a.duration == 2000 * GST_USECOND);
         // GstBaseSrc marks the first buffer; the element marks the one after the hole, and only it.
         CHECK(a.discont == (next == 0 || next == 3));
-        CHECK(directions[next] == (offsets[next] % 2 ? GST_CACTI_SWEEP_REVERSE : GST_CACTI_SWEEP_FORWARD));
+        CHECK(directions[next] == (int)(offsets[next] % 2 ? GST_CACTI_SWEEP_REVERSE : GST_CACTI_SWEEP_FORWARD));
         ++next;
     }
     CHECK(next == 6);
@@ -333,7 +343,7 @@ static int vanish()
         fake.vanish_reports_pollerr = pollerr;
         Source s;
         CHECK(make_source(s, device_properties("timeout=60000"), &fake, NULL));
-        gst_harness_play(s.h);
+        CHECK(play(s));
         GError* err = wait_for_error(s.bus, 60 * GST_SECOND);
         CHECK(err != NULL);
         const bool matches = g_error_matches(err, GST_RESOURCE_ERROR, GST_RESOURCE_ERROR_READ) &&
@@ -384,7 +394,7 @@ static int gpio_per_frame()
                                                         "exposure=2000 num-buffers=6 active-low=") +
                                             (active_low ? "true" : "false")),
                           &fake, &gpio));
-        gst_harness_play(s.h);
+        CHECK(play(s));
         std::vector<GstClockTime> pts, durations;
         for (int k = 0; k < 6; ++k) {
             GstBuffer* b = gst_harness_pull(s.h);
@@ -461,7 +471,7 @@ static int bidirectional_direction()
                                                         "num-buffers=6 sweep=") +
                                             sweep),
                           &fake, &gpio));
-        gst_harness_play(s.h);
+        CHECK(play(s));
         for (int k = 0; k < 6; ++k) {
             GstBuffer* b = gst_harness_pull(s.h);
             CHECK(b != NULL);

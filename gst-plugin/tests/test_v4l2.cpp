@@ -485,7 +485,7 @@ static int timeout()
     CactiFrame frame;
     CHECK(capture->grab(frame, &error) == CACTI_GRAB_TIMEOUT);
     CHECK(!frame.buffer);
-    CHECK(resource_error_is(error, GST_RESOURCE_ERROR_READ, {"no frame from /dev/video0 within 50 ms"}));
+    CHECK(resource_error_is(error, GST_RESOURCE_ERROR_READ, {"No frame from V4L2 device \"/dev/video0\" within 50 ms"}));
     g_clear_error(&error);
     // The device speaking again ends the silence.
     fake.release_frames(1);
