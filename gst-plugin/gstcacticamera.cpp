@@ -144,7 +144,7 @@ static void gst_cacti_camera_get_property(GObject* object, guint prop_id, GValue
         return;
     }
     const ProxiedProperty& p = kProxied[prop_id - 1];
-    g_object_get_property(G_OBJECT(p.target & TO_SOURCE ? self->source : self->decoder), p.name, value);
+    g_object_get_property(G_OBJECT(p.target & TO_DECODER ? self->decoder : self->source), p.name, value);
 }
 
 static void gst_cacti_camera_class_init(GstCactiCameraClass* klass)
@@ -160,7 +160,9 @@ static void gst_cacti_camera_class_init(GstCactiCameraClass* klass)
     GObjectClass* source_class = G_OBJECT_CLASS(g_type_class_ref(GST_TYPE_CACTI_SRC));
     GObjectClass* decoder_class = G_OBJECT_CLASS(g_type_class_ref(GST_TYPE_CACTI_DEC));
     for (guint i = 0; i < kProxiedCount; ++i) {
-        GObjectClass* owner = kProxied[i].target & TO_SOURCE ? source_class : decoder_class;
+        // A property of both takes the decoder's range and default: cactisrc's frames-per-exposure
+        // may be 0 (not given), cactidec's is the T of its built-in mask.
+        GObjectClass* owner = kProxied[i].target & TO_DECODER ? decoder_class : source_class;
         GParamSpec* child = g_object_class_find_property(owner, kProxied[i].name);
         g_assert(child != NULL);
         g_object_class_install_property(gobject_class, i + 1, mirror_pspec(child));

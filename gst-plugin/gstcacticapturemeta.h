@@ -34,7 +34,7 @@ typedef struct
     GstClockTime exposure;
     //! Significant bits of a pixel: 8, 12 or 16.
     guint bit_depth;
-    //! T, the stage positions (sub-frames) one sweep spans, as the source was told.
+    //! T, the stage positions (sub-frames) one sweep spans, as the source was told; 0: not given.
     guint frames;
     GstCactiSweep direction;
 } GstCactiCaptureMeta;

@@ -67,7 +67,7 @@ enum CactiSweepMode { CACTI_SWEEP_BIDIRECTIONAL, CACTI_SWEEP_FLYBACK };
 #define DEFAULT_GPIO_LINE 0
 #define DEFAULT_PULSE_WIDTH 100
 #define DEFAULT_ACTIVE_LOW FALSE
-#define DEFAULT_FRAMES 10
+#define DEFAULT_FRAMES 0
 #define DEFAULT_TIMEOUT 2000
 #define DEFAULT_SWEEP CACTI_SWEEP_BIDIRECTIONAL
 
@@ -797,8 +797,8 @@ static void gst_cacti_src_class_init(GstCactiSrcClass* klass)
         gobject_class, PROP_FRAMES_PER_EXPOSURE,
         g_param_spec_int("frames-per-exposure", "Frames per exposure",
                          "T, the stage positions one sweep spans (2 to 1024), carried in the capture meta for "
-                         "cactidec to check against its mask",
-                         2, 1024, DEFAULT_FRAMES, ready));
+                         "cactidec to check against its mask; 0: not given, nothing to check",
+                         0, 1024, DEFAULT_FRAMES, ready));
     g_object_class_install_property(
         gobject_class, PROP_TIMEOUT,
         g_param_spec_uint("timeout", "Timeout",

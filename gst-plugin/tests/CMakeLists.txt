@@ -90,7 +90,8 @@ if(GST_CHECK_FOUND)
   add_executable(test_gst_cactisrc_v4l2 test_cactisrc_v4l2.cpp)
   target_link_libraries(test_gst_cactisrc_v4l2 PRIVATE PkgConfig::GST PkgConfig::GST_CHECK gstcacti_camera opencv_cacti)
   add_dependencies(test_gst_cactisrc_v4l2 gstcacti)
-  foreach(case negotiation short-read vanish gpio-per-frame bidirectional-direction missing-device busy-gpio-line)
+  foreach(case negotiation short-read vanish gpio-per-frame bidirectional-direction missing-device busy-gpio-line
+               no-exposure)
     add_test(NAME gst.cactisrc-v4l2.${case} COMMAND test_gst_cactisrc_v4l2 ${case})
     set_tests_properties(gst.cactisrc-v4l2.${case} PROPERTIES LABELS gst TIMEOUT 120
                          ENVIRONMENT "${gst_env};GST_REGISTRY_1_0=${CMAKE_CURRENT_BINARY_DIR}/registry-srcv4l2-${case}.bin")

@@ -14,8 +14,11 @@
 #include <string>
 #include <vector>
 
+#include <glib/gstdio.h>
 #include <gst/check/gstharness.h>
 #include <gst/gst.h>
+
+#include <opencv2/cacti/mask.hpp>
 
 #include "fake_gpio.hpp"
 #include "fake_gv_camera.hpp"
@@ -267,19 +270,35 @@ static int end_to_end()
     return rc;
 }
 
-// The whole camera as one element.
+/* The whole camera as one element. With a mask file and no frames-per-exposure the file's T (here
+   4) is the one decoded, and the source, told no T, leaves it to the decoder. */
 static int camera_bin()
 {
     FakeGvCamera camera("BIN");
     CHECK(camera.running());
     std::vector<GstBuffer*> buffers;
-    const std::string error = run_pipeline("cacticamera camera=" + camera.id() +
-                                               " trigger=software num-buffers=5 solver=cls iterations=3 "
-                                               "! fakesink name=sink",
-                                           buffers);
+    std::string error = run_pipeline("cacticamera camera=" + camera.id() +
+                                         " trigger=software num-buffers=5 solver=cls iterations=3 "
+                                         "! fakesink name=sink",
+                                     buffers);
     std::printf("%zu buffers, error '%s'\n", buffers.size(), error.c_str());
     CHECK(error.empty());
-    const int rc = check_tiling(buffers, 5, 10);
+    int rc = check_tiling(buffers, 5, 10);
+    for (GstBuffer* b : buffers)
+        gst_buffer_unref(b);
+    buffers.clear();
+    CHECK(rc == 0);
+
+    gchar* path = g_build_filename(g_get_tmp_dir(), "cacticamera-mask-t4.yml", NULL);
+    cv::cacti::Mask::shiftedNormalized(cv::Size(512, 512), 4, 2, 3).save(path);
+    error = run_pipeline("cacticamera camera=" + camera.id() + " trigger=software num-buffers=3 location=" + path +
+                             " solver=cls iterations=2 ! fakesink name=sink",
+                         buffers);
+    g_remove(path);
+    g_free(path);
+    std::printf("with a T = 4 mask: %zu buffers, error '%s'\n", buffers.size(), error.c_str());
+    CHECK(error.empty());
+    rc = check_tiling(buffers, 3, 4);
     for (GstBuffer* b : buffers)
         gst_buffer_unref(b);
     return rc;

@@ -526,6 +526,31 @@ static int busy_gpio_line()
     return 0;
 }
 
+/* A device with no exposure control, and no exposure asked for: the element cannot know how long a
+   sweep lasts, so READY→PAUSED fails saying so, and the device is closed again. */
+static int no_exposure()
+{
+    FakeV4l2Device fake;
+    fake.path = kFakePath;
+    fake.controls.erase(V4L2_CID_EXPOSURE_ABSOLUTE);
+    {
+        Source s;
+        CHECK(make_source(s, device_properties(), &fake, NULL));
+        CHECK(gst_element_set_state(s.element(), GST_STATE_PAUSED) == GST_STATE_CHANGE_FAILURE);
+        GError* err = wait_for_error(s.bus, 0);
+        CHECK(err != NULL);
+        std::printf("error: %s\n", err->message);
+        const bool matches = g_error_matches(err, GST_RESOURCE_ERROR, GST_RESOURCE_ERROR_SETTINGS) &&
+                             std::strstr(err->message, kFakePath) != NULL &&
+                             std::strstr(err->message, "reports no exposure time") != NULL;
+        g_error_free(err);
+        CHECK(matches);
+    }
+    CHECK(fake.open_calls == 1);
+    CHECK(fake.open_fd_count() == 0);
+    return 0;
+}
+
 int main(int argc, char** argv)
 {
     return run_case(argc, argv,
@@ -535,5 +560,6 @@ int main(int argc, char** argv)
                      {"gpio-per-frame", gpio_per_frame},
                      {"bidirectional-direction", bidirectional_direction},
                      {"missing-device", missing_device},
-                     {"busy-gpio-line", busy_gpio_line}});
+                     {"busy-gpio-line", busy_gpio_line},
+                     {"no-exposure", no_exposure}});
 }
