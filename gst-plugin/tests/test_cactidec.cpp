@@ -726,32 +726,47 @@ static double decode_psnr(const char* location, const cv::Mat& coded, int direct
     return psnr;
 }
 
+/* A scene of T frames and the mask file it is decoded with (Shifted-Normalized, P = 3), removed
+   when the case ends. */
+struct SceneAndMask
+{
+    gchar* path;
+    std::vector<cv::Mat> patterns, scene;
+
+    SceneAndMask(const char* file, int frames)
+        : path(g_build_filename(g_get_tmp_dir(), file, NULL)), scene(moving_scene(frames))
+    {
+        const cv::cacti::Mask mask = cv::cacti::Mask::shiftedNormalized(kSceneSize, frames, 3, 11);
+        mask.save(path);
+        mask.patterns(patterns);
+    }
+    ~SceneAndMask()
+    {
+        g_remove(path);
+        g_free(path);
+    }
+    SceneAndMask(const SceneAndMask&) = delete;
+    SceneAndMask& operator=(const SceneAndMask&) = delete;
+};
+
 /* A back sweep: the frame was coded with the masks in reverse order. Told so by the capture meta,
    the decoder uses them reversed and gets the scene back, frames in time order; decoding the same
    frame with the forward masks is clearly worse. */
 static int reverse_sweep()
 {
     const int T = 8;
-    const cv::cacti::Mask mask = cv::cacti::Mask::shiftedNormalized(kSceneSize, T, 3, 11);
-    gchar* path = g_build_filename(g_get_tmp_dir(), "cactidec-reverse-sweep.yml", NULL);
-    mask.save(path);
-    std::vector<cv::Mat> patterns;
-    mask.patterns(patterns);
-    const std::vector<cv::Mat> scene = moving_scene(T);
-
-    const cv::Mat back = code_scene(scene, patterns, reverse_order(T), 65535);
-    const double right = decode_psnr(path, back, GST_CACTI_SWEEP_REVERSE, 16, scene);
-    const double wrong = decode_psnr(path, back, -1, 16, scene);
+    const SceneAndMask m("cactidec-reverse-sweep.yml", T);
+    const cv::Mat back = code_scene(m.scene, m.patterns, reverse_order(T), 65535);
+    const double right = decode_psnr(m.path, back, GST_CACTI_SWEEP_REVERSE, 16, m.scene);
+    const double wrong = decode_psnr(m.path, back, -1, 16, m.scene);
     // The forward sweep, for scale: the back sweep decodes as well as it does.
-    const cv::Mat forth = code_scene(scene, patterns, forward_order(T), 65535);
-    const double forward = decode_psnr(path, forth, GST_CACTI_SWEEP_FORWARD, 16, scene);
+    const cv::Mat forth = code_scene(m.scene, m.patterns, forward_order(T), 65535);
+    const double forward = decode_psnr(m.path, forth, GST_CACTI_SWEEP_FORWARD, 16, m.scene);
     std::printf("back sweep decoded as such %.2f dB, as a forward one %.2f dB; forward sweep %.2f dB\n", right,
                 wrong, forward);
     CHECK(right > 20);
     CHECK(right > wrong + 3);
     CHECK(std::fabs(right - forward) < 1.5);
-    g_remove(path);
-    g_free(path);
     return 0;
 }
 
@@ -759,22 +774,15 @@ static int reverse_sweep()
 static int meta_bit_depth()
 {
     const int T = 8;
-    const cv::cacti::Mask mask = cv::cacti::Mask::shiftedNormalized(kSceneSize, T, 3, 11);
-    gchar* path = g_build_filename(g_get_tmp_dir(), "cactidec-bit-depth.yml", NULL);
-    mask.save(path);
-    std::vector<cv::Mat> patterns;
-    mask.patterns(patterns);
-    const std::vector<cv::Mat> scene = moving_scene(T);
-    const cv::Mat coded12 = code_scene(scene, patterns, forward_order(T), 4095);
-    const double with_meta = decode_psnr(path, coded12, GST_CACTI_SWEEP_FORWARD, 12, scene);
+    const SceneAndMask m("cactidec-bit-depth.yml", T);
+    const cv::Mat coded12 = code_scene(m.scene, m.patterns, forward_order(T), 4095);
+    const double with_meta = decode_psnr(m.path, coded12, GST_CACTI_SWEEP_FORWARD, 12, m.scene);
     // Read as 16-bit, the frames come out 16 times too dark.
-    const double without = decode_psnr(path, coded12, -1, 0, scene);
+    const double without = decode_psnr(m.path, coded12, -1, 0, m.scene);
     std::printf("12-bit coded frame: %.2f dB with its bit depth in the meta, %.2f dB without\n", with_meta,
                 without);
     CHECK(with_meta > 20);
     CHECK(without < with_meta - 10);
-    g_remove(path);
-    g_free(path);
     return 0;
 }
 

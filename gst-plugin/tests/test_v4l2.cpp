@@ -36,6 +36,19 @@ static CactiCaptureSettings fake_settings()
     return s;
 }
 
+/* The V4L2 capture of @p fake with settings @p s, opened and started; NULL (the error printed) when
+   either fails. */
+static std::unique_ptr<CactiCapture> started_capture(FakeV4l2Device& fake, const CactiCaptureSettings& s)
+{
+    GError* error = NULL;
+    std::unique_ptr<CactiCapture> capture = cacti_capture_new_v4l2(s, &fake, &error);
+    if (capture && !error && capture->start(&error))
+        return capture;
+    std::printf("cannot start the capture: %s\n", error ? error->message : "no error given");
+    g_clear_error(&error);
+    return NULL;
+}
+
 //! Whether @p buffer holds frame @p k of @p fake's ramp as packed rows of @p width × @p height.
 static bool holds_ramp(GstBuffer* buffer, guint64 k, guint32 width, guint32 height, guint32 pixelformat)
 {
@@ -479,9 +492,8 @@ static int timeout()
     CactiCaptureSettings s = fake_settings();
     s.timeout_ms = 50;
     GError* error = NULL;
-    std::unique_ptr<CactiCapture> capture = cacti_capture_new_v4l2(s, &fake, &error);
-    CHECK(capture && !error);
-    CHECK(capture->start(&error));
+    std::unique_ptr<CactiCapture> capture = started_capture(fake, s);
+    CHECK(capture);
     CactiFrame frame;
     CHECK(capture->grab(frame, &error) == CACTI_GRAB_TIMEOUT);
     CHECK(!frame.buffer);
@@ -504,9 +516,8 @@ static int unlock()
     // If unlock() did not wake it, the grab would end in TIMEOUT after this, failing the check.
     s.timeout_ms = 60000;
     GError* error = NULL;
-    std::unique_ptr<CactiCapture> capture = cacti_capture_new_v4l2(s, &fake, &error);
-    CHECK(capture && !error);
-    CHECK(capture->start(&error));
+    std::unique_ptr<CactiCapture> capture = started_capture(fake, s);
+    CHECK(capture);
     CactiGrabResult result = CACTI_GRAB_OK;
     GError* grab_error = NULL;
     CactiFrame blocked;
