@@ -347,6 +347,14 @@ static gboolean gst_cacti_src_start(GstBaseSrc* base)
         return FALSE;
     }
     // The exposure is the sweep's length: the timestamps and the wait between triggers need it.
+    if (capture->exposure_us() <= 0 && settings.exposure_us > 0) {
+        GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS,
+                          ("The camera \"%s\" reads its exposure back as %g µs, not %g µs as asked.",
+                           settings.camera.c_str(), capture->exposure_us(), settings.exposure_us),
+                          ("cactisrc needs the exposure for the timestamps and the stage sweep"));
+        capture->stop();
+        return FALSE;
+    }
     if (capture->exposure_us() <= 0) {
         GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS,
                           ("The camera \"%s\" reports no exposure time.", settings.camera.c_str()),

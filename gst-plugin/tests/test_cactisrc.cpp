@@ -359,6 +359,8 @@ static int errors()
         {"backend=v4l2 device=/dev/video9", "/dev/video9"},
         {"camera=" + camera.id() + " trigger=gpio gpio-chip=gpiochip0 gpio-line=3", "gpiochip0"},
         {"camera=" + camera.id() + " trigger=gpio gpio-chip=\"\"", "trigger=gpio needs a gpio-chip"},
+        // The fake camera keeps whole microseconds.
+        {"camera=" + camera.id() + " exposure=0.5", "reads its exposure back as 0 µs, not 0.5 µs as asked"},
     };
     for (const auto& c : cases) {
         GstElement* e = gst_parse_launch(("cactisrc " + c.properties).c_str(), NULL);
