@@ -4,6 +4,12 @@
 
 #include "precomp.hpp"
 
+#include <cctype>
+#include <cerrno>
+#include <cstdlib>
+#include <locale>
+#include <sstream>
+
 #include "iteration_monitor.hpp"
 
 namespace cv {
@@ -157,37 +163,258 @@ Ptr<Solver> Solver::create(const String& name)
     CV_Error_(Error::StsBadArg, ("unknown solver '%s'; known solvers: %s", name.c_str(), known.c_str()));
 }
 
+namespace {
+
+/* Keys that write() stores as 0/1 but that mean yes/no: FileStorage has no boolean type, so the
+   text alone cannot tell them from counts, and a count of 2 must not pass for "on". */
+const char* const kBooleanKeys[] = {"accelerated", "temporal_dct"};
+
+bool isBooleanKey(const std::string& key)
+{
+    for (const char* k : kBooleanKeys)
+        if (key == k)
+            return true;
+    return false;
+}
+
+std::string trimmed(const std::string& s)
+{
+    const char* space = " \t\r\n";
+    const size_t first = s.find_first_not_of(space);
+    if (first == std::string::npos)
+        return std::string();
+    return s.substr(first, s.find_last_not_of(space) - first + 1);
+}
+
+size_t skipDigits(const std::string& s, size_t i)
+{
+    while (i < s.size() && s[i] >= '0' && s[i] <= '9')
+        i++;
+    return i;
+}
+
+bool isIntegerText(const std::string& s)
+{
+    const size_t begin = !s.empty() && (s[0] == '+' || s[0] == '-') ? 1 : 0;
+    const size_t end = skipDigits(s, begin);
+    return end > begin && end == s.size();
+}
+
+/* Plain decimal notation only: strtod would also take hexadecimal and words, and it follows the
+   locale, which in a GStreamer application may well use ',' for the decimal point. */
+bool isDecimalText(const std::string& s)
+{
+    size_t i = !s.empty() && (s[0] == '+' || s[0] == '-') ? 1 : 0;
+    const size_t intEnd = skipDigits(s, i);
+    size_t digits = intEnd - i;
+    i = intEnd;
+    if (i < s.size() && s[i] == '.') {
+        const size_t fracEnd = skipDigits(s, i + 1);
+        digits += fracEnd - (i + 1);
+        i = fracEnd;
+    }
+    if (digits == 0)
+        return false;
+    if (i < s.size() && (s[i] == 'e' || s[i] == 'E')) {
+        size_t j = i + 1;
+        if (j < s.size() && (s[j] == '+' || s[j] == '-'))
+            j++;
+        const size_t expEnd = skipDigits(s, j);
+        if (expEnd == j)
+            return false;
+        i = expEnd;
+    }
+    return i == s.size();
+}
+
+bool isNonFiniteWord(std::string s)
+{
+    if (!s.empty() && (s[0] == '+' || s[0] == '-'))
+        s = s.substr(1);
+    if (!s.empty() && s[0] == '.')  // YAML spells them .nan and .inf
+        s = s.substr(1);
+    for (char& c : s)
+        c = (char)std::tolower((unsigned char)c);
+    return s == "nan" || s == "inf" || s == "infinity";
+}
+
+[[noreturn]] void badValue(const std::string& key, const std::string& value, const char* expected)
+{
+    CV_Error_(Error::StsBadArg, ("solver parameters: %s=%s: %s", key.c_str(), value.c_str(), expected));
+}
+
+// One parsed "key=value", of the type the solver's own write() gave the key.
+struct Setting
+{
+    std::string key;  //!< "lambda", or "stop.max_iterations" for a member of a group
+    std::string value;  //!< as given, for messages
+    int type;  //!< FileNode::INT, REAL or STRING
+    int integer;
+    double real;
+};
+
+Setting parseSetting(const std::string& key, const std::string& value, const FileNode& current)
+{
+    Setting s;
+    s.key = key;
+    s.value = value;
+    s.type = current.type();
+    s.integer = 0;
+    s.real = 0;
+    if (value.empty())
+        badValue(key, value, "no value");
+    const std::string member = key.substr(key.rfind('.') + 1);
+    if (s.type == FileNode::INT && isBooleanKey(member)) {
+        if (value == "1" || value == "true")
+            s.integer = 1;
+        else if (value != "0" && value != "false")
+            badValue(key, value, "expected 0 or 1 (or false or true)");
+    } else if (s.type == FileNode::INT) {
+        if (!isIntegerText(value))
+            badValue(key, value, isDecimalText(value) ? "must be an integer" : "not an integer");
+        errno = 0;
+        const long long v = std::strtoll(value.c_str(), nullptr, 10);
+        if (errno == ERANGE || v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max())
+            badValue(key, value, "out of the range of an int");
+        s.integer = (int)v;
+    } else if (s.type == FileNode::REAL) {
+        if (isNonFiniteWord(value))
+            badValue(key, value, "must be finite");
+        if (!isDecimalText(value))
+            badValue(key, value, "not a number");
+        std::istringstream in(value);
+        in.imbue(std::locale::classic());
+        in >> s.real;
+        if (in.fail())  // too large or too small for a double; which, the stream does not say
+            badValue(key, value, "out of the range of a double");
+        if (!std::isfinite(s.real))
+            badValue(key, value, "must be finite");
+    }
+    // A string passes as given: the solver's read() knows which words it takes and names a wrong one.
+    return s;
+}
+
+/* The keys text can set, each with the node write() gave it: top-level scalars, and the members of
+   maps of scalars (the stop criteria) as "group.member". Anything else (a dictionary) is only read
+   from files. */
+void settableKeys(const FileNode& root, std::vector<std::pair<std::string, FileNode>>& out)
+{
+    for (const String& k : root.keys()) {
+        if (k == "format" || k == "name")  // what Algorithm::write adds about the file, not parameters
+            continue;
+        const FileNode node = root[k];
+        if (node.isInt() || node.isReal() || node.isString()) {
+            out.emplace_back(k, node);
+        } else if (node.isMap()) {
+            bool scalars = true;
+            for (const String& m : node.keys())
+                scalars = scalars && (node[m].isInt() || node[m].isReal() || node[m].isString());
+            if (scalars)
+                for (const String& m : node.keys())
+                    out.emplace_back(k + "." + m, node[m]);
+        }
+    }
+}
+
+}  // namespace
+
 void setSolverParameters(Solver& solver, const String& keyValues)
 {
     // The solver's own write() is the list of keys it reads, so a typo is caught instead of ignored.
     FileStorage current(".yml", FileStorage::WRITE | FileStorage::MEMORY);
     solver.write(current);
     FileStorage known(current.releaseAndGetString(), FileStorage::READ | FileStorage::MEMORY);
-    std::vector<String> keys;
-    for (const String& k : known.root().keys())
-        if (k != "format" && k != "name")  // what Algorithm::write adds about the file, not parameters
-            keys.push_back(k);
-    std::string yaml = "%YAML:1.0\n---\n";
-    size_t start = 0;
-    while (start < keyValues.size()) {
-        const size_t end = std::min(keyValues.find(',', start), keyValues.size());
-        const std::string pair = keyValues.substr(start, end - start);
-        start = end + 1;
-        const size_t eq = pair.find('=');
-        if (eq == std::string::npos || eq == 0 || eq + 1 == pair.size())
-            CV_Error_(Error::StsBadArg, ("solver parameters: '%s' is not key=value", pair.c_str()));
-        const std::string key = pair.substr(0, eq);
-        if (std::find(keys.begin(), keys.end(), key) == keys.end()) {
-            String list;
-            for (const String& k : keys)
-                list += (list.empty() ? "" : ", ") + k;
-            CV_Error_(Error::StsBadArg, ("solver %s has no parameter '%s'; it has %s", solver.getName().c_str(),
-                                         key.c_str(), list.c_str()));
+    std::vector<std::pair<std::string, FileNode>> keys;
+    settableKeys(known.root(), keys);
+
+    // Everything is parsed before anything is applied, so that a bad entry leaves the solver as it was.
+    std::vector<Setting> settings;
+    if (!trimmed(keyValues).empty()) {
+        size_t start = 0;
+        for (;;) {
+            const size_t comma = keyValues.find(',', start);
+            const size_t end = comma == std::string::npos ? keyValues.size() : comma;
+            const std::string pair = trimmed(keyValues.substr(start, end - start));
+            if (pair.empty())
+                CV_Error_(Error::StsBadArg,
+                          ("solver parameters '%s': an empty entry (two commas, or one at an end)",
+                           keyValues.c_str()));
+            const size_t eq = pair.find('=');
+            const std::string key = eq == std::string::npos ? pair : trimmed(pair.substr(0, eq));
+            if (eq == std::string::npos || key.empty())
+                CV_Error_(Error::StsBadArg, ("solver parameters: '%s' is not key=value", pair.c_str()));
+            const std::string value = trimmed(pair.substr(eq + 1));
+            auto found = keys.begin();
+            while (found != keys.end() && found->first != key)
+                ++found;
+            if (found == keys.end()) {
+                String list;
+                for (const auto& k : keys)
+                    list += (list.empty() ? "" : ", ") + k.first;
+                const FileNode whole = known.root()[key];
+                if (whole.isMap() || whole.isSeq())
+                    CV_Error_(Error::StsBadArg,
+                              ("solver parameters: %s=%s: %s cannot be set as text; it has %s", key.c_str(),
+                               value.c_str(), key.c_str(), list.c_str()));
+                CV_Error_(Error::StsBadArg, ("solver %s has no parameter '%s'; it has %s",
+                                             solver.getName().c_str(), key.c_str(), list.c_str()));
+            }
+            for (const Setting& s : settings)
+                if (s.key == key)
+                    CV_Error_(Error::StsBadArg, ("solver parameters: %s is given twice (%s=%s, %s=%s)",
+                                                 key.c_str(), key.c_str(), s.value.c_str(), key.c_str(),
+                                                 value.c_str()));
+            settings.push_back(parseSetting(key, value, found->second));
+            if (comma == std::string::npos)
+                break;
+            start = comma + 1;
         }
-        yaml += key + ": " + pair.substr(eq + 1) + "\n";
     }
-    FileStorage fs(yaml, FileStorage::READ | FileStorage::MEMORY);
-    solver.read(fs.root());
+    if (settings.empty())
+        return;
+
+    // Written through FileStorage rather than pasted into YAML text, so no value can inject other keys.
+    FileStorage out(".yml", FileStorage::WRITE | FileStorage::MEMORY);
+    std::vector<std::string> groups;
+    for (const Setting& s : settings) {
+        const size_t dot = s.key.find('.');
+        const std::string group = dot == std::string::npos ? std::string() : s.key.substr(0, dot);
+        if (!group.empty() && std::find(groups.begin(), groups.end(), group) == groups.end())
+            groups.push_back(group);
+    }
+    auto writeValue = [&](const std::string& name, const Setting& s) {
+        if (s.type == FileNode::INT)
+            out << name << s.integer;
+        else if (s.type == FileNode::REAL)
+            out << name << s.real;
+        else
+            out << name << s.value;
+    };
+    for (const Setting& s : settings)
+        if (s.key.find('.') == std::string::npos)
+            writeValue(s.key, s);
+    for (const std::string& g : groups) {
+        out.startWriteStruct(g, FileNode::MAP);
+        for (const Setting& s : settings)
+            if (s.key.compare(0, g.size() + 1, g + ".") == 0)
+                writeValue(s.key.substr(g.size() + 1), s);
+        out.endWriteStruct();
+    }
+    FileStorage in(out.releaseAndGetString(), FileStorage::READ | FileStorage::MEMORY);
+    // read() validates a whole copy of the parameters before it keeps any, so a rejection changes nothing.
+    try {
+        solver.read(in.root());
+    } catch (const cv::Exception& e) {
+        // CV_Check's message spans lines marked with '>'; one line reads better in a GStreamer error.
+        std::string why;
+        std::istringstream lines(e.err);
+        for (std::string line; std::getline(lines, line);) {
+            line = trimmed(line.substr(std::min(line.find_first_not_of("> "), line.size())));
+            if (!line.empty())
+                why += (why.empty() ? "" : " ") + line;
+        }
+        CV_Error_(e.code, ("solver parameters '%s': %s", keyValues.c_str(), why.c_str()));
+    }
 }
 
 std::vector<String> Solver::names()

@@ -188,6 +188,118 @@ TEST(CactiSolverParameters, text_sets_the_named_keys_and_keeps_the_others)
     EXPECT_TRUE(throwsWith([&] { setSolverParameters(*fista, "lamda=0.1"); }, "it has lambda"));
 }
 
+std::string solverText(const Solver& solver)
+{
+    FileStorage fs(".yml", FileStorage::WRITE | FileStorage::MEMORY);
+    solver.write(fs);
+    return fs.releaseAndGetString();
+}
+
+/* Each class of bad text, with what its message must name besides the key and the value. The
+   solver's parameters must come out of every rejection as they went in. */
+TEST(CactiSolverParameters, bad_text_names_the_key_and_the_value_and_changes_nothing)
+{
+    struct Bad
+    {
+        const char* text;
+        const char* needle;  //!< key=value as the message gives it
+        const char* why;
+    };
+    const Bad bad[] = {
+        {"tv_weight=abc", "tv_weight=abc", "not a number"},
+        {"tv_weight=nan", "tv_weight=nan", "must be finite"},
+        {"tv_weight=-inf", "tv_weight=-inf", "must be finite"},
+        {"tv_weight=.nan", "tv_weight=.nan", "must be finite"},
+        {"tv_weight=1e999", "tv_weight=1e999", "out of the range of a double"},
+        {"tv_weight=1x", "tv_weight=1x", "not a number"},
+        {"tv_weight=0,1", "'1'", "is not key=value"},  // a decimal comma splits the pair
+        {"tv_weight=0x10", "tv_weight=0x10", "not a number"},
+        {"tv_weight=0. 1", "tv_weight=0. 1", "not a number"},
+        {"tv_iterations=2.5", "tv_iterations=2.5", "must be an integer"},
+        {"tv_iterations=3x", "tv_iterations=3x", "not an integer"},
+        {"tv_iterations=99999999999", "tv_iterations=99999999999", "out of the range"},
+        {"stop.max_iterations=2.5", "stop.max_iterations=2.5", "must be an integer"},
+        {"stop.tolerance=nan", "stop.tolerance=nan", "must be finite"},
+        {"accelerated=yes", "accelerated=yes", "expected 0 or 1"},
+        {"accelerated=2", "accelerated=2", "expected 0 or 1"},
+        {"tv_weight=", "tv_weight=", "no value"},
+        {"tv_weight", "'tv_weight'", "is not key=value"},
+        {"=0.1", "'=0.1'", "is not key=value"},
+        {"tv_weight=0.1,,tv_iterations=3", "tv_weight=0.1,,tv_iterations=3", "empty entry"},
+        {"tv_weight=0.1,", "tv_weight=0.1,", "empty entry"},
+        {"tv_weight=0.1,tv_weight=0.2", "tv_weight=0.1, tv_weight=0.2", "given twice"},
+        {"stop=5", "stop=5", "cannot be set as text"},
+        {"tv_weight=0.1,tv_wieght=0.2", "'tv_wieght'", "it has tv_weight"},
+        {"format=3", "no parameter 'format'", "it has tv_weight"},
+        // Values of the right type that the solver's own validation rejects, after the others parsed.
+        {"tv_iterations=0", "tv_iterations=0", "tvIterations"},
+        {"temporal_weight=2,tv_weight=-1", "tv_weight=-1", "tvWeight"},
+        {"stop.max_iterations=-1", "stop.max_iterations=-1", "maxIterations must be >= 0"},
+    };
+    Ptr<GAPTVSolver> gaptv = GAPTVSolver::create();
+    setSolverParameters(*gaptv, "tv_weight=0.125,temporal_weight=0.5");  // not the defaults, to see them kept
+    const std::string before = solverText(*gaptv);
+    for (const Bad& b : bad) {
+        SCOPED_TRACE(b.text);
+        EXPECT_TRUE(throwsWith([&] { setSolverParameters(*gaptv, b.text); }, b.needle));
+        EXPECT_TRUE(throwsWith([&] { setSolverParameters(*gaptv, b.text); }, b.why));
+        EXPECT_EQ(solverText(*gaptv), before);
+    }
+}
+
+TEST(CactiSolverParameters, text_values_apply_exactly_with_spaces_around_them)
+{
+    Ptr<GAPTVSolver> gaptv = GAPTVSolver::create();
+    setSolverParameters(*gaptv, " tv_weight = 0.10000000000000001 ,tv_iterations=7,\taccelerated=false , "
+                                "stop.max_iterations=+12,stop.tolerance=1e-5,temporal_weight=-0 ");
+    const GAPTVSolver::Params p = gaptv->getParams();
+    EXPECT_EQ(p.tvWeight, 0.1);
+    EXPECT_EQ(p.tvIterations, 7);
+    EXPECT_FALSE(p.accelerated);
+    EXPECT_EQ(p.stop.maxIterations, 12);
+    EXPECT_EQ(p.stop.tolerance, 1e-5);
+    EXPECT_EQ(p.temporalWeight, 0.0);
+    setSolverParameters(*gaptv, "accelerated=true,tv_weight=3");
+    EXPECT_TRUE(gaptv->getParams().accelerated);
+    EXPECT_EQ(gaptv->getParams().tvWeight, 3.0);
+    const std::string before = solverText(*gaptv);
+    setSolverParameters(*gaptv, "");
+    setSolverParameters(*gaptv, "  ");
+    EXPECT_EQ(solverText(*gaptv), before);
+
+    Ptr<CLSSolver> cls = CLSSolver::create();
+    setSolverParameters(*cls, "regularizer = laplacian");
+    EXPECT_EQ(cls->getParams().regularizer, CLSSolver::REGULARIZER_LAPLACIAN);
+    EXPECT_TRUE(throwsWith([&] { setSolverParameters(*cls, "regularizer=5"); }, "regularizer=5"));
+    EXPECT_TRUE(throwsWith([&] { setSolverParameters(*cls, "lambda=1,regularizer=x: y"); }, "'x: y'"));
+    EXPECT_EQ(cls->getParams().regularizer, CLSSolver::REGULARIZER_LAPLACIAN);
+}
+
+/* A boolean written as 0/1 must be known as one, or text would take 2 for "on"; a new one is caught
+   here because its 2 reads back as 1. */
+TEST_P(CactiAllSolvers, text_parameters_take_only_0_or_1_for_a_boolean)
+{
+    Ptr<Solver> solver = Solver::create(GetParam());
+    FileStorage known(solverText(*solver), FileStorage::READ | FileStorage::MEMORY);
+    for (const String& key : known.root().keys()) {
+        if (!known.root()[key].isInt() || key == "format")
+            continue;
+        SCOPED_TRACE(key);
+        Ptr<Solver> probe = Solver::create(GetParam());
+        FileStorage two("%YAML:1.0\n---\n" + key + ": 2\n", FileStorage::READ | FileStorage::MEMORY);
+        try {
+            probe->read(two.root());
+        } catch (const cv::Exception&) {
+            continue;  // 2 is out of its range, so it is no boolean
+        }
+        FileStorage back(solverText(*probe), FileStorage::READ | FileStorage::MEMORY);
+        if ((int)back.root()[key] == 1)
+            EXPECT_TRUE(throwsWith([&] { setSolverParameters(*solver, key + "=2"); }, "expected 0 or 1"));
+        else
+            EXPECT_NO_THROW(setSolverParameters(*solver, key + "=2"));
+    }
+}
+
 TEST_P(CactiAllSolvers, rejects_stop_criteria_that_never_stop)
 {
     Ptr<Solver> solver = Solver::create(GetParam());

@@ -111,9 +111,17 @@ public:
 };
 
 /** @brief Sets some of a solver's parameters from text: "key=value" pairs separated by commas, with
-the keys its write() produces, e.g. "lambda=0.03,temporal_dct=0" for FISTA. Command lines and
-GStreamer properties pass parameters this way. Throws cv::Exception naming a key the solver does
-not have (with the keys it has), or a value its parameters reject.
+the keys its write() produces, e.g. "lambda=0.03,temporal_dct=0" for FISTA; a member of a group is
+set as "group.member", e.g. "stop.max_iterations=50". Command lines and GStreamer properties pass
+parameters this way.
+
+Spaces around keys, values, '=' and ',' are ignored; an empty (or all-space) string sets nothing.
+A value must be of the key's type, whole: a finite decimal number for a real (no NaN or Inf), a
+decimal integer for an integer, 0, 1, false or true for a switch. Throws cv::Exception naming the
+key and the value for a value that does not parse, a missing '=' or value, an empty entry, a key
+given twice, a key the solver does not have (with the keys it has), or a value its parameters
+reject. The whole string is checked before anything is set, so on an exception the solver's
+parameters are as they were.
 */
 CV_EXPORTS_W void setSolverParameters(Solver& solver, const String& keyValues);
 
