@@ -28,7 +28,11 @@
  * sum_t M_t, at the input's full scale, as #cactidec expects. Its timestamp is the first
  * sub-frame's, its duration runs to the end of the last one, and its offset is the first
  * sub-frame's offset over T. A stream that ends, flushes or jumps (DISCONT) in the middle of an
- * exposure drops the incomplete exposure.
+ * exposure drops the incomplete exposure; at EOS that is an element warning that gives the count.
+ * The coded frame after a start, a flush or a jump is DISCONT, and no other.
+ *
+ * The element holds T - 1 frames before it can code one, so it adds T - 1 input frame durations to
+ * the latency (nothing when the input's framerate is 0/1).
  *
  * ## Example launch line
  * |[
@@ -85,9 +89,11 @@ struct _GstCactiEnc
     GstClockTime group_pts;
     GstClockTime group_end;
     guint64 group_offset;
-    gboolean group_discont;
+    gboolean group_discont;                   // the next coded frame follows a gap or a start: DISCONT
     guint64 exposures;                        // coded frames made since start: the noise stream index
     GstBuffer* coded;                         // made by submit_input_buffer, handed out by generate_output
+    GstClockTime held_latency;                // (T - 1) input frames, under the object lock: queries come
+                                              // from any thread
 };
 
 #define gst_cacti_enc_parent_class parent_class
@@ -119,12 +125,14 @@ static gint enc_frames(GstCactiEnc* self)
 
 static void reset_group(GstCactiEnc* self)
 {
-    if (!self->group->empty())
+    if (!self->group->empty()) {
         GST_INFO_OBJECT(self, "dropping the %d frames of an incomplete exposure", (int)self->group->size());
+        // The coded stream now has a hole where this exposure would have been.
+        self->group_discont = TRUE;
+    }
     self->group->clear();
     self->group_pts = self->group_end = GST_CLOCK_TIME_NONE;
     self->group_offset = GST_BUFFER_OFFSET_NONE;
-    self->group_discont = FALSE;
 }
 
 static GstCaps* gst_cacti_enc_transform_caps(GstBaseTransform* trans, GstPadDirection direction, GstCaps* caps,
@@ -240,6 +248,10 @@ static gboolean gst_cacti_enc_start(GstBaseTransform* trans)
     delete check;
     self->exposures = 0;
     reset_group(self);
+    self->group_discont = TRUE;
+    GST_OBJECT_LOCK(self);
+    self->held_latency = 0;
+    GST_OBJECT_UNLOCK(self);
     return ok;
 }
 
@@ -282,6 +294,20 @@ static gboolean gst_cacti_enc_set_caps(GstBaseTransform* trans, GstCaps* incaps,
     self->mask = new cv::cacti::Mask(mask);
     self->coded_scale = gst_cacti_coded_full_scale(mask);
     reset_group(self);
+    // Without a framerate there is no duration to hold: the latency is then upstream's alone.
+    const gint fps_n = GST_VIDEO_INFO_FPS_N(&self->in_info), fps_d = GST_VIDEO_INFO_FPS_D(&self->in_info);
+    const GstClockTime held = fps_n > 0 && fps_d > 0
+                                  ? gst_util_uint64_scale_int(GST_SECOND, (mask.frames() - 1) * fps_d, fps_n)
+                                  : 0;
+    GST_OBJECT_LOCK(self);
+    const gboolean changed = held != self->held_latency;
+    self->held_latency = held;
+    GST_OBJECT_UNLOCK(self);
+    if (changed) {
+        GST_INFO_OBJECT(self, "holding %d frames: %" GST_TIME_FORMAT " of latency", mask.frames() - 1,
+                        GST_TIME_ARGS(held));
+        gst_element_post_message(GST_ELEMENT(self), gst_message_new_latency(GST_OBJECT(self)));
+    }
     return TRUE;
 }
 
@@ -326,6 +352,7 @@ static gboolean code_group(GstCactiEnc* self)
     GST_BUFFER_OFFSET_END(out) = offset + 1;
     if (self->group_discont)
         GST_BUFFER_FLAG_SET(out, GST_BUFFER_FLAG_DISCONT);
+    self->group_discont = FALSE;
     self->exposures++;
     gst_clear_buffer(&self->coded);
     self->coded = out;
@@ -382,9 +409,40 @@ static GstFlowReturn gst_cacti_enc_generate_output(GstBaseTransform* trans, GstB
 static gboolean gst_cacti_enc_sink_event(GstBaseTransform* trans, GstEvent* event)
 {
     GstCactiEnc* self = GST_CACTI_ENC(trans);
+    if (GST_EVENT_TYPE(event) == GST_EVENT_EOS && !self->group->empty() && self->mask) {
+        // Frames lost silently look like a bug in the pipeline; say how many and why.
+        const int n = (int)self->group->size(), t = self->mask->frames();
+        const bool one = n == 1;
+        GST_ELEMENT_WARNING(self, STREAM, ENCODE,
+                            ("%d %s at the end of the stream %s not fill an exposure of %d and %s dropped.", n,
+                             one ? "frame" : "frames", one ? "does" : "do", t, one ? "was" : "were"),
+                            ("the stream's frame count is not a multiple of T"));
+    }
     if (GST_EVENT_TYPE(event) == GST_EVENT_FLUSH_STOP || GST_EVENT_TYPE(event) == GST_EVENT_EOS)
         reset_group(self);
+    if (GST_EVENT_TYPE(event) == GST_EVENT_FLUSH_STOP)
+        self->group_discont = TRUE;
     return GST_BASE_TRANSFORM_CLASS(parent_class)->sink_event(trans, event);
+}
+
+static gboolean gst_cacti_enc_query(GstBaseTransform* trans, GstPadDirection direction, GstQuery* query)
+{
+    GstCactiEnc* self = GST_CACTI_ENC(trans);
+    if (!GST_BASE_TRANSFORM_CLASS(parent_class)->query(trans, direction, query))
+        return FALSE;
+    if (direction == GST_PAD_SRC && GST_QUERY_TYPE(query) == GST_QUERY_LATENCY) {
+        gboolean live;
+        GstClockTime min, max;
+        gst_query_parse_latency(query, &live, &min, &max);
+        GST_OBJECT_LOCK(self);
+        const GstClockTime held = self->held_latency;
+        GST_OBJECT_UNLOCK(self);
+        min += held;
+        if (GST_CLOCK_TIME_IS_VALID(max))
+            max += held;
+        gst_query_set_latency(query, live, min, max);
+    }
+    return TRUE;
 }
 
 static void gst_cacti_enc_set_property(GObject* object, guint prop_id, const GValue* value, GParamSpec* pspec)
@@ -515,6 +573,7 @@ static void gst_cacti_enc_class_init(GstCactiEncClass* klass)
     trans_class->submit_input_buffer = GST_DEBUG_FUNCPTR(gst_cacti_enc_submit_input_buffer);
     trans_class->generate_output = GST_DEBUG_FUNCPTR(gst_cacti_enc_generate_output);
     trans_class->sink_event = GST_DEBUG_FUNCPTR(gst_cacti_enc_sink_event);
+    trans_class->query = GST_DEBUG_FUNCPTR(gst_cacti_enc_query);
 }
 
 static void gst_cacti_enc_init(GstCactiEnc* self)
@@ -532,9 +591,10 @@ static void gst_cacti_enc_init(GstCactiEnc* self)
     self->group = new std::vector<cv::Mat>();
     self->group_pts = self->group_end = GST_CLOCK_TIME_NONE;
     self->group_offset = GST_BUFFER_OFFSET_NONE;
-    self->group_discont = FALSE;
+    self->group_discont = TRUE;
     self->exposures = 0;
     self->coded = NULL;
+    self->held_latency = 0;
     gst_video_info_init(&self->in_info);
     gst_video_info_init(&self->out_info);
 }

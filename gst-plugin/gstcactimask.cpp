@@ -8,6 +8,8 @@
 #include <cmath>
 #include <vector>
 
+#include <glib/gstdio.h>
+
 #include <opencv2/cacti/calibration.hpp>
 #include <opencv2/core.hpp>
 
@@ -41,6 +43,18 @@ gboolean gst_cacti_read_mask_file(GstElement* element, const gchar* location, cv
                           ("location=%s", location));
         return FALSE;
     }
+    // cv::FileStorage reports both of these as a bare assertion that does not say what is wrong.
+    if (g_file_test(location, G_FILE_TEST_IS_DIR)) {
+        GST_ELEMENT_ERROR(element, RESOURCE, READ, ("Mask file \"%s\" is a directory.", location),
+                          ("location=%s", location));
+        return FALSE;
+    }
+    GStatBuf st;
+    if (g_stat(location, &st) == 0 && st.st_size == 0) {
+        GST_ELEMENT_ERROR(element, RESOURCE, READ, ("Mask file \"%s\" is empty.", location),
+                          ("location=%s", location));
+        return FALSE;
+    }
     try {
         cv::FileStorage fs(location, cv::FileStorage::READ);
         const bool isCalibration = fs.isOpened() && !fs["cacti_calibration"].empty();
@@ -49,6 +63,25 @@ gboolean gst_cacti_read_mask_file(GstElement* element, const gchar* location, cv
                                           : cv::cacti::Mask::load(location);
         if (m.empty())
             CV_Error(cv::Error::StsParseError, "the file holds no mask");
+        /* A mask that lets no light through codes every frame black and decodes to nothing: that is
+           a wrong file (a mask saved before it was filled in, a calibration of a dark frame), not a
+           scene. */
+        std::vector<cv::Mat> patterns;
+        m.patterns(patterns);
+        double most = 0;
+        for (const cv::Mat& p : patterns) {
+            double hi = 0;
+            cv::minMaxLoc(p, nullptr, &hi);
+            most = std::max(most, hi);
+        }
+        if (!(most > 0)) {
+            GST_ELEMENT_ERROR(element, RESOURCE, SETTINGS,
+                              ("Mask file \"%s\" is closed everywhere: no pixel is open in any sub-frame.",
+                               location),
+                              ("%dx%d, T=%d, largest transmission %g", m.size().width, m.size().height,
+                               m.frames(), most));
+            return FALSE;
+        }
         mask = m;
         GST_INFO_OBJECT(element, "%s %s: %dx%d, T=%d", isCalibration ? "calibration" : "mask", location,
                         m.size().width, m.size().height, m.frames());

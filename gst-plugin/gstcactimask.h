@@ -22,8 +22,9 @@ int gst_cacti_default_open(int frames);
 cv::cacti::Mask gst_cacti_default_mask(cv::Size size, int frames);
 
 /* Reads @p location, a cv::cacti::Mask file or a cv::cacti::MaskCalibration (its sensingMasks(): the
-   measured masks when it holds them, else those its fit predicts). On failure
-   posts a RESOURCE error on @p element that names the file and returns FALSE. */
+   measured masks when it holds them, else those its fit predicts). On failure (a missing, empty or
+   unreadable file, a directory, or a mask closed everywhere) posts a RESOURCE error on @p element
+   that names the file and returns FALSE. */
 gboolean gst_cacti_read_mask_file(GstElement* element, const gchar* location, cv::cacti::Mask& mask);
 
 /* The mask for frames of @p size: @p file_mask when there is one (a CORE NEGOTIATION error on

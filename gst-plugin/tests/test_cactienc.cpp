@@ -260,6 +260,274 @@ static int round_trip()
     return 0;
 }
 
+static bool is_discont(GstBuffer* b)
+{
+    return GST_BUFFER_FLAG_IS_SET(b, GST_BUFFER_FLAG_DISCONT);
+}
+
+// Pushes three exposures of contiguous frames of T = 3 into @p h; only the first coded frame is DISCONT.
+static int contiguous_start(GstHarness* h, const cv::Mat& f, bool flag_first)
+{
+    for (int i = 0; i < 9; ++i) {
+        GstBuffer* b = image_buffer(f, i * kD, kD, i);
+        if (i == 0 && flag_first)
+            GST_BUFFER_FLAG_SET(b, GST_BUFFER_FLAG_DISCONT);
+        CHECK(gst_harness_push(h, b) == GST_FLOW_OK);
+    }
+    CHECK(gst_harness_buffers_in_queue(h) == 3u);
+    for (int n = 0; n < 3; ++n) {
+        GstBuffer* b = gst_harness_pull(h);
+        std::printf("first input flagged %d, coded frame %d: DISCONT %d\n", (int)flag_first, n,
+                    (int)is_discont(b));
+        CHECK(is_discont(b) == (n == 0));
+        gst_buffer_unref(b);
+    }
+    return 0;
+}
+
+/* Only the coded frame after a start, a jump (a DISCONT input) or a flush is DISCONT, whether or
+   not the first input is flagged (a GstBaseSrc flags it). The frames of the exposure a jump cuts
+   short are dropped. */
+static int discont()
+{
+    const int T = 3;
+    const cv::Size size(16, 16);
+    const cv::Mat f(size, CV_8U, cv::Scalar(100));
+    GstHarness* h = gst_harness_new_parse("cactienc frames-per-exposure=3");
+    gst_harness_set_src_caps_str(h, caps_text("GRAY8", size, 300).c_str());
+    CHECK(contiguous_start(h, f, true) == 0);
+    gst_harness_teardown(h);
+
+    h = gst_harness_new_parse("cactienc frames-per-exposure=3");
+    gst_harness_set_src_caps_str(h, caps_text("GRAY8", size, 300).c_str());
+    CHECK(contiguous_start(h, f, false) == 0);
+    // Frame 9 begins an exposure that the jump at frame 20 cuts short.
+    CHECK(gst_harness_push(h, image_buffer(f, 9 * kD, kD, 9)) == GST_FLOW_OK);
+    for (int i = 20; i < 20 + 2 * T; ++i) {
+        GstBuffer* b = image_buffer(f, i * kD, kD, i);
+        if (i == 20)
+            GST_BUFFER_FLAG_SET(b, GST_BUFFER_FLAG_DISCONT);
+        CHECK(gst_harness_push(h, b) == GST_FLOW_OK);
+    }
+    CHECK(gst_harness_buffers_in_queue(h) == 2u);
+    for (int n = 0; n < 2; ++n) {
+        GstBuffer* b = gst_harness_pull(h);
+        std::printf("after the jump, coded frame %d: PTS %" GST_TIME_FORMAT " DISCONT %d\n", n,
+                    GST_TIME_ARGS(GST_BUFFER_PTS(b)), (int)is_discont(b));
+        CHECK(GST_BUFFER_PTS(b) == (GstClockTime)(20 + n * T) * kD);
+        CHECK(is_discont(b) == (n == 0));
+        gst_buffer_unref(b);
+    }
+    CHECK(gst_harness_push_event(h, gst_event_new_flush_start()));
+    CHECK(gst_harness_push_event(h, gst_event_new_flush_stop(TRUE)));
+    GstSegment segment;
+    gst_segment_init(&segment, GST_FORMAT_TIME);
+    CHECK(gst_harness_push_event(h, gst_event_new_segment(&segment)));
+    for (int i = 0; i < 2 * T; ++i)
+        CHECK(gst_harness_push(h, image_buffer(f, i * kD, kD, i)) == GST_FLOW_OK);
+    CHECK(gst_harness_buffers_in_queue(h) == 2u);
+    for (int n = 0; n < 2; ++n) {
+        GstBuffer* b = gst_harness_pull(h);
+        CHECK(is_discont(b) == (n == 0));
+        gst_buffer_unref(b);
+    }
+    gst_harness_teardown(h);
+    return 0;
+}
+
+static GstPadQueryFunction harness_src_query = NULL;
+static const GstClockTime kUpstreamMax = 40 * GST_MSECOND;
+
+// The harness's upstream answers a latency query with no maximum; this one has one, to check it.
+static gboolean bounded_upstream_query(GstPad* pad, GstObject* parent, GstQuery* query)
+{
+    if (!harness_src_query(pad, parent, query))
+        return FALSE;
+    if (GST_QUERY_TYPE(query) == GST_QUERY_LATENCY) {
+        gboolean live;
+        GstClockTime min;
+        gst_query_parse_latency(query, &live, &min, NULL);
+        gst_query_set_latency(query, live, min, kUpstreamMax);
+    }
+    return TRUE;
+}
+
+// The latency downstream sees, min and max.
+static bool query_latency(GstHarness* h, GstClockTime& min, GstClockTime& max)
+{
+    GstQuery* q = gst_query_new_latency();
+    const bool ok = gst_pad_peer_query(h->sinkpad, q);
+    gboolean live;
+    gst_query_parse_latency(q, &live, &min, &max);
+    gst_query_unref(q);
+    return ok;
+}
+
+/* The T - 1 frames the element holds before it codes are latency: at 300/1 and T = 10, 9/300 s on
+   top of upstream's, min and max. With no framerate (0/1, or no caps yet) there is nothing to add. */
+static int latency()
+{
+    const cv::Size size(16, 16);
+    const GstClockTime upstream = 5 * GST_MSECOND;
+    const GstClockTime held = gst_util_uint64_scale_int(GST_SECOND, 9, 300);
+    GstClockTime min = 0, max = 0;
+
+    GstHarness* h = gst_harness_new_parse("cactienc frames-per-exposure=10");
+    harness_src_query = GST_PAD_QUERYFUNC(h->srcpad);
+    gst_pad_set_query_function(h->srcpad, bounded_upstream_query);
+    gst_harness_set_upstream_latency(h, upstream);
+    CHECK(query_latency(h, min, max));
+    std::printf("no caps: %" GST_TIME_FORMAT " .. %" GST_TIME_FORMAT "\n", GST_TIME_ARGS(min), GST_TIME_ARGS(max));
+    CHECK(min == upstream && max == kUpstreamMax);
+
+    gst_harness_set_src_caps_str(h, caps_text("GRAY8", size, 300).c_str());
+    CHECK(query_latency(h, min, max));
+    std::printf("300/1, T = 10: %" GST_TIME_FORMAT " .. %" GST_TIME_FORMAT "\n", GST_TIME_ARGS(min),
+                GST_TIME_ARGS(max));
+    CHECK(min == upstream + held);
+    CHECK(max == kUpstreamMax + held);
+    CHECK(gst_harness_query_latency(h) == upstream + held);
+    gst_harness_teardown(h);
+
+    h = gst_harness_new_parse("cactienc frames-per-exposure=10");
+    gst_harness_set_upstream_latency(h, upstream);
+    gst_harness_set_src_caps_str(h, "video/x-raw,format=GRAY8,width=16,height=16,framerate=0/1");
+    CHECK(query_latency(h, min, max));
+    std::printf("0/1: %" GST_TIME_FORMAT "\n", GST_TIME_ARGS(min));
+    CHECK(min == upstream);
+    // Unbounded upstream stays unbounded.
+    CHECK(max == GST_CLOCK_TIME_NONE);
+    gst_harness_teardown(h);
+    return 0;
+}
+
+// The WARNING messages on @p bus, as "message | debug", and whether each was STREAM/ENCODE.
+static std::vector<std::string> warnings(GstBus* bus, bool& all_encode)
+{
+    std::vector<std::string> texts;
+    all_encode = true;
+    while (GstMessage* m = gst_bus_pop_filtered(bus, GST_MESSAGE_WARNING)) {
+        GError* err = NULL;
+        gchar* dbg = NULL;
+        gst_message_parse_warning(m, &err, &dbg);
+        all_encode = all_encode && g_error_matches(err, GST_STREAM_ERROR, GST_STREAM_ERROR_ENCODE);
+        texts.push_back(std::string(err->message) + " | " + (dbg ? dbg : ""));
+        std::printf("warning: %s\n", texts.back().c_str());
+        g_error_free(err);
+        g_free(dbg);
+        gst_message_unref(m);
+    }
+    return texts;
+}
+
+/* Frames left over at EOS are a STREAM warning on the bus that counts them; a stream of whole
+   exposures ends with none. */
+static int eos_warning()
+{
+    const int T = 5;
+    const cv::Size size(16, 16);
+    const cv::Mat f(size, CV_8U, cv::Scalar(50));
+    for (int frames : {2 * T + 3, 2 * T + 1, 2 * T}) {
+        GstHarness* h = gst_harness_new_parse("cactienc frames-per-exposure=5");
+        GstBus* bus = gst_bus_new();
+        gst_element_set_bus(h->element, bus);
+        gst_harness_set_src_caps_str(h, caps_text("GRAY8", size, 300).c_str());
+        for (int i = 0; i < frames; ++i)
+            CHECK(gst_harness_push(h, image_buffer(f, i * kD, kD, i)) == GST_FLOW_OK);
+        CHECK(gst_harness_push_event(h, gst_event_new_eos()));
+        CHECK(gst_harness_buffers_in_queue(h) == 2u);
+        bool encode = false;
+        const std::vector<std::string> said = warnings(bus, encode);
+        if (frames == 2 * T + 3) {
+            CHECK(said.size() == 1u && encode);
+            CHECK(said[0].rfind("3 frames at the end of the stream do not fill an exposure of 5 and were "
+                                "dropped. | ", 0) == 0);
+        } else if (frames == 2 * T + 1) {
+            CHECK(said.size() == 1u && encode);
+            CHECK(said[0].rfind("1 frame at the end of the stream does not fill an exposure of 5 and was "
+                                "dropped. | ", 0) == 0);
+        } else {
+            CHECK(said.empty());
+        }
+        gst_element_set_bus(h->element, NULL);
+        gst_object_unref(bus);
+        gst_harness_teardown(h);
+    }
+    return 0;
+}
+
+/* Takes @p element, tries to start it and returns the error it fails with (NULL when it starts);
+   g_error_free it. */
+static GError* start_gerror(GstElement* element)
+{
+    GstBus* bus = gst_bus_new();
+    gst_element_set_bus(element, bus);
+    GError* err = NULL;
+    if (gst_element_set_state(element, GST_STATE_PAUSED) == GST_STATE_CHANGE_FAILURE)
+        if (GstMessage* m = gst_bus_pop_filtered(bus, GST_MESSAGE_ERROR)) {
+            gst_message_parse_error(m, &err, NULL);
+            gst_message_unref(m);
+        }
+    gst_element_set_state(element, GST_STATE_NULL);
+    gst_element_set_bus(element, NULL);
+    gst_object_unref(bus);
+    gst_object_unref(element);
+    return err;
+}
+
+/* location that is a directory, an empty file, or a mask that no light passes (zero everywhere, as
+   T patterns and as a shifted mask's native pattern) fails the state change with a message that
+   names the file and says what is wrong, not OpenCV's assertion. gst_cacti_read_mask_file is
+   cactidec's too. */
+static int bad_mask_file()
+{
+    const cv::Size size(16, 16);
+    const int T = 4;
+    gchar* dir = g_dir_make_tmp("cactienc-XXXXXX", NULL);
+    CHECK(dir != NULL);
+    const std::string empty = std::string(dir) + "/empty.yml";
+    const std::string patterns = std::string(dir) + "/closed-patterns.yml";
+    const std::string native = std::string(dir) + "/closed-native.yml";
+    const std::string open = std::string(dir) + "/open.yml";
+    CHECK(g_file_set_contents(empty.c_str(), "", 0, NULL));
+    cv::cacti::Mask::fromPatterns(std::vector<cv::Mat>(T, cv::Mat::zeros(size, CV_32F))).save(patterns);
+    cv::cacti::Mask::fromNativePattern(cv::Mat::zeros(size.height, size.width + T - 1, CV_32F), T).save(native);
+    // One open pixel in one sub-frame is a mask, if a poor one.
+    std::vector<cv::Mat> one;
+    for (int t = 0; t < T; ++t)
+        one.push_back(cv::Mat::zeros(size, CV_32F));
+    one[2].at<float>(5, 7) = 1.0f;
+    cv::cacti::Mask::fromPatterns(one).save(open);
+
+    const char* const kClosed = "is closed everywhere: no pixel is open in any sub-frame.";
+    struct
+    {
+        std::string location;
+        GstResourceError code;
+        std::string says;
+    } cases[] = {{dir, GST_RESOURCE_ERROR_READ, "is a directory."},
+                 {empty, GST_RESOURCE_ERROR_READ, "is empty."},
+                 {patterns, GST_RESOURCE_ERROR_SETTINGS, kClosed},
+                 {native, GST_RESOURCE_ERROR_SETTINGS, kClosed}};
+    for (const auto& c : cases) {
+        GstElement* e = gst_element_factory_make("cactienc", NULL);
+        g_object_set(e, "location", c.location.c_str(), NULL);
+        GError* err = start_gerror(e);
+        const std::string named = "Mask file \"" + c.location + "\" " + c.says;
+        CHECK(resource_error_is(err, c.code, {named}));
+        CHECK(err->message == named);
+        g_error_free(err);
+    }
+    GstElement* e = gst_element_factory_make("cactienc", NULL);
+    g_object_set(e, "location", open.c_str(), NULL);
+    CHECK(start_gerror(e) == NULL);
+    for (const std::string& f : {empty, patterns, native, open})
+        g_remove(f.c_str());
+    g_rmdir(dir);
+    g_free(dir);
+    return 0;
+}
+
 int main(int argc, char** argv)
 {
     return run_case(argc, argv,
@@ -267,5 +535,9 @@ int main(int argc, char** argv)
                      {"matches-sense", matches_sense},
                      {"effects", effects},
                      {"description-size", description_size},
-                     {"round-trip", round_trip}});
+                     {"round-trip", round_trip},
+                     {"discont", discont},
+                     {"latency", latency},
+                     {"eos-warning", eos_warning},
+                     {"bad-mask-file", bad_mask_file}});
 }
