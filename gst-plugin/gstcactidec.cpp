@@ -20,16 +20,28 @@
  * the most open pixel's mask sum, max over pixels of sum_t M_t, times the full scale of a
  * sub-frame: a scene at its peak seen through that pixel just reaches it.
  *
- * Sub-frame k of a coded buffer with timestamp p, duration D and offset o gets timestamp
- * p + D·k/T, a duration that makes the output contiguous, and offset o·T + k. Metadata without
- * tags is copied to every sub-frame, as GstBaseTransform does.
+ * Sub-frame k of a coded buffer with timestamp p, duration D and offset o gets offset o·T + k.
+ * Where the output rate n/d is known, o is set, and D is unset or that of T frames at the rate, it
+ * gets the timestamp of frame o·T + k at that rate counted from p,
+ * p + t(o·T + k) - t(o·T) with t(m) = gst_util_uint64_scale(m, d·GST_SECOND, n): the original
+ * timestamps of a fixed-rate source coded by #cactienc. Otherwise, with D set, p + D·k/T. Either
+ * way the durations make the output contiguous. With neither, only sub-frame 0 has a timestamp
+ * (p). Metadata without tags is copied to every sub-frame, as GstBaseTransform does.
+ *
+ * The READY properties (#GstCactiDec:location, #GstCactiDec:frames-per-exposure,
+ * #GstCactiDec:input-bit-depth, #GstCactiDec:n-threads) are read at start and hold until the next
+ * READY, also through a renegotiation.
+ *
+ * A state change to READY and a FLUSH_START stop the solve in flight at its next iteration; the
+ * cut-short coded frame gives no sub-frames.
  *
  * With QoS (on by default) a coded frame that is already late is dropped whole, all T sub-frames;
  * a GAP event covers its interval and the next sub-frame is marked DISCONT. The element reports
  * its reconstruction time in the latency query. With #GstCactiDec:post-messages it posts a
  * "cactidec-stats" element message every #GstCactiDec:stats-interval coded frames and on every
  * drop, with the fields processed, dropped (guint64), processing-time, mean-processing-time,
- * latency (GstClockTime), iterations (gint) and residual (gdouble, ||y - Φx|| / ||y||).
+ * latency (GstClockTime), iterations (gint) and residual (gdouble, ||y - Φx|| / ||y||, or -1
+ * when no iteration has run).
  *
  * ## Example launch lines
  * |[
@@ -78,6 +90,8 @@ enum CactiSolverId {
 #define DEFAULT_INPUT_BIT_DEPTH 0
 #define DEFAULT_POST_MESSAGES FALSE
 #define DEFAULT_STATS_INTERVAL 1
+// The stats' residual when no iteration has run: a residual is never negative.
+#define NO_RESIDUAL -1.0
 
 enum {
     PROP_0,
@@ -132,8 +146,12 @@ struct _GstCactiDec
     gboolean post_messages;
     guint stats_interval;
     gboolean solver_changed;  // a solver property changed: rebuild before the next coded frame
+    gboolean started;         // between start() and stop(): the READY properties as of start() hold
+    gint started_frames;      // frames-per-exposure as of start()
+    gint started_bit_depth;   // input-bit-depth as of start()
 
     // streaming state, under the stream lock
+    gboolean mask_error_posted;  // the mask-size error of this negotiation is on the bus already
     cv::cacti::Mask* file_mask;  // the mask of location, loaded in start(); NULL without a file
     cv::cacti::Mask* mask;       // the mask in use, of the negotiated size
     cv::cacti::Mask* reversed;   // mask->reversed(), made on the first back sweep; NULL until then
@@ -145,6 +163,10 @@ struct _GstCactiDec
     GstVideoInfo out_info;
     std::deque<GstBuffer*>* pending;
     gboolean discont;  // the next sub-frame follows a dropped coded frame
+    /* Set (atomically) by a state change to READY and by FLUSH_START, from another thread than the
+       streaming one: the solver's iteration callback reads it, so that these do not wait for a
+       whole solve. */
+    gint cancel;
 
     // statistics, under the object lock (the latency query reads them from another thread)
     guint64 processed;
@@ -164,14 +186,24 @@ static GstStaticPadTemplate sink_template =
 static GstStaticPadTemplate src_template =
     GST_STATIC_PAD_TEMPLATE("src", GST_PAD_SRC, GST_PAD_ALWAYS, GST_STATIC_CAPS(GST_CACTI_CAPS));
 
+// READY-only properties count as of start(), so that a change while PLAYING waits for the next READY
+// even when the stream renegotiates; before start() a caps query sees the property as it is.
 static gint dec_frames(GstCactiDec* self)
 {
     if (self->file_mask)
         return self->file_mask->frames();
     GST_OBJECT_LOCK(self);
-    const gint t = self->frames;
+    const gint t = self->started ? self->started_frames : self->frames;
     GST_OBJECT_UNLOCK(self);
     return t;
+}
+
+static gint dec_bit_depth(GstCactiDec* self)
+{
+    GST_OBJECT_LOCK(self);
+    const gint depth = self->started ? self->started_bit_depth : self->input_bit_depth;
+    GST_OBJECT_UNLOCK(self);
+    return depth;
 }
 
 static void clear_pending(GstCactiDec* self)
@@ -218,6 +250,10 @@ static gboolean build_solver(GstCactiDec* self)
     const std::string name = value ? value->value_nick : "gaptv";
     g_type_class_unref(klass);
     try {
+        // -1 is the property's "keep the default"; any other negative weight is a mistake, not that.
+        if (lambda < 0 && lambda != -1.0)
+            CV_Error_(cv::Error::StsOutOfRange,
+                      ("lambda=%g is negative; use -1 for the solver's default or a weight >= 0", lambda));
         cv::Ptr<cv::cacti::Solver> solver = cv::cacti::Solver::create(name);
         if (lambda >= 0) {
             const char* key = lambda_key(name);
@@ -234,6 +270,8 @@ static gboolean build_solver(GstCactiDec* self)
         if (budget > 0)
             stop.timeBudget = budget;
         solver->setStopCriteria(stop);
+        solver->setIterationCallback(
+            [self](const cv::cacti::IterationInfo&) { return !g_atomic_int_get(&self->cancel); });
         delete self->solver_impl;
         self->solver_impl = new cv::Ptr<cv::cacti::Solver>(solver);
         GST_INFO_OBJECT(self, "solver %s, %d iterations at most, time budget %g s", name.c_str(),
@@ -252,12 +290,16 @@ static gboolean gst_cacti_dec_start(GstBaseTransform* trans)
     GST_OBJECT_LOCK(self);
     gchar* location = g_strdup(self->location);
     const gint threads = self->n_threads;
+    self->started_frames = self->frames;
+    self->started_bit_depth = self->input_bit_depth;
     self->processed = self->dropped = 0;
     self->last_time = self->total_time = self->latency = 0;
     self->last_iterations = 0;
-    self->last_residual = 0;
+    self->last_residual = NO_RESIDUAL;
     GST_OBJECT_UNLOCK(self);
     self->discont = FALSE;
+    self->mask_error_posted = FALSE;
+    g_atomic_int_set(&self->cancel, 0);
     // OpenCV has one thread pool per process: this sets it for every user of OpenCV in the process.
     if (threads >= 0)
         cv::setNumThreads(threads);
@@ -273,12 +315,20 @@ static gboolean gst_cacti_dec_start(GstBaseTransform* trans)
     } else {
         g_free(location);
     }
-    return build_solver(self);
+    if (!build_solver(self))
+        return FALSE;
+    GST_OBJECT_LOCK(self);
+    self->started = TRUE;
+    GST_OBJECT_UNLOCK(self);
+    return TRUE;
 }
 
 static gboolean gst_cacti_dec_stop(GstBaseTransform* trans)
 {
     GstCactiDec* self = GST_CACTI_DEC(trans);
+    GST_OBJECT_LOCK(self);
+    self->started = FALSE;
+    GST_OBJECT_UNLOCK(self);
     clear_pending(self);
     delete self->file_mask;
     self->file_mask = NULL;
@@ -299,17 +349,22 @@ static gboolean gst_cacti_dec_set_caps(GstBaseTransform* trans, GstCaps* incaps,
     const cv::Size size(GST_VIDEO_INFO_WIDTH(&self->in_info), GST_VIDEO_INFO_HEIGHT(&self->in_info));
     if (GST_VIDEO_INFO_WIDTH(&self->out_info) != size.width || GST_VIDEO_INFO_HEIGHT(&self->out_info) != size.height)
         return FALSE;
-    GST_OBJECT_LOCK(self);
-    const gint depth = self->input_bit_depth;
-    GST_OBJECT_UNLOCK(self);
+    const gint depth = dec_bit_depth(self);
     if (depth > 8 && GST_VIDEO_INFO_FORMAT(&self->in_info) == GST_VIDEO_FORMAT_GRAY8) {
         GST_ELEMENT_ERROR(self, CORE, NEGOTIATION, ("input-bit-depth=%d does not fit GRAY8 input.", depth),
                           ("GRAY8 holds at most 8 bits; use GRAY16_LE or input-bit-depth 0..8"));
         return FALSE;
     }
-    cv::cacti::Mask m;
-    if (!gst_cacti_mask_for_size(GST_ELEMENT(self), self->file_mask, size, dec_frames(self), m))
+    /* BaseTransform tries the same caps again on the next buffer and on reconfigure; the mask that
+       does not fit is said once, until caps that fit end this negotiation. */
+    if (self->file_mask && self->file_mask->size() != size && self->mask_error_posted)
         return FALSE;
+    cv::cacti::Mask m;
+    if (!gst_cacti_mask_for_size(GST_ELEMENT(self), self->file_mask, size, dec_frames(self), m)) {
+        self->mask_error_posted = TRUE;
+        return FALSE;
+    }
+    self->mask_error_posted = FALSE;
     delete self->mask;
     self->mask = new cv::cacti::Mask(m);
     delete self->reversed;
@@ -351,6 +406,12 @@ static void post_stats(GstCactiDec* self)
         gst_structure_free(s);
 }
 
+// When frame @p n of a stream at @p rate_n / @p rate_d starts, as videotestsrc and the like stamp it.
+static GstClockTime frame_time(guint64 n, gint rate_n, gint rate_d)
+{
+    return gst_util_uint64_scale(n, GST_SECOND * (guint64)rate_d, (guint64)rate_n);
+}
+
 static gboolean reconstruct(GstCactiDec* self, GstBuffer* in)
 {
     const int t = self->mask->frames();
@@ -373,9 +434,19 @@ static gboolean reconstruct(GstCactiDec* self, GstBuffer* in)
             capture->bit_depth < (GST_VIDEO_INFO_FORMAT(&self->in_info) == GST_VIDEO_FORMAT_GRAY8 ? 8u : 16u))
             input_full_scale = (double)((1u << capture->bit_depth) - 1);
     }
+    const gsize have = gst_buffer_get_size(in), need = GST_VIDEO_INFO_SIZE(&self->in_info);
+    if (have < need) {
+        GST_ELEMENT_ERROR(self, STREAM, FORMAT,
+                          ("The coded buffer has %" G_GSIZE_FORMAT " bytes, the caps need %" G_GSIZE_FORMAT
+                           ".", have, need),
+                          ("caps %dx%d %s", GST_VIDEO_INFO_WIDTH(&self->in_info),
+                           GST_VIDEO_INFO_HEIGHT(&self->in_info), GST_VIDEO_INFO_NAME(&self->in_info)));
+        return FALSE;
+    }
     GstVideoFrame frame;
     if (!gst_video_frame_map(&frame, &self->in_info, in, GST_MAP_READ)) {
-        GST_ELEMENT_ERROR(self, STREAM, FAILED, ("Cannot map the coded buffer."), (NULL));
+        GST_ELEMENT_ERROR(self, STREAM, FAILED,
+                          ("Cannot map the coded buffer of %" G_GSIZE_FORMAT " bytes.", have), (NULL));
         return FALSE;
     }
     // In units of a sub-frame's full scale, so the frames come out in 0..1.
@@ -394,6 +465,11 @@ static gboolean reconstruct(GstCactiDec* self, GstBuffer* in)
         GST_ELEMENT_ERROR(self, LIBRARY, FAILED, ("Reconstruction failed."), ("%s", e.err.c_str()));
         return FALSE;
     }
+    // Cut short for a flush or a stop: the estimate so far is nobody's to see.
+    if (g_atomic_int_get(&self->cancel)) {
+        GST_DEBUG_OBJECT(self, "solve interrupted after %d iterations", report.iterations);
+        return FALSE;
+    }
     const GstClockTime took = (GstClockTime)(g_get_monotonic_time() - began) * GST_USECOND;
 
     const double out_peak = gst_cacti_format_full_scale(&self->out_info);
@@ -401,6 +477,20 @@ static gboolean reconstruct(GstCactiDec* self, GstBuffer* in)
     const guint64 offset = GST_BUFFER_OFFSET(in);
     const gboolean discont = self->discont || GST_BUFFER_FLAG_IS_SET(in, GST_BUFFER_FLAG_DISCONT);
     self->discont = FALSE;
+    /* A source at a fixed rate stamps frame n at base + n·d/n_rate, truncated, and cactienc gives the
+       coded frame the PTS of its first frame, offset n/T and the duration to its last frame's end.
+       p + D·k/T truncates a second time and lands up to 1 ns early, so where the rate and offset
+       are known, and the duration (if any) is that of T frames at the rate, sub-frame k is frame
+       o·T + k at the rate, counted from p: exactly the original. */
+    const gint rate_n = GST_VIDEO_INFO_FPS_N(&self->out_info), rate_d = GST_VIDEO_INFO_FPS_D(&self->out_info);
+    gboolean by_rate = FALSE;
+    guint64 first = 0;
+    if (GST_CLOCK_TIME_IS_VALID(pts) && offset != GST_BUFFER_OFFSET_NONE && rate_n > 0 && rate_d > 0 &&
+        offset <= G_MAXUINT64 / (guint64)t - 1) {
+        first = offset * (guint64)t;
+        const GstClockTime span = frame_time(first + t, rate_n, rate_d) - frame_time(first, rate_n, rate_d);
+        by_rate = !GST_CLOCK_TIME_IS_VALID(duration) || duration == span;
+    }
     for (int k = 0; k < t; ++k) {
         GstBuffer* out = gst_buffer_new_allocate(NULL, GST_VIDEO_INFO_SIZE(&self->out_info), NULL);
         GstVideoFrame of;
@@ -414,7 +504,12 @@ static gboolean reconstruct(GstCactiDec* self, GstBuffer* in)
         frames[k].convertTo(dst, dst.type(), out_peak);
         gst_video_frame_unmap(&of);
 
-        if (GST_CLOCK_TIME_IS_VALID(pts) && GST_CLOCK_TIME_IS_VALID(duration)) {
+        if (by_rate) {
+            const GstClockTime base = frame_time(first, rate_n, rate_d);
+            const GstClockTime start = frame_time(first + k, rate_n, rate_d);
+            GST_BUFFER_PTS(out) = pts + (start - base);
+            GST_BUFFER_DURATION(out) = frame_time(first + k + 1, rate_n, rate_d) - start;
+        } else if (GST_CLOCK_TIME_IS_VALID(pts) && GST_CLOCK_TIME_IS_VALID(duration)) {
             const GstClockTime start = pts + gst_util_uint64_scale_int(duration, k, t);
             const GstClockTime end = pts + gst_util_uint64_scale_int(duration, k + 1, t);
             GST_BUFFER_PTS(out) = start;
@@ -439,7 +534,7 @@ static gboolean reconstruct(GstCactiDec* self, GstBuffer* in)
     self->last_time = took;
     self->total_time += took;
     self->last_iterations = report.iterations;
-    self->last_residual = report.residual;
+    self->last_residual = report.iterations > 0 ? report.residual : NO_RESIDUAL;
     const GstClockTime budget = self->time_budget > 0 ? (GstClockTime)(self->time_budget * GST_SECOND) : 0;
     const GstClockTime old_latency = self->latency;
     // The budget bounds the solve, not the set-up and the copies around it: the slowest so far counts.
@@ -499,7 +594,7 @@ static GstFlowReturn gst_cacti_dec_generate_output(GstBaseTransform* trans, GstB
         const gboolean ok = reconstruct(self, in);
         gst_buffer_unref(in);
         if (!ok)
-            return GST_FLOW_ERROR;
+            return g_atomic_int_get(&self->cancel) ? GST_FLOW_FLUSHING : GST_FLOW_ERROR;
     }
     if (!self->pending->empty()) {
         *outbuf = self->pending->front();
@@ -511,11 +606,24 @@ static GstFlowReturn gst_cacti_dec_generate_output(GstBaseTransform* trans, GstB
 static gboolean gst_cacti_dec_sink_event(GstBaseTransform* trans, GstEvent* event)
 {
     GstCactiDec* self = GST_CACTI_DEC(trans);
+    if (GST_EVENT_TYPE(event) == GST_EVENT_FLUSH_START)
+        g_atomic_int_set(&self->cancel, 1);
     if (GST_EVENT_TYPE(event) == GST_EVENT_FLUSH_STOP) {
         clear_pending(self);
         self->discont = FALSE;
+        g_atomic_int_set(&self->cancel, 0);
     }
     return GST_BASE_TRANSFORM_CLASS(parent_class)->sink_event(trans, event);
+}
+
+/* Going to READY deactivates the pads, which waits for the streaming thread: the solve in flight
+   stops at its next iteration instead of running to its end. */
+static GstStateChangeReturn gst_cacti_dec_change_state(GstElement* element, GstStateChange transition)
+{
+    GstCactiDec* self = GST_CACTI_DEC(element);
+    if (transition == GST_STATE_CHANGE_PAUSED_TO_READY)
+        g_atomic_int_set(&self->cancel, 1);
+    return GST_ELEMENT_CLASS(parent_class)->change_state(element, transition);
 }
 
 // The latency query: upstream's, plus the slowest reconstruction so far (or the time budget).
@@ -692,7 +800,7 @@ static void gst_cacti_dec_class_init(GstCactiDecClass* klass)
         gobject_class, PROP_LAMBDA,
         g_param_spec_double("lambda", "Lambda",
                             "Regulariser weight: cls and fista lambda, gaptv, admmtv and pnp-tv tv_weight; "
-                            "-1 keeps the solver's default",
+                            "-1 keeps the solver's default; any other negative value is an error",
                             -1.0, G_MAXDOUBLE, DEFAULT_LAMBDA, playing));
     g_object_class_install_property(
         gobject_class, PROP_PARAMETERS,
@@ -735,6 +843,7 @@ static void gst_cacti_dec_class_init(GstCactiDecClass* klass)
                                           "the cacti authors");
     gst_element_class_add_static_pad_template(element_class, &sink_template);
     gst_element_class_add_static_pad_template(element_class, &src_template);
+    element_class->change_state = GST_DEBUG_FUNCPTR(gst_cacti_dec_change_state);
 
     trans_class->passthrough_on_same_caps = FALSE;
     trans_class->transform_caps = GST_DEBUG_FUNCPTR(gst_cacti_dec_transform_caps);
@@ -772,10 +881,15 @@ static void gst_cacti_dec_init(GstCactiDec* self)
     self->solver_impl = NULL;
     self->pending = new std::deque<GstBuffer*>();
     self->discont = FALSE;
+    self->cancel = 0;
     self->processed = self->dropped = 0;
     self->last_time = self->total_time = self->latency = 0;
     self->last_iterations = 0;
-    self->last_residual = 0;
+    self->last_residual = NO_RESIDUAL;
+    self->started = FALSE;
+    self->started_frames = DEFAULT_FRAMES;
+    self->started_bit_depth = DEFAULT_INPUT_BIT_DEPTH;
+    self->mask_error_posted = FALSE;
     gst_video_info_init(&self->in_info);
     gst_video_info_init(&self->out_info);
     gst_base_transform_set_qos_enabled(GST_BASE_TRANSFORM(self), TRUE);

@@ -12,7 +12,9 @@ if(GST_CHECK_FOUND)
   add_dependencies(test_gst_cactidec gstcacti)
   foreach(case caps-downstream caps-upstream timestamps values calibration missing-mask size-mismatch latency qos
                eos-flush caps-change corrupt-file unsupported-format properties-playing metadata live
-               reverse-sweep meta-bit-depth meta-frames-mismatch calibration-measured)
+               reverse-sweep meta-bit-depth meta-frames-mismatch calibration-measured
+               ready-latched timestamps-exact timestamps-no-duration short-buffer mask-error-once
+               lambda-negative residual-none stop-interrupts)
     add_test(NAME gst.cactidec.${case} COMMAND test_gst_cactidec ${case})
     # The test program ends with gst_deinit(), which frees GStreamer's global allocations, so
     # LeakSanitizer stays on (checked: no report under -DCACTI_SANITIZE=address,undefined).
@@ -22,7 +24,8 @@ if(GST_CHECK_FOUND)
   add_executable(test_gst_cactienc test_cactienc.cpp)
   target_link_libraries(test_gst_cactienc PRIVATE PkgConfig::GST PkgConfig::GST_CHECK opencv_cacti)
   add_dependencies(test_gst_cactienc gstcacti)
-  foreach(case timestamps matches-sense effects description-size round-trip)
+  foreach(case timestamps matches-sense effects description-size round-trip discont latency eos-warning
+               bad-mask-file)
     add_test(NAME gst.cactienc.${case} COMMAND test_gst_cactienc ${case})
     set_tests_properties(gst.cactienc.${case} PROPERTIES LABELS gst TIMEOUT 120
                          ENVIRONMENT "${gst_env};GST_REGISTRY_1_0=${CMAKE_CURRENT_BINARY_DIR}/registry-enc-${case}.bin")

@@ -40,6 +40,21 @@ static GstBuffer* coded_buffer(gsize size, GstClockTime pts, GstClockTime durati
     return b;
 }
 
+/* The documented PTS of sub-frame k of a coded buffer (PTS p, duration D, offset o) with T sub-frames at
+   the output rate rate_n/rate_d: frame o·T + k at that rate counted from p when D is that of T frames
+   there, else p + D·k/T. */
+static GstClockTime sub_frame_pts(GstClockTime p, GstClockTime D, guint64 o, int k, int T, int rate_n,
+                                  int rate_d)
+{
+    auto at = [&](guint64 n) {
+        return gst_util_uint64_scale(n, GST_SECOND * (guint64)rate_d, (guint64)rate_n);
+    };
+    const guint64 first = o * (guint64)T;
+    if (D == at(first + T) - at(first))
+        return p + at(first + k) - at(first);
+    return p + gst_util_uint64_scale_int(D, k, T);
+}
+
 // Downstream caps get T times the framerate.
 static int caps_downstream()
 {
@@ -106,13 +121,14 @@ static int caps_upstream()
     return 0;
 }
 
-// Exactly T buffers per coded frame, with exact PTS, contiguous durations and offsets o·T + k.
+/* Exactly T buffers per coded frame, with exact PTS, contiguous durations and offsets o·T + k. The
+   durations here are not those of T frames at 210/1 (30 ms, not 1/30 s), so the PTS is p + D·k/T. */
 static int timestamps()
 {
     const int T = 7;
     GstHarness* h = gst_harness_new_parse("cactidec frames-per-exposure=7 solver=cls");
     gst_harness_set_src_caps_str(h, "video/x-raw,format=GRAY16_LE,width=32,height=24,framerate=30/1");
-    const GstClockTime D = GST_SECOND / 30;
+    const GstClockTime D = 30 * GST_MSECOND + 1;
     for (guint64 o = 5; o < 8; ++o) {
         const GstClockTime p = GST_SECOND + (o - 5) * D;
         CHECK(gst_harness_push(h, coded_buffer(32 * 24 * 2, p, D, o)) == GST_FLOW_OK);
@@ -326,7 +342,7 @@ static int qos()
     CHECK(gst_harness_buffers_in_queue(h) == (guint)T);
     for (int k = 0; k < T; ++k) {
         GstBuffer* b = gst_harness_pull(h);
-        CHECK(GST_BUFFER_PTS(b) == 40 * D + gst_util_uint64_scale_int(D, k, T));
+        CHECK(GST_BUFFER_PTS(b) == sub_frame_pts(40 * D, D, 40, k, T, 120, 1));
         CHECK(GST_BUFFER_OFFSET(b) == (guint64)(40 * T + k));
         CHECK(GST_BUFFER_FLAG_IS_SET(b, GST_BUFFER_FLAG_DISCONT) == (k == 0));
         gst_buffer_unref(b);
@@ -359,7 +375,7 @@ static int eos_flush()
     CHECK(gst_harness_buffers_in_queue(h) == (guint)T);
     for (int k = 0; k < T; ++k) {
         GstBuffer* b = gst_harness_pull(h);
-        CHECK(GST_BUFFER_PTS(b) == 5 * D + gst_util_uint64_scale_int(D, k, T));
+        CHECK(GST_BUFFER_PTS(b) == sub_frame_pts(5 * D, D, 5, k, T, 90, 1));
         gst_buffer_unref(b);
     }
     gboolean eos = FALSE;
@@ -567,11 +583,12 @@ static GstPadProbeReturn live_probe(GstPad*, GstPadProbeInfo* info, gpointer dat
     }
     GstBuffer* b = GST_PAD_PROBE_INFO_BUFFER(info);
     const guint64 o = GST_BUFFER_OFFSET(b), k = o % 10;
-    // Sub-frame k of the coded frame with offset o / 10, timestamp p and duration D is at p + D·k/10.
+    // Sub-frame k of the coded frame with offset o / 10 is where sub_frame_pts() says.
     const auto coded = c->coded.find(o / 10);
-    const GstClockTime want = coded == c->coded.end()
-                                  ? GST_CLOCK_TIME_NONE
-                                  : coded->second.first + gst_util_uint64_scale_int(coded->second.second, (gint)k, 10);
+    const GstClockTime want =
+        coded == c->coded.end()
+            ? GST_CLOCK_TIME_NONE
+            : sub_frame_pts(coded->second.first, coded->second.second, o / 10, (int)k, 10, 300, 1);
     const bool contiguous = k == 0 || GST_BUFFER_PTS(b) == c->expected;
     if (GST_BUFFER_PTS(b) != want || !contiguous) {
         if (c->bad++ < 3)
@@ -839,6 +856,353 @@ static int calibration_measured()
     return 0;
 }
 
+// ---- Issue 12 ----------------------------------------------------------------------------------
+
+// A harness around the one element @p description makes, not around a bin, so that its properties can be set.
+static GstHarness* element_harness(const char* description)
+{
+    GstElement* e = gst_parse_launch(description, NULL);
+    if (!e)
+        return NULL;
+    GstHarness* h = gst_harness_new_with_element(e, "sink", "src");
+    gst_object_unref(e);
+    return h;
+}
+
+/* READY-only properties keep their value as of start() until the next READY, also through a
+   renegotiation: frames-per-exposure 10 → 5 and input-bit-depth 0 → 12 while PLAYING, then new
+   caps. Read again, the first would give 5 sub-frames at 150/1, the second a negotiation error
+   on GRAY8 (12 bits do not fit it). */
+static int ready_latched()
+{
+    GstHarness* h = element_harness("cactidec frames-per-exposure=10 solver=cls");
+    CHECK(h != NULL);
+    GstBus* bus = gst_bus_new();
+    gst_element_set_bus(h->element, bus);
+    gst_harness_set_src_caps_str(h, kCaps);
+    CHECK(gst_harness_push(h, coded_buffer(32 * 24, 0, GST_SECOND / 30, 0)) == GST_FLOW_OK);
+    CHECK(gst_harness_buffers_in_queue(h) == 10u);
+    g_object_set(h->element, "frames-per-exposure", 5, "input-bit-depth", 12, NULL);
+    gst_harness_set_src_caps_str(h, "video/x-raw,format=GRAY16_LE,width=32,height=24,framerate=30/1");
+    CHECK(gst_harness_push(h, coded_buffer(32 * 24 * 2, GST_SECOND / 30, GST_SECOND / 30, 1)) == GST_FLOW_OK);
+    CHECK(gst_harness_buffers_in_queue(h) == 20u);
+    GstCaps* caps = gst_pad_get_current_caps(h->sinkpad);
+    CHECK(framerate_of(caps) == "300/1");
+    gst_caps_unref(caps);
+    gst_harness_set_src_caps_str(h, "video/x-raw,format=GRAY8,width=48,height=40,framerate=30/1");
+    CHECK(gst_harness_push(h, coded_buffer(48 * 40, 2 * GST_SECOND / 30, GST_SECOND / 30, 2)) == GST_FLOW_OK);
+    CHECK(gst_harness_buffers_in_queue(h) == 30u);
+    CHECK(error_text(bus).empty());
+    caps = gst_pad_get_current_caps(h->sinkpad);
+    CHECK(framerate_of(caps) == "300/1");
+    gst_caps_unref(caps);
+    // The property reads back as set: the next start uses it.
+    gint frames = 0;
+    g_object_get(h->element, "frames-per-exposure", &frames, NULL);
+    CHECK(frames == 5);
+    gst_element_set_bus(h->element, NULL);
+    gst_object_unref(bus);
+    gst_harness_teardown(h);
+    return 0;
+}
+
+/* cactienc ! cactidec on frames stamped as videotestsrc stamps them at 300/1 (frame n at
+   n·GST_SECOND/300, truncated, offset n): every one of 100 sub-frames has its original frame's PTS
+   and offset, and the durations are contiguous. p + D·k/T put 42 of them 1 ns early. */
+static int timestamps_exact()
+{
+    const int T = 10, N = 100;
+    GstHarness* h =
+        gst_harness_new_parse("cactienc frames-per-exposure=10 ! cactidec frames-per-exposure=10 solver=cls");
+    gst_harness_set_src_caps_str(h, "video/x-raw,format=GRAY8,width=32,height=24,framerate=300/1");
+    std::vector<GstClockTime> original;
+    for (int n = 0; n < N; ++n) {
+        const GstClockTime pts = gst_util_uint64_scale(n, GST_SECOND, 300);
+        const GstClockTime end = gst_util_uint64_scale(n + 1, GST_SECOND, 300);
+        original.push_back(pts);
+        CHECK(gst_harness_push(h, coded_buffer(32 * 24, pts, end - pts, n)) == GST_FLOW_OK);
+    }
+    CHECK(gst_harness_buffers_in_queue(h) == (guint)N);
+    int equal = 0, old_rule_equal = 0;
+    for (int n = 0; n < N; ++n) {
+        GstBuffer* b = gst_harness_pull(h);
+        CHECK(b != NULL);
+        const int first = n - n % T;
+        const GstClockTime p = original[first], D = gst_util_uint64_scale(first + T, GST_SECOND, 300) - p;
+        if (p + gst_util_uint64_scale_int(D, n % T, T) == original[n])
+            old_rule_equal++;
+        if (GST_BUFFER_PTS(b) == original[n])
+            equal++;
+        else
+            std::printf("sub-frame %d: PTS %" G_GUINT64_FORMAT ", original %" G_GUINT64_FORMAT "\n", n,
+                        (guint64)GST_BUFFER_PTS(b), (guint64)original[n]);
+        CHECK(GST_BUFFER_OFFSET(b) == (guint64)n);
+        CHECK(GST_BUFFER_PTS(b) + GST_BUFFER_DURATION(b) == gst_util_uint64_scale(n + 1, GST_SECOND, 300));
+        gst_buffer_unref(b);
+    }
+    std::printf("%d of %d sub-frames at the original PTS (by p + D·k/T: %d)\n", equal, N, old_rule_equal);
+    CHECK(old_rule_equal == N - 42);
+    CHECK(equal == N);
+    gst_harness_teardown(h);
+    return 0;
+}
+
+/* Without a duration: at a known rate the offset gives every sub-frame its PTS and duration; at a
+   variable rate (0/1) nothing says when the sub-frames after the first are, so only sub-frame 0
+   has a PTS (that of the coded buffer) and none has a duration. */
+static int timestamps_no_duration()
+{
+    const int T = 4;
+    GstHarness* h = gst_harness_new_parse("cactidec frames-per-exposure=4 solver=cls");
+    gst_harness_set_src_caps_str(h, kCaps);
+    const GstClockTime p = gst_util_uint64_scale(7 * T, GST_SECOND, 120);
+    CHECK(gst_harness_push(h, coded_buffer(32 * 24, p, GST_CLOCK_TIME_NONE, 7)) == GST_FLOW_OK);
+    CHECK(gst_harness_buffers_in_queue(h) == (guint)T);
+    for (int k = 0; k < T; ++k) {
+        GstBuffer* b = gst_harness_pull(h);
+        CHECK(GST_BUFFER_PTS(b) == gst_util_uint64_scale(7 * T + k, GST_SECOND, 120));
+        CHECK(GST_BUFFER_DURATION(b) ==
+              gst_util_uint64_scale(7 * T + k + 1, GST_SECOND, 120) - GST_BUFFER_PTS(b));
+        gst_buffer_unref(b);
+    }
+    gst_harness_teardown(h);
+
+    h = gst_harness_new_parse("cactidec frames-per-exposure=4 solver=cls");
+    gst_harness_set_src_caps_str(h, "video/x-raw,format=GRAY8,width=32,height=24,framerate=0/1");
+    CHECK(gst_harness_push(h, coded_buffer(32 * 24, GST_SECOND, GST_CLOCK_TIME_NONE, 7)) == GST_FLOW_OK);
+    CHECK(gst_harness_buffers_in_queue(h) == (guint)T);
+    for (int k = 0; k < T; ++k) {
+        GstBuffer* b = gst_harness_pull(h);
+        CHECK(GST_BUFFER_PTS(b) == (k == 0 ? GST_SECOND : GST_CLOCK_TIME_NONE));
+        CHECK(GST_BUFFER_DURATION(b) == GST_CLOCK_TIME_NONE);
+        CHECK(GST_BUFFER_OFFSET(b) == (guint64)(7 * T + k));
+        gst_buffer_unref(b);
+    }
+    gst_harness_teardown(h);
+    return 0;
+}
+
+// A coded buffer smaller than its caps is a STREAM error that gives both sizes.
+static int short_buffer()
+{
+    GstHarness* h = gst_harness_new_parse("cactidec frames-per-exposure=4 solver=cls");
+    GstBus* bus = gst_bus_new();
+    gst_element_set_bus(h->element, bus);
+    gst_harness_set_src_caps_str(h, kCaps);
+    CHECK(gst_harness_push(h, coded_buffer(100, 0, GST_SECOND / 30, 0)) == GST_FLOW_ERROR);
+    GstMessage* m = gst_bus_pop_filtered(bus, GST_MESSAGE_ERROR);
+    CHECK(m != NULL);
+    GError* err = NULL;
+    gst_message_parse_error(m, &err, NULL);
+    const bool ok = gerror_is(err, GST_STREAM_ERROR, GST_STREAM_ERROR_FORMAT,
+                              {"The coded buffer has 100 bytes, the caps need 768."});
+    g_error_free(err);
+    gst_message_unref(m);
+    CHECK(ok);
+    gst_element_set_bus(h->element, NULL);
+    gst_object_unref(bus);
+    gst_harness_teardown(h);
+    return 0;
+}
+
+// A file's mask that does not fit the caps is said once, however often BaseTransform tries the caps.
+static int mask_error_once()
+{
+    gchar* path = g_build_filename(g_get_tmp_dir(), "cactidec-mask-once-16x12.yml", NULL);
+    cv::cacti::Mask::shiftedNormalized(cv::Size(16, 12), 4, 2, 1).save(path);
+    GstElement* e = gst_element_factory_make("cactidec", NULL);
+    g_object_set(e, "location", path, NULL);
+    GstHarness* h = gst_harness_new_with_element(e, "sink", "src");
+    gst_object_unref(e);
+    GstBus* bus = gst_bus_new();
+    gst_element_set_bus(h->element, bus);
+    gst_harness_set_src_caps_str(h, kCaps);
+    CHECK(gst_harness_push(h, coded_buffer(32 * 24, 0, GST_SECOND / 30, 0)) != GST_FLOW_OK);
+    CHECK(gst_harness_push(h, coded_buffer(32 * 24, GST_SECOND / 30, GST_SECOND / 30, 1)) != GST_FLOW_OK);
+    int errors = 0;
+    std::string first;
+    while (GstMessage* m = gst_bus_pop_filtered(bus, GST_MESSAGE_ERROR)) {
+        GError* err = NULL;
+        gst_message_parse_error(m, &err, NULL);
+        std::printf("error %d: %s\n", errors, err->message);
+        if (errors++ == 0)
+            first = err->message;
+        g_error_free(err);
+        gst_message_unref(m);
+    }
+    CHECK(errors == 1);
+    CHECK(first == "The mask does not fit the video.");
+    gst_element_set_bus(h->element, NULL);
+    gst_object_unref(bus);
+    gst_harness_teardown(h);
+    g_remove(path);
+    g_free(path);
+    return 0;
+}
+
+/* A negative lambda other than -1 (the default's "keep") is a LIBRARY SETTINGS error naming it: at
+   start, and when set while PLAYING, on the next coded frame. */
+static int lambda_negative()
+{
+    GstElement* e = gst_element_factory_make("cactidec", NULL);
+    g_object_set(e, "lambda", -0.5, NULL);
+    GstBus* bus = gst_bus_new();
+    gst_element_set_bus(e, bus);
+    CHECK(gst_element_set_state(e, GST_STATE_PAUSED) == GST_STATE_CHANGE_FAILURE);
+    GstMessage* m = gst_bus_pop_filtered(bus, GST_MESSAGE_ERROR);
+    CHECK(m != NULL);
+    GError* err = NULL;
+    gchar* dbg = NULL;
+    gst_message_parse_error(m, &err, &dbg);
+    std::printf("debug: %s\n", dbg ? dbg : "(none)");
+    const bool ok = gerror_is(err, GST_LIBRARY_ERROR, GST_LIBRARY_ERROR_SETTINGS,
+                              {"Cannot set up the gaptv solver."}) &&
+                    dbg && std::strstr(dbg, "lambda=-0.5 is negative") != NULL;
+    g_error_free(err);
+    g_free(dbg);
+    gst_message_unref(m);
+    gst_element_set_state(e, GST_STATE_NULL);
+    gst_element_set_bus(e, NULL);
+    gst_object_unref(bus);
+    gst_object_unref(e);
+    CHECK(ok);
+
+    GstHarness* h = element_harness("cactidec frames-per-exposure=4 solver=cls lambda=-1");
+    CHECK(h != NULL);
+    bus = gst_bus_new();
+    gst_element_set_bus(h->element, bus);
+    gst_harness_set_src_caps_str(h, kCaps);
+    CHECK(gst_harness_push(h, coded_buffer(32 * 24, 0, GST_SECOND / 30, 0)) == GST_FLOW_OK);
+    g_object_set(h->element, "lambda", -0.25, NULL);
+    CHECK(gst_harness_push(h, coded_buffer(32 * 24, GST_SECOND / 30, GST_SECOND / 30, 1)) == GST_FLOW_ERROR);
+    const std::string text = error_text(bus);
+    CHECK(text.find("lambda=-0.25 is negative") != std::string::npos);
+    gst_element_set_bus(h->element, NULL);
+    gst_object_unref(bus);
+    gst_harness_teardown(h);
+    return 0;
+}
+
+// Before any iteration has run (here: the first coded frame dropped by QoS) the stats' residual is -1.
+static int residual_none()
+{
+    GstHarness* h = gst_harness_new_parse("cactidec frames-per-exposure=4 solver=cls post-messages=true");
+    GstBus* bus = gst_bus_new();
+    gst_element_set_bus(h->element, bus);
+    gst_harness_set_src_caps_str(h, kCaps);
+    CHECK(gst_harness_push_upstream_event(h, gst_event_new_qos(GST_QOS_TYPE_UNDERFLOW, 2.0, 0, GST_SECOND)));
+    CHECK(gst_harness_push(h, coded_buffer(32 * 24, 0, GST_SECOND / 30, 0)) == GST_FLOW_OK);
+    CHECK(gst_harness_buffers_in_queue(h) == 0u);
+    GstStructure* stats = pop_stats(bus);
+    CHECK(stats != NULL);
+    gint iterations = -5;
+    gdouble residual = 0;
+    guint64 dropped = 0;
+    CHECK(gst_structure_get_uint64(stats, "dropped", &dropped) && dropped == 1);
+    CHECK(gst_structure_get_int(stats, "iterations", &iterations) && iterations == 0);
+    CHECK(gst_structure_get_double(stats, "residual", &residual));
+    std::printf("residual before any iteration: %g\n", residual);
+    CHECK(residual == -1.0);
+    gst_structure_free(stats);
+    // After a solve it is the solver's, in 0..1.
+    CHECK(gst_harness_push(h, coded_buffer(32 * 24, 40 * GST_SECOND, GST_SECOND / 30, 1200)) == GST_FLOW_OK);
+    stats = pop_stats(bus);
+    CHECK(stats != NULL && gst_structure_get_double(stats, "residual", &residual));
+    std::printf("residual after a solve: %g\n", residual);
+    CHECK(residual >= 0 && residual <= 1);
+    gst_structure_free(stats);
+    gst_element_set_bus(h->element, NULL);
+    gst_object_unref(bus);
+    gst_harness_teardown(h);
+    return 0;
+}
+
+struct SlowPush
+{
+    GstHarness* h;
+    GstBuffer* buffer;
+    GstFlowReturn ret;
+    gint arrived;  // the coded buffer reached cactidec's chain: its solve starts now
+};
+
+static GstPadProbeReturn arrived_probe(GstPad*, GstPadProbeInfo*, gpointer data)
+{
+    g_atomic_int_set(&static_cast<SlowPush*>(data)->arrived, 1);
+    return GST_PAD_PROBE_OK;
+}
+
+static gpointer slow_push(gpointer data)
+{
+    SlowPush* p = static_cast<SlowPush*>(data);
+    p->ret = gst_harness_push(p->h, p->buffer);
+    return NULL;
+}
+
+/* Pushes a coded frame in another thread and, once its solve has begun, runs @p interrupt; returns
+   the seconds from the interrupt to the push's return, or a negative value when the buffer never
+   arrived. */
+static double interrupted_solve(GstHarness* h, GstClockTime pts, guint64 offset,
+                                void (*interrupt)(GstHarness*), GstFlowReturn* ret)
+{
+    SlowPush p = {h, coded_buffer(320 * 240, pts, GST_SECOND / 30, offset), GST_FLOW_OK, 0};
+    GstPad* sink = gst_element_get_static_pad(h->element, "sink");
+    const gulong probe = gst_pad_add_probe(sink, GST_PAD_PROBE_TYPE_BUFFER, arrived_probe, &p, NULL);
+    GThread* thread = g_thread_new("slow-push", slow_push, &p);
+    for (int i = 0; i < 1000 && !g_atomic_int_get(&p.arrived); ++i)
+        g_usleep(10 * 1000);
+    const bool arrived = g_atomic_int_get(&p.arrived);
+    // Well into the solve, past its set-up.
+    g_usleep(300 * 1000);
+    const gint64 t0 = g_get_monotonic_time();
+    interrupt(h);
+    g_thread_join(thread);
+    const double seconds = (g_get_monotonic_time() - t0) / 1e6;
+    gst_pad_remove_probe(sink, probe);
+    gst_object_unref(sink);
+    *ret = p.ret;
+    return arrived ? seconds : -1;
+}
+
+static void flush_start(GstHarness* h)
+{
+    gst_harness_push_event(h, gst_event_new_flush_start());
+}
+
+static void set_null(GstHarness* h)
+{
+    gst_element_set_state(h->element, GST_STATE_NULL);
+}
+
+/* A FLUSH_START and a state change to NULL stop the solve in flight at its next iteration. The
+   solve here (GAP-TV, 10^8 iterations at 320×240, T = 10) would run for hours; only an
+   interruption returns within 5 s. Nothing of the cut-short frame comes out. */
+static int stop_interrupts()
+{
+    GstHarness* h = element_harness("cactidec frames-per-exposure=10 solver=gaptv iterations=100000000");
+    CHECK(h != NULL);
+    gst_harness_set_src_caps_str(h, "video/x-raw,format=GRAY8,width=320,height=240,framerate=30/1");
+    GstFlowReturn ret = GST_FLOW_OK;
+    double seconds = interrupted_solve(h, 0, 0, flush_start, &ret);
+    std::printf("FLUSH_START: the push returned %s after %.3f s\n", gst_flow_get_name(ret), seconds);
+    CHECK(seconds >= 0 && seconds < 5);
+    CHECK(ret == GST_FLOW_FLUSHING);
+    CHECK(gst_harness_buffers_in_queue(h) == 0u);
+    CHECK(gst_harness_push_event(h, gst_event_new_flush_stop(TRUE)));
+    GstSegment segment;
+    gst_segment_init(&segment, GST_FORMAT_TIME);
+    CHECK(gst_harness_push_event(h, gst_event_new_segment(&segment)));
+
+    const gint64 t0 = g_get_monotonic_time();
+    seconds = interrupted_solve(h, GST_SECOND, 30, set_null, &ret);
+    std::printf("NULL: the state change and the push returned %s after %.3f s (%.3f s in all)\n",
+                gst_flow_get_name(ret), seconds, (g_get_monotonic_time() - t0) / 1e6);
+    CHECK(seconds >= 0 && seconds < 5);
+    CHECK(ret == GST_FLOW_FLUSHING);
+    CHECK(gst_harness_buffers_in_queue(h) == 0u);
+    gst_harness_teardown(h);
+    return 0;
+}
+
 int main(int argc, char** argv)
 {
     return run_case(argc, argv,
@@ -861,5 +1225,13 @@ int main(int argc, char** argv)
                      {"reverse-sweep", reverse_sweep},
                      {"meta-bit-depth", meta_bit_depth},
                      {"meta-frames-mismatch", meta_frames_mismatch},
-                     {"calibration-measured", calibration_measured}});
+                     {"calibration-measured", calibration_measured},
+                     {"ready-latched", ready_latched},
+                     {"timestamps-exact", timestamps_exact},
+                     {"timestamps-no-duration", timestamps_no_duration},
+                     {"short-buffer", short_buffer},
+                     {"mask-error-once", mask_error_once},
+                     {"lambda-negative", lambda_negative},
+                     {"residual-none", residual_none},
+                     {"stop-interrupts", stop_interrupts}});
 }
