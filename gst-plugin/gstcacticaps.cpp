@@ -101,3 +101,23 @@ double gst_cacti_format_full_scale(const GstVideoInfo* info)
 {
     return is_gray16(info) ? 65535.0 : 255.0;
 }
+
+gboolean gst_cacti_map_gray_frame(GstElement* element, const GstVideoInfo* info, GstBuffer* buffer, const char* what,
+                                  GstVideoFrame* frame)
+{
+    const gsize have = gst_buffer_get_size(buffer), need = GST_VIDEO_INFO_SIZE(info);
+    if (have < need) {
+        GST_ELEMENT_ERROR(element, STREAM, FORMAT,
+                          ("The %s buffer has %" G_GSIZE_FORMAT " bytes, the caps need %" G_GSIZE_FORMAT ".", what,
+                           have, need),
+                          ("caps %dx%d %s", GST_VIDEO_INFO_WIDTH(info), GST_VIDEO_INFO_HEIGHT(info),
+                           GST_VIDEO_INFO_NAME(info)));
+        return FALSE;
+    }
+    if (!gst_video_frame_map(frame, (GstVideoInfo*)info, buffer, GST_MAP_READ)) {
+        GST_ELEMENT_ERROR(element, STREAM, FAILED,
+                          ("Cannot map the %s buffer of %" G_GSIZE_FORMAT " bytes.", what, have), (NULL));
+        return FALSE;
+    }
+    return TRUE;
+}

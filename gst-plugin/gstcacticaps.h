@@ -24,6 +24,12 @@ GstCaps* gst_cacti_scale_caps(GstCaps* caps, GstCaps* filter, gint frames, gbool
 //! A mapped GRAY8 or GRAY16_LE frame as a CV_8UC1 or CV_16UC1 header over its data and stride.
 cv::Mat gst_cacti_frame_mat(GstVideoFrame* frame);
 
+/* Maps @p buffer for reading as a frame of @p info. A buffer smaller than @p info needs is a
+   STREAM/FORMAT error on @p element that gives both sizes ("The @p what buffer has N bytes, the caps
+   need M."); FALSE then, and when the buffer cannot be mapped. */
+gboolean gst_cacti_map_gray_frame(GstElement* element, const GstVideoInfo* info, GstBuffer* buffer, const char* what,
+                                  GstVideoFrame* frame);
+
 //! The largest value of a gray format: 255 for GRAY8, 65535 for GRAY16_LE.
 double gst_cacti_format_full_scale(const GstVideoInfo* info);
 

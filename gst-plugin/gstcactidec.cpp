@@ -434,21 +434,9 @@ static gboolean reconstruct(GstCactiDec* self, GstBuffer* in)
             capture->bit_depth < (GST_VIDEO_INFO_FORMAT(&self->in_info) == GST_VIDEO_FORMAT_GRAY8 ? 8u : 16u))
             input_full_scale = (double)((1u << capture->bit_depth) - 1);
     }
-    const gsize have = gst_buffer_get_size(in), need = GST_VIDEO_INFO_SIZE(&self->in_info);
-    if (have < need) {
-        GST_ELEMENT_ERROR(self, STREAM, FORMAT,
-                          ("The coded buffer has %" G_GSIZE_FORMAT " bytes, the caps need %" G_GSIZE_FORMAT
-                           ".", have, need),
-                          ("caps %dx%d %s", GST_VIDEO_INFO_WIDTH(&self->in_info),
-                           GST_VIDEO_INFO_HEIGHT(&self->in_info), GST_VIDEO_INFO_NAME(&self->in_info)));
-        return FALSE;
-    }
     GstVideoFrame frame;
-    if (!gst_video_frame_map(&frame, &self->in_info, in, GST_MAP_READ)) {
-        GST_ELEMENT_ERROR(self, STREAM, FAILED,
-                          ("Cannot map the coded buffer of %" G_GSIZE_FORMAT " bytes.", have), (NULL));
+    if (!gst_cacti_map_gray_frame(GST_ELEMENT(self), &self->in_info, in, "coded", &frame))
         return FALSE;
-    }
     // In units of a sub-frame's full scale, so the frames come out in 0..1.
     cv::Mat coded;
     gst_cacti_frame_mat(&frame).convertTo(coded, CV_32F, self->coded_scale / input_full_scale);

@@ -376,9 +376,8 @@ static GstFlowReturn gst_cacti_enc_submit_input_buffer(GstBaseTransform* trans, 
         self->group_discont = TRUE;
     }
     GstVideoFrame frame;
-    if (!gst_video_frame_map(&frame, &self->in_info, in, GST_MAP_READ)) {
+    if (!gst_cacti_map_gray_frame(GST_ELEMENT(self), &self->in_info, in, "input", &frame)) {
         gst_buffer_unref(in);
-        GST_ELEMENT_ERROR(self, STREAM, FAILED, ("Cannot map a frame."), (NULL));
         return GST_FLOW_ERROR;
     }
     cv::Mat x;

@@ -13,7 +13,7 @@ if(GST_CHECK_FOUND)
   foreach(case caps-downstream caps-upstream timestamps values calibration missing-mask size-mismatch latency qos
                eos-flush caps-change corrupt-file unsupported-format properties-playing metadata live
                reverse-sweep meta-bit-depth meta-frames-mismatch calibration-measured
-               ready-latched timestamps-exact timestamps-no-duration short-buffer mask-error-once
+               ready-latched timestamps-exact timestamps-no-duration short-buffer
                lambda-negative residual-none stop-interrupts)
     add_test(NAME gst.cactidec.${case} COMMAND test_gst_cactidec ${case})
     # The test program ends with gst_deinit(), which frees GStreamer's global allocations, so
@@ -25,7 +25,7 @@ if(GST_CHECK_FOUND)
   target_link_libraries(test_gst_cactienc PRIVATE PkgConfig::GST PkgConfig::GST_CHECK opencv_cacti)
   add_dependencies(test_gst_cactienc gstcacti)
   foreach(case timestamps matches-sense effects description-size round-trip discont latency eos-warning
-               bad-mask-file)
+               bad-mask-file short-buffer)
     add_test(NAME gst.cactienc.${case} COMMAND test_gst_cactienc ${case})
     set_tests_properties(gst.cactienc.${case} PROPERTIES LABELS gst TIMEOUT 120
                          ENVIRONMENT "${gst_env};GST_REGISTRY_1_0=${CMAKE_CURRENT_BINARY_DIR}/registry-enc-${case}.bin")

@@ -223,7 +223,8 @@ static int missing_mask()
     return 0;
 }
 
-// A mask of another size than the caps is a negotiation error.
+/* A mask of another size than the caps is a negotiation error that gives both sizes, said once
+   however often BaseTransform tries the caps. */
 static int size_mismatch()
 {
     gchar* path = g_build_filename(g_get_tmp_dir(), "cactidec-mask-16x12.yml", NULL);
@@ -236,8 +237,12 @@ static int size_mismatch()
     gst_element_set_bus(h->element, bus);
     gst_harness_set_src_caps_str(h, kCaps);
     CHECK(gst_harness_push(h, coded_buffer(32 * 24, 0, GST_SECOND / 30, 0)) != GST_FLOW_OK);
+    CHECK(gst_harness_push(h, coded_buffer(32 * 24, GST_SECOND / 30, GST_SECOND / 30, 1)) != GST_FLOW_OK);
     const std::string text = error_text(bus);
+    CHECK(text.find("The mask does not fit the video.") == 0);
     CHECK(text.find("16x12") != std::string::npos && text.find("32x24") != std::string::npos);
+    // error_text() took the first; there is no second.
+    CHECK(error_text(bus).empty());
     gst_element_set_bus(h->element, NULL);
     gst_object_unref(bus);
     gst_harness_teardown(h);
@@ -1005,41 +1010,6 @@ static int short_buffer()
     return 0;
 }
 
-// A file's mask that does not fit the caps is said once, however often BaseTransform tries the caps.
-static int mask_error_once()
-{
-    gchar* path = g_build_filename(g_get_tmp_dir(), "cactidec-mask-once-16x12.yml", NULL);
-    cv::cacti::Mask::shiftedNormalized(cv::Size(16, 12), 4, 2, 1).save(path);
-    GstElement* e = gst_element_factory_make("cactidec", NULL);
-    g_object_set(e, "location", path, NULL);
-    GstHarness* h = gst_harness_new_with_element(e, "sink", "src");
-    gst_object_unref(e);
-    GstBus* bus = gst_bus_new();
-    gst_element_set_bus(h->element, bus);
-    gst_harness_set_src_caps_str(h, kCaps);
-    CHECK(gst_harness_push(h, coded_buffer(32 * 24, 0, GST_SECOND / 30, 0)) != GST_FLOW_OK);
-    CHECK(gst_harness_push(h, coded_buffer(32 * 24, GST_SECOND / 30, GST_SECOND / 30, 1)) != GST_FLOW_OK);
-    int errors = 0;
-    std::string first;
-    while (GstMessage* m = gst_bus_pop_filtered(bus, GST_MESSAGE_ERROR)) {
-        GError* err = NULL;
-        gst_message_parse_error(m, &err, NULL);
-        std::printf("error %d: %s\n", errors, err->message);
-        if (errors++ == 0)
-            first = err->message;
-        g_error_free(err);
-        gst_message_unref(m);
-    }
-    CHECK(errors == 1);
-    CHECK(first == "The mask does not fit the video.");
-    gst_element_set_bus(h->element, NULL);
-    gst_object_unref(bus);
-    gst_harness_teardown(h);
-    g_remove(path);
-    g_free(path);
-    return 0;
-}
-
 /* A negative lambda other than -1 (the default's "keep") is a LIBRARY SETTINGS error naming it: at
    start, and when set while PLAYING, on the next coded frame. */
 static int lambda_negative()
@@ -1230,7 +1200,6 @@ int main(int argc, char** argv)
                      {"timestamps-exact", timestamps_exact},
                      {"timestamps-no-duration", timestamps_no_duration},
                      {"short-buffer", short_buffer},
-                     {"mask-error-once", mask_error_once},
                      {"lambda-negative", lambda_negative},
                      {"residual-none", residual_none},
                      {"stop-interrupts", stop_interrupts}});

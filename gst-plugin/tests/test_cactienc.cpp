@@ -205,6 +205,29 @@ static int description_size()
     return 0;
 }
 
+// A frame smaller than the caps say is a STREAM/FORMAT error that gives both sizes.
+static int short_buffer()
+{
+    GstHarness* h = gst_harness_new_parse("cactienc frames-per-exposure=4");
+    GstBus* bus = gst_bus_new();
+    gst_element_set_bus(h->element, bus);
+    gst_harness_set_src_caps_str(h, caps_text("GRAY8", cv::Size(48, 32), 300).c_str());
+    CHECK(gst_harness_push(h, image_buffer(cv::Mat(10, 10, CV_8U, cv::Scalar(9)), 0, kD, 0)) == GST_FLOW_ERROR);
+    GstMessage* m = gst_bus_pop_filtered(bus, GST_MESSAGE_ERROR);
+    CHECK(m != NULL);
+    GError* err = NULL;
+    gst_message_parse_error(m, &err, NULL);
+    const bool ok = gerror_is(err, GST_STREAM_ERROR, GST_STREAM_ERROR_FORMAT,
+                              {"The input buffer has 100 bytes, the caps need 1536."});
+    g_error_free(err);
+    gst_message_unref(m);
+    CHECK(ok);
+    gst_element_set_bus(h->element, NULL);
+    gst_object_unref(bus);
+    gst_harness_teardown(h);
+    return 0;
+}
+
 /* cactienc ! cactidec with nothing but T: the falling-balls scene, 60 px of motion per exposure as
    in the paper's capture, comes back far better than the still estimate (each exposure's mean),
    which is the best a decoder that knew nothing of the mask could do. */
@@ -536,6 +559,7 @@ int main(int argc, char** argv)
                      {"effects", effects},
                      {"description-size", description_size},
                      {"round-trip", round_trip},
+                     {"short-buffer", short_buffer},
                      {"discont", discont},
                      {"latency", latency},
                      {"eos-warning", eos_warning},
