@@ -355,16 +355,10 @@ static gboolean gst_cacti_dec_set_caps(GstBaseTransform* trans, GstCaps* incaps,
                           ("GRAY8 holds at most 8 bits; use GRAY16_LE or input-bit-depth 0..8"));
         return FALSE;
     }
-    /* BaseTransform tries the same caps again on the next buffer and on reconfigure; the mask that
-       does not fit is said once, until caps that fit end this negotiation. */
-    if (self->file_mask && self->file_mask->size() != size && self->mask_error_posted)
-        return FALSE;
     cv::cacti::Mask m;
-    if (!gst_cacti_mask_for_size(GST_ELEMENT(self), self->file_mask, size, dec_frames(self), m)) {
-        self->mask_error_posted = TRUE;
+    if (!gst_cacti_mask_for_size(GST_ELEMENT(self), self->file_mask, size, dec_frames(self), m,
+                                 &self->mask_error_posted))
         return FALSE;
-    }
-    self->mask_error_posted = FALSE;
     delete self->mask;
     self->mask = new cv::cacti::Mask(m);
     delete self->reversed;

@@ -94,6 +94,7 @@ struct _GstCactiEnc
     GstBuffer* coded;                         // made by submit_input_buffer, handed out by generate_output
     GstClockTime held_latency;                // (T - 1) input frames, under the object lock: queries come
                                               // from any thread
+    gboolean mask_error_posted;               // the mask-size error of this negotiation is on the bus
 };
 
 #define gst_cacti_enc_parent_class parent_class
@@ -215,6 +216,7 @@ static gboolean gst_cacti_enc_start(GstBaseTransform* trans)
     self->file_mask = NULL;
     delete self->described;
     self->described = NULL;
+    self->mask_error_posted = FALSE;
     gboolean ok = TRUE;
     if (location && *location && description && *description) {
         GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS, ("Give location or description, not both."),
@@ -281,7 +283,8 @@ static gboolean gst_cacti_enc_set_caps(GstBaseTransform* trans, GstCaps* incaps,
         return FALSE;
     // The mask: the file's, else the simulation's design, else the built-in one.
     cv::cacti::Mask mask;
-    if (self->file_mask && !gst_cacti_mask_for_size(GST_ELEMENT(self), self->file_mask, size, enc_frames(self), mask))
+    if (self->file_mask && !gst_cacti_mask_for_size(GST_ELEMENT(self), self->file_mask, size, enc_frames(self), mask,
+                                                    &self->mask_error_posted))
         return FALSE;
     cv::cacti::Simulation* sim = NULL;
     if (!make_simulation(self, size, sim))
@@ -594,6 +597,7 @@ static void gst_cacti_enc_init(GstCactiEnc* self)
     self->exposures = 0;
     self->coded = NULL;
     self->held_latency = 0;
+    self->mask_error_posted = FALSE;
     gst_video_info_init(&self->in_info);
     gst_video_info_init(&self->out_info);
 }

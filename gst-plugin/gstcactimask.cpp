@@ -94,7 +94,7 @@ gboolean gst_cacti_read_mask_file(GstElement* element, const gchar* location, cv
 }
 
 gboolean gst_cacti_mask_for_size(GstElement* element, const cv::cacti::Mask* file_mask, cv::Size size,
-                                 int frames, cv::cacti::Mask& mask)
+                                 int frames, cv::cacti::Mask& mask, gboolean* error_posted)
 {
     ensure_debug_category();
     if (!file_mask) {
@@ -102,11 +102,15 @@ gboolean gst_cacti_mask_for_size(GstElement* element, const cv::cacti::Mask* fil
         return TRUE;
     }
     if (file_mask->size() != size) {
+        if (*error_posted)
+            return FALSE;
+        *error_posted = TRUE;
         GST_ELEMENT_ERROR(element, CORE, NEGOTIATION, ("The mask does not fit the video."),
                           ("the mask is %dx%d, the caps are %dx%d", file_mask->size().width,
                            file_mask->size().height, size.width, size.height));
         return FALSE;
     }
+    *error_posted = FALSE;
     mask = *file_mask;
     return TRUE;
 }

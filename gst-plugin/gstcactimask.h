@@ -28,9 +28,11 @@ cv::cacti::Mask gst_cacti_default_mask(cv::Size size, int frames);
 gboolean gst_cacti_read_mask_file(GstElement* element, const gchar* location, cv::cacti::Mask& mask);
 
 /* The mask for frames of @p size: @p file_mask when there is one (a CORE NEGOTIATION error on
-   @p element if its size differs), else the built-in design with @p frames sub-frames. */
+   @p element if its size differs), else the built-in design with @p frames sub-frames.
+   BaseTransform tries the same caps again on the next buffer and on reconfigure: @p error_posted,
+   the element's own flag (FALSE at start), makes the size error said once, until caps that fit. */
 gboolean gst_cacti_mask_for_size(GstElement* element, const cv::cacti::Mask* file_mask, cv::Size size,
-                                 int frames, cv::cacti::Mask& mask);
+                                 int frames, cv::cacti::Mask& mask, gboolean* error_posted);
 
 /* What the full scale of a coded frame stands for, in units of a sub-frame's full scale: the
    largest number of sub-frames any pixel is open for, max over pixels of sum_t M_t. A scene at its

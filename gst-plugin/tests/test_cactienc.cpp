@@ -205,6 +205,34 @@ static int description_size()
     return 0;
 }
 
+/* A mask file of another size than the caps is a negotiation error giving both sizes, said once
+   however often BaseTransform tries the caps again. */
+static int mask_size_once()
+{
+    gchar* path = g_build_filename(g_get_tmp_dir(), "cactienc-mask-16x12.yml", NULL);
+    cv::cacti::Mask::shiftedNormalized(cv::Size(16, 12), 4, 2, 1).save(path);
+    GstElement* e = gst_element_factory_make("cactienc", NULL);
+    g_object_set(e, "location", path, NULL);
+    GstHarness* h = gst_harness_new_with_element(e, "sink", "src");
+    gst_object_unref(e);
+    GstBus* bus = gst_bus_new();
+    gst_element_set_bus(h->element, bus);
+    gst_harness_set_src_caps_str(h, caps_text("GRAY8", cv::Size(32, 24), 300).c_str());
+    for (int k = 0; k < 3; ++k)
+        CHECK(gst_harness_push(h, image_buffer(cv::Mat(24, 32, CV_8U, cv::Scalar(9)), k * kD, kD, k)) != GST_FLOW_OK);
+    const std::string text = error_text(bus);
+    g_remove(path);
+    g_free(path);
+    CHECK(text.find("The mask does not fit the video.") == 0);
+    CHECK(text.find("16x12") != std::string::npos && text.find("32x24") != std::string::npos);
+    // error_text() took the first; there is no second.
+    CHECK(error_text(bus).empty());
+    gst_element_set_bus(h->element, NULL);
+    gst_object_unref(bus);
+    gst_harness_teardown(h);
+    return 0;
+}
+
 // A frame smaller than the caps say is a STREAM/FORMAT error that gives both sizes.
 static int short_buffer()
 {
@@ -560,6 +588,7 @@ int main(int argc, char** argv)
                      {"description-size", description_size},
                      {"round-trip", round_trip},
                      {"short-buffer", short_buffer},
+                     {"mask-size-once", mask_size_once},
                      {"discont", discont},
                      {"latency", latency},
                      {"eos-warning", eos_warning},
