@@ -58,6 +58,22 @@ inline bool gerror_is(const GError* error, GQuark domain, gint code, const std::
     return true;
 }
 
+//! Whether the first ERROR on @p bus (taken off it) is gerror_is(@p domain, @p code, @p parts).
+inline bool bus_error_is(GstBus* bus, GQuark domain, gint code, const std::vector<std::string>& parts)
+{
+    GstMessage* m = gst_bus_pop_filtered(bus, GST_MESSAGE_ERROR);
+    if (!m) {
+        std::printf("no error on the bus\n");
+        return false;
+    }
+    GError* err = NULL;
+    gst_message_parse_error(m, &err, NULL);
+    const bool is = gerror_is(err, domain, code, parts);
+    g_error_free(err);
+    gst_message_unref(m);
+    return is;
+}
+
 //! gerror_is() for GStreamer's resource errors, what the camera's backends and triggers report.
 inline bool resource_error_is(const GError* error, GstResourceError code, const std::vector<std::string>& parts)
 {

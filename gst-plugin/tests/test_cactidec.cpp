@@ -995,15 +995,7 @@ static int short_buffer()
     gst_element_set_bus(h->element, bus);
     gst_harness_set_src_caps_str(h, kCaps);
     CHECK(gst_harness_push(h, coded_buffer(100, 0, GST_SECOND / 30, 0)) == GST_FLOW_ERROR);
-    GstMessage* m = gst_bus_pop_filtered(bus, GST_MESSAGE_ERROR);
-    CHECK(m != NULL);
-    GError* err = NULL;
-    gst_message_parse_error(m, &err, NULL);
-    const bool ok = gerror_is(err, GST_STREAM_ERROR, GST_STREAM_ERROR_FORMAT,
-                              {"The coded buffer has 100 bytes, the caps need 768."});
-    g_error_free(err);
-    gst_message_unref(m);
-    CHECK(ok);
+    CHECK(bus_error_is(bus, GST_STREAM_ERROR, GST_STREAM_ERROR_FORMAT, {"The coded buffer has 100 bytes, the caps need 768."}));
     gst_element_set_bus(h->element, NULL);
     gst_object_unref(bus);
     gst_harness_teardown(h);
