@@ -378,6 +378,16 @@ static GstFlowReturn gst_cacti_enc_submit_input_buffer(GstBaseTransform* trans, 
         reset_group(self);
         self->group_discont = TRUE;
     }
+    /* Exposures start on frames whose offset is a multiple of T, so that coded frame o holds frames
+       o·T .. o·T + T - 1 and a decoder gives its sub-frames their own offsets back. After a seek to
+       another frame, the frames before the next multiple of T are dropped. */
+    const guint64 frames = (guint64)self->mask->frames();
+    if (self->group->empty() && GST_BUFFER_OFFSET_IS_VALID(in) && GST_BUFFER_OFFSET(in) % frames != 0) {
+        GST_DEBUG_OBJECT(self, "frame %" G_GUINT64_FORMAT " does not start an exposure of %" G_GUINT64_FORMAT
+                               ": dropped", GST_BUFFER_OFFSET(in), frames);
+        gst_buffer_unref(in);
+        return GST_FLOW_OK;
+    }
     GstVideoFrame frame;
     if (!gst_cacti_map_gray_frame(GST_ELEMENT(self), &self->in_info, in, "input", &frame)) {
         gst_buffer_unref(in);

@@ -25,7 +25,7 @@ if(GST_CHECK_FOUND)
   target_link_libraries(test_gst_cactienc PRIVATE PkgConfig::GST PkgConfig::GST_CHECK opencv_cacti)
   add_dependencies(test_gst_cactienc gstcacti)
   foreach(case timestamps matches-sense effects description-size round-trip discont latency eos-warning
-               bad-mask-file short-buffer mask-size-once)
+               bad-mask-file short-buffer mask-size-once seek-phase)
     add_test(NAME gst.cactienc.${case} COMMAND test_gst_cactienc ${case})
     set_tests_properties(gst.cactienc.${case} PROPERTIES LABELS gst TIMEOUT 120
                          ENVIRONMENT "${gst_env};GST_REGISTRY_1_0=${CMAKE_CURRENT_BINARY_DIR}/registry-enc-${case}.bin")

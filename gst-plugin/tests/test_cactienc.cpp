@@ -84,6 +84,36 @@ static int timestamps()
     return 0;
 }
 
+/* After a seek to frame 3003 at T = 10, the exposures start at 3010: coded frame 301 holds frames
+   3010..3019, and through cactidec its sub-frames get those frames' offsets and PTS back. */
+static int seek_phase()
+{
+    const int T = 10;
+    const cv::Size size(32, 32);
+    GstHarness* h =
+        gst_harness_new_parse("cactienc frames-per-exposure=10 ! cactidec frames-per-exposure=10 solver=cls iterations=1");
+    gst_harness_set_src_caps_str(h, caps_text("GRAY8", size, 300).c_str());
+    const std::vector<cv::Mat> frames = scene("playing_card", size, 2 * T + 1, T, 10);
+    for (int i = 0; i < 2 * T + 1; ++i) {
+        const guint64 n = 3003 + i;
+        // As videotestsrc stamps frame n at 300/1.
+        const GstClockTime pts = gst_util_uint64_scale(n, GST_SECOND, 300);
+        CHECK(gst_harness_push(h, image_buffer(frames[i], pts, gst_util_uint64_scale(n + 1, GST_SECOND, 300) - pts, n)) ==
+              GST_FLOW_OK);
+    }
+    // Frames 3003..3009 start no exposure, 3010..3019 make one, 3020..3023 wait for more.
+    CHECK(gst_harness_buffers_in_queue(h) == (guint)T);
+    for (int k = 0; k < T; ++k) {
+        GstBuffer* b = gst_harness_pull(h);
+        const guint64 n = 3010 + k;
+        CHECK(GST_BUFFER_OFFSET(b) == n);
+        CHECK(GST_BUFFER_PTS(b) == gst_util_uint64_scale(n, GST_SECOND, 300));
+        gst_buffer_unref(b);
+    }
+    gst_harness_teardown(h);
+    return 0;
+}
+
 // With no effects the coded frame is cv::cacti::sense of the frames with the built-in design,
 // scaled so that the largest mask sum is the full scale, to the rounding of the output format.
 static int matches_sense()
@@ -344,11 +374,12 @@ static int discont()
     h = gst_harness_new_parse("cactienc frames-per-exposure=3");
     gst_harness_set_src_caps_str(h, caps_text("GRAY8", size, 300).c_str());
     CHECK(contiguous_start(h, f, false) == 0);
-    // Frame 9 begins an exposure that the jump at frame 20 cuts short.
+    // Frame 9 begins an exposure that the jump to frame 21 (a multiple of T, so it starts the next
+    // exposure: see seek-phase) cuts short.
     CHECK(gst_harness_push(h, image_buffer(f, 9 * kD, kD, 9)) == GST_FLOW_OK);
-    for (int i = 20; i < 20 + 2 * T; ++i) {
+    for (int i = 21; i < 21 + 2 * T; ++i) {
         GstBuffer* b = image_buffer(f, i * kD, kD, i);
-        if (i == 20)
+        if (i == 21)
             GST_BUFFER_FLAG_SET(b, GST_BUFFER_FLAG_DISCONT);
         CHECK(gst_harness_push(h, b) == GST_FLOW_OK);
     }
@@ -357,7 +388,7 @@ static int discont()
         GstBuffer* b = gst_harness_pull(h);
         std::printf("after the jump, coded frame %d: PTS %" GST_TIME_FORMAT " DISCONT %d\n", n,
                     GST_TIME_ARGS(GST_BUFFER_PTS(b)), (int)is_discont(b));
-        CHECK(GST_BUFFER_PTS(b) == (GstClockTime)(20 + n * T) * kD);
+        CHECK(GST_BUFFER_PTS(b) == (GstClockTime)(21 + n * T) * kD);
         CHECK(is_discont(b) == (n == 0));
         gst_buffer_unref(b);
     }
@@ -581,6 +612,7 @@ int main(int argc, char** argv)
                      {"round-trip", round_trip},
                      {"short-buffer", short_buffer},
                      {"mask-size-once", mask_size_once},
+                     {"seek-phase", seek_phase},
                      {"discont", discont},
                      {"latency", latency},
                      {"eos-warning", eos_warning},
