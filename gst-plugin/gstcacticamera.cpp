@@ -30,6 +30,7 @@
 
 #include "gstcacticamera.h"
 
+#include "gstcacticapture.h"
 #include "gstcactidec.h"
 #include "gstcactisrc.h"
 
@@ -111,13 +112,9 @@ static GParamSpec* mirror_pspec(GParamSpec* child)
 // free-running camera (it cannot wait).
 static void update_queue(GstCactiCamera* self)
 {
-    gint trigger = 0;
+    gint trigger = CACTI_TRIGGER_NONE;
     g_object_get(self->source, "trigger", &trigger, NULL);
-    GEnumClass* klass = G_ENUM_CLASS(g_type_class_ref(gst_cacti_src_trigger_get_type()));
-    const GEnumValue* v = g_enum_get_value(klass, trigger);
-    const gboolean free_running = v && g_str_equal(v->value_nick, "none");
-    g_type_class_unref(klass);
-    gst_util_set_object_arg(G_OBJECT(self->queue), "leaky", free_running ? "downstream" : "no");
+    gst_util_set_object_arg(G_OBJECT(self->queue), "leaky", trigger == CACTI_TRIGGER_NONE ? "downstream" : "no");
 }
 
 static void gst_cacti_camera_set_property(GObject* object, guint prop_id, const GValue* value, GParamSpec* pspec)

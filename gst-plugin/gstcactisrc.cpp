@@ -94,7 +94,7 @@ enum {
     PROP_SWEEP
 };
 
-GType gst_cacti_src_backend_get_type(void)
+static GType gst_cacti_src_backend_get_type(void)
 {
     static GType type = 0;
     static const GEnumValue values[] = {{CACTI_BACKEND_ARAVIS, "Aravis (GigE Vision, USB3 Vision)", "aravis"},
@@ -107,7 +107,7 @@ GType gst_cacti_src_backend_get_type(void)
     return type;
 }
 
-GType gst_cacti_src_trigger_get_type(void)
+static GType gst_cacti_src_trigger_get_type(void)
 {
     static GType type = 0;
     static const GEnumValue values[] = {
@@ -347,19 +347,17 @@ static gboolean gst_cacti_src_start(GstBaseSrc* base)
         return FALSE;
     }
     // The exposure is the sweep's length: the timestamps and the wait between triggers need it.
-    if (capture->exposure_us() <= 0 && settings.exposure_us > 0) {
-        GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS,
-                          ("The camera \"%s\" reads its exposure back as %g µs, not %g µs as asked.",
-                           settings.camera.c_str(), capture->exposure_us(), settings.exposure_us),
-                          ("cactisrc needs the exposure for the timestamps and the stage sweep"));
-        capture->stop();
-        return FALSE;
-    }
     if (capture->exposure_us() <= 0) {
-        GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS,
-                          ("The camera \"%s\" reports no exposure time.", settings.camera.c_str()),
-                          ("it has no exposure control that cactisrc can read; cactisrc needs the exposure for "
-                           "the timestamps and the stage sweep"));
+        if (settings.exposure_us > 0)
+            GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS,
+                              ("The camera \"%s\" reads its exposure back as %g µs, not %g µs as asked.",
+                               settings.camera.c_str(), capture->exposure_us(), settings.exposure_us),
+                              ("cactisrc needs the exposure for the timestamps and the stage sweep"));
+        else
+            GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS,
+                              ("The camera \"%s\" reports no exposure time.", settings.camera.c_str()),
+                              ("it has no exposure control that cactisrc can read; cactisrc needs the exposure "
+                               "for the timestamps and the stage sweep"));
         capture->stop();
         return FALSE;
     }

@@ -13,10 +13,6 @@ G_BEGIN_DECLS
 #define GST_TYPE_CACTI_SRC (gst_cacti_src_get_type())
 G_DECLARE_FINAL_TYPE(GstCactiSrc, gst_cacti_src, GST, CACTI_SRC, GstPushSrc)
 
-//! The enums of cactisrc's properties, for cacticamera, which proxies them.
-GType gst_cacti_src_backend_get_type(void);
-GType gst_cacti_src_trigger_get_type(void);
-
 G_END_DECLS
 
 #endif
