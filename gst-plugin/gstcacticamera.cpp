@@ -7,13 +7,18 @@
  * @title: cacticamera
  * @see_also: cactisrc, cactidec
  *
- * The whole live camera in one element: `cactisrc ! queue ! cactidec`, with the properties a user
- * sets on a camera. Its source pad gives the reconstructed video at T times the coded frame rate.
+ * The whole live camera in one element: `cactisrc ! queue ! cactidec ! queue`, with the properties a
+ * user sets on a camera. Its source pad gives the reconstructed video at T times the coded frame rate.
  *
  * The queue holds at most two coded frames. With a trigger (software or gpio) it blocks when full,
  * so the next exposure is triggered only when the decoder can take it and no frame is lost; the
  * camera then runs at the decoder's pace. With trigger=none the camera runs free, and the queue
  * drops the oldest coded frame (leaky=downstream) rather than falling behind.
+ *
+ * The second queue holds two exposures' sub-frames (2 × frames-per-exposure). A synchronised sink
+ * holds each sub-frame until its time, so without it the decoder would wait for the sink to take
+ * the last sub-frame of one exposure before it could start on the next, and the first sub-frame
+ * of every exposure would come a whole solve late, whatever latency it reported.
  *
  * Every property is the same-named property of cactisrc or cactidec (frames-per-exposure is set on
  * both); see those elements for their meaning.
@@ -71,6 +76,7 @@ struct _GstCactiCamera
     GstElement* source;
     GstElement* queue;
     GstElement* decoder;
+    GstElement* output;  // the queue after the decoder
 };
 
 #define gst_cacti_camera_parent_class parent_class
@@ -117,6 +123,14 @@ static void update_queue(GstCactiCamera* self)
     gst_util_set_object_arg(G_OBJECT(self->queue), "leaky", trigger == CACTI_TRIGGER_NONE ? "downstream" : "no");
 }
 
+// Room for two exposures' sub-frames, so the decoder never waits on a synchronised sink.
+static void update_output_queue(GstCactiCamera* self)
+{
+    gint frames = 0;
+    g_object_get(self->decoder, "frames-per-exposure", &frames, NULL);
+    g_object_set(self->output, "max-size-buffers", (guint)(2 * frames), NULL);
+}
+
 static void gst_cacti_camera_set_property(GObject* object, guint prop_id, const GValue* value, GParamSpec* pspec)
 {
     GstCactiCamera* self = GST_CACTI_CAMERA(object);
@@ -131,6 +145,8 @@ static void gst_cacti_camera_set_property(GObject* object, guint prop_id, const 
         g_object_set_property(G_OBJECT(self->decoder), p.name, value);
     if (g_str_equal(p.name, "trigger"))
         update_queue(self);
+    if (g_str_equal(p.name, "frames-per-exposure"))
+        update_output_queue(self);
 }
 
 static void gst_cacti_camera_get_property(GObject* object, guint prop_id, GValue* value, GParamSpec* pspec)
@@ -169,7 +185,7 @@ static void gst_cacti_camera_class_init(GstCactiCameraClass* klass)
 
     gst_element_class_set_static_metadata(element_class, "Cacti camera", "Source/Video",
                                           "A live coded-aperture compressive temporal imaging camera: "
-                                          "cactisrc ! queue ! cactidec, T frames out per exposure",
+                                          "cactisrc ! queue ! cactidec ! queue, T frames out per exposure",
                                           "the cacti authors");
 }
 
@@ -178,11 +194,14 @@ static void gst_cacti_camera_init(GstCactiCamera* self)
     self->source = gst_element_factory_make("cactisrc", "source");
     self->queue = gst_element_factory_make("queue", "queue");
     self->decoder = gst_element_factory_make("cactidec", "decoder");
+    self->output = gst_element_factory_make("queue", "output");
     g_object_set(self->queue, "max-size-buffers", 2, "max-size-bytes", 0, "max-size-time", (guint64)0, NULL);
-    gst_bin_add_many(GST_BIN(self), self->source, self->queue, self->decoder, NULL);
-    gst_element_link_many(self->source, self->queue, self->decoder, NULL);
+    g_object_set(self->output, "max-size-bytes", 0, "max-size-time", (guint64)0, NULL);
+    gst_bin_add_many(GST_BIN(self), self->source, self->queue, self->decoder, self->output, NULL);
+    gst_element_link_many(self->source, self->queue, self->decoder, self->output, NULL);
     update_queue(self);
-    GstPad* pad = gst_element_get_static_pad(self->decoder, "src");
+    update_output_queue(self);
+    GstPad* pad = gst_element_get_static_pad(self->output, "src");
     gst_element_add_pad(GST_ELEMENT(self), gst_ghost_pad_new("src", pad));
     gst_object_unref(pad);
 }

@@ -37,7 +37,10 @@
  *
  * With QoS (on by default) a coded frame that is already late is dropped whole, all T sub-frames;
  * a GAP event covers its interval and the next sub-frame is marked DISCONT. The element reports
- * its reconstruction time in the latency query. With #GstCactiDec:post-messages it posts a
+ * its slowest reconstruction so far (or #GstCactiDec:time-budget before the first) in the latency
+ * query, and posts a LATENCY message when that grows. Before a synchronised sink, put a `queue`
+ * after the element: the sink holds each sub-frame until its time, and without a thread between
+ * them the next solve would start only when the last sub-frame is shown. With #GstCactiDec:post-messages it posts a
  * "cactidec-stats" element message every #GstCactiDec:stats-interval coded frames and on every
  * drop, with the fields processed, dropped (guint64), processing-time, mean-processing-time,
  * latency (GstClockTime), iterations (gint) and residual (gdouble, ||y - Φx|| / ||y||, or -1
@@ -46,11 +49,11 @@
  * ## Example launch lines
  * |[
  * gst-launch-1.0 videotestsrc pattern=ball num-buffers=300 ! video/x-raw,format=GRAY8,width=320,height=240,framerate=300/1 !
- *     cactienc frames-per-exposure=10 ! cactidec frames-per-exposure=10 solver=gaptv ! videoconvert ! autovideosink
+ *     cactienc frames-per-exposure=10 ! cactidec frames-per-exposure=10 solver=gaptv ! queue ! videoconvert ! autovideosink
  * ]| A round trip: the optics in software, then the reconstruction, 30 coded frames/s into 300 frames/s.
  * |[
  * gst-launch-1.0 filesrc location=coded.raw ! rawvideoparse format=gray16-le width=640 height=480 framerate=74/1 !
- *     cactidec location=calibration.yml input-bit-depth=12 solver=cls time-budget=0.01 ! videoconvert ! autovideosink
+ *     cactidec location=calibration.yml input-bit-depth=12 solver=cls time-budget=0.01 ! queue ! videoconvert ! autovideosink
  * ]| Coded 12-bit frames decoded with a calibrated mask, each within 10 ms.
  */
 
@@ -408,6 +411,9 @@ static GstClockTime frame_time(guint64 n, gint rate_n, gint rate_d)
 
 static gboolean reconstruct(GstCactiDec* self, GstBuffer* in)
 {
+    // The latency covers all the element adds between a coded frame in and its first sub-frame out:
+    // the conversions and copies around the solve too.
+    const gint64 began = g_get_monotonic_time();
     const int t = self->mask->frames();
     const cv::cacti::Mask* mask = self->mask;
     double input_full_scale = self->input_full_scale;
@@ -437,7 +443,6 @@ static gboolean reconstruct(GstCactiDec* self, GstBuffer* in)
     gst_video_frame_unmap(&frame);
 
     std::vector<cv::Mat> frames;
-    const gint64 began = g_get_monotonic_time();
     cv::cacti::SolveReport report;
     try {
         // A back sweep's masks reversed give its frames in time order.
@@ -452,8 +457,6 @@ static gboolean reconstruct(GstCactiDec* self, GstBuffer* in)
         GST_DEBUG_OBJECT(self, "solve interrupted after %d iterations", report.iterations);
         return FALSE;
     }
-    const GstClockTime took = (GstClockTime)(g_get_monotonic_time() - began) * GST_USECOND;
-
     const double out_peak = gst_cacti_format_full_scale(&self->out_info);
     const GstClockTime pts = GST_BUFFER_PTS(in), duration = GST_BUFFER_DURATION(in);
     const guint64 offset = GST_BUFFER_OFFSET(in);
@@ -511,6 +514,7 @@ static gboolean reconstruct(GstCactiDec* self, GstBuffer* in)
         self->pending->push_back(out);
     }
 
+    const GstClockTime took = (GstClockTime)(g_get_monotonic_time() - began) * GST_USECOND;
     GST_OBJECT_LOCK(self);
     self->processed++;
     self->last_time = took;

@@ -14,7 +14,7 @@ if(GST_CHECK_FOUND)
                eos-flush caps-change corrupt-file unsupported-format properties-playing metadata live
                reverse-sweep meta-bit-depth meta-frames-mismatch calibration-measured
                ready-latched timestamps-exact timestamps-no-duration short-buffer
-               lambda-negative residual-none stop-interrupts)
+               lambda-negative residual-none stop-interrupts live-latency live-stop)
     add_test(NAME gst.cactidec.${case} COMMAND test_gst_cactidec ${case})
     # The test program ends with gst_deinit(), which frees GStreamer's global allocations, so
     # LeakSanitizer stays on (checked: no report under -DCACTI_SANITIZE=address,undefined).
@@ -31,16 +31,19 @@ if(GST_CHECK_FOUND)
                          ENVIRONMENT "${gst_env};GST_REGISTRY_1_0=${CMAKE_CURRENT_BINARY_DIR}/registry-enc-${case}.bin")
   endforeach()
   # Whole pipelines need the system's plugins too (videotestsrc, fakesink).
-  foreach(case unsupported-format live)
+  foreach(case unsupported-format live live-latency live-stop)
     set_property(TEST gst.cactidec.${case} APPEND PROPERTY ENVIRONMENT "GST_PLUGIN_SYSTEM_PATH_1_0=${GST_PLUGINS_DIR}")
   endforeach()
+  # These two measure a live pipeline against its own reported latency and its own iteration time;
+  # a test beside them on the same two cores would be the one measured.
+  set_tests_properties(gst.cactidec.live-latency gst.cactidec.live-stop PROPERTIES RUN_SERIAL TRUE)
   # Under the sanitizers, the first in-process scan of the system's plugins into a fresh registry
   # (GST_REGISTRY_FORK=no) leaves one 16 KB g_malloc that LeakSanitizer calls leaked; a second run
   # on the same registry reports nothing (checked with unsupported-format). Leak checking is off
-  # for these two tests only: memory errors are still checked, and every other gst test, which
+  # for these tests only: memory errors are still checked, and every other gst test, which
   # scans only this plugin, keeps leak checking.
   if(CACTI_SANITIZE)
-    foreach(case unsupported-format live)
+    foreach(case unsupported-format live live-latency live-stop)
       set_property(TEST gst.cactidec.${case} APPEND PROPERTY ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
     endforeach()
   endif()

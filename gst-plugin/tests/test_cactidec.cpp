@@ -14,6 +14,7 @@
 
 #include <glib/gstdio.h>
 #include <gst/video/video.h>
+#include <gst/base/gstbasesink.h>
 #include <gst/base/gstbasetransform.h>
 #include <gst/check/gstharness.h>
 #include <gst/gst.h>
@@ -1165,6 +1166,181 @@ static int stop_interrupts()
     return 0;
 }
 
+// ---- Live: the reported latency against measured lateness, and a prompt NULL -------------------
+
+/* What the sink sees of each sub-frame: when it arrives (clock time − base time) against its
+   running time, and the latency the pipeline had configured on the sink at that moment. */
+struct ArrivalLog
+{
+    GstElement* sink = NULL;
+    std::vector<GstClockTimeDiff> lateness;  // arrival − running time
+    std::vector<GstClockTime> latency;       // the sink's configured latency when it arrived
+};
+
+static GstPadProbeReturn arrival_probe(GstPad* pad, GstPadProbeInfo* info, gpointer data)
+{
+    ArrivalLog* log = static_cast<ArrivalLog*>(data);
+    GstBuffer* b = GST_PAD_PROBE_INFO_BUFFER(info);
+    GstClock* clock = gst_element_get_clock(log->sink);
+    GstEvent* event = gst_pad_get_sticky_event(pad, GST_EVENT_SEGMENT, 0);
+    if (!clock || !event || !GST_BUFFER_PTS_IS_VALID(b)) {
+        if (clock)
+            gst_object_unref(clock);
+        if (event)
+            gst_event_unref(event);
+        return GST_PAD_PROBE_OK;
+    }
+    const GstSegment* segment;
+    gst_event_parse_segment(event, &segment);
+    const GstClockTime running = gst_segment_to_running_time(segment, GST_FORMAT_TIME, GST_BUFFER_PTS(b));
+    const GstClockTime now = gst_clock_get_time(clock) - gst_element_get_base_time(log->sink);
+    log->lateness.push_back(GST_CLOCK_DIFF(running, now));
+    log->latency.push_back(gst_base_sink_get_latency(GST_BASE_SINK(log->sink)));
+    gst_event_unref(event);
+    gst_object_unref(clock);
+    return GST_PAD_PROBE_OK;
+}
+
+/* Runs @p pipeline to EOS (or an error, or 60 s of silence), recalculating the latency whenever an
+   element asks, as gst-launch does. Returns whether it reached EOS without an error. */
+static bool run_live(GstElement* pipeline)
+{
+    GstBus* bus = gst_element_get_bus(pipeline);
+    gst_element_set_state(pipeline, GST_STATE_PLAYING);
+    bool eos = false, error = false;
+    while (!eos && !error) {
+        GstMessage* m = gst_bus_timed_pop(bus, 60 * GST_SECOND);
+        if (!m)
+            break;
+        if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_EOS)
+            eos = true;
+        else if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_ERROR)
+            error = true;
+        else if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_LATENCY)
+            gst_bin_recalculate_latency(GST_BIN(pipeline));
+        gst_message_unref(m);
+    }
+    gst_object_unref(bus);
+    return eos && !error;
+}
+
+/* A live 160×120 source at 300/1 through cactienc and cactidec (GAP-TV, 5 ms budget) into a
+   synchronised, QoS-enabled sink. A sync sink shows a sub-frame on time when it arrives no later
+   than its running time plus the pipeline's latency, so the latency the elements report has to
+   cover what their processing really costs: at least 95 % of the 600 sub-frames must arrive
+   within it. The sink's processing-deadline (20 ms by default, added to the latency) is 0 here, so
+   that it does not cover for what the elements leave out: without the encoder's T − 1 held frames
+   in the latency, 444 of 600 were on time; without the decoder's solve, 469. The queue after the decoder is what doc/gstreamer.md tells a live user to put there: without it
+   the sink holds the streaming thread until the last sub-frame's time, and the next solve starts
+   only then, however much latency is reported. */
+static int live_latency()
+{
+    const int frames = 600;
+    GError* err = NULL;
+    GstElement* pipeline = gst_parse_launch(
+        "videotestsrc is-live=true num-buffers=600 pattern=ball ! "
+        "video/x-raw,format=GRAY8,width=160,height=120,framerate=300/1 ! "
+        "cactienc frames-per-exposure=10 ! "
+        "cactidec frames-per-exposure=10 solver=gaptv time-budget=0.005 ! "
+        "queue max-size-buffers=20 max-size-bytes=0 max-size-time=0 ! "
+        "fakesink name=sink sync=true qos=true processing-deadline=0",
+        &err);
+    CHECK(pipeline != NULL && err == NULL);
+    ArrivalLog log;
+    log.sink = gst_bin_get_by_name(GST_BIN(pipeline), "sink");
+    GstPad* pad = gst_element_get_static_pad(log.sink, "sink");
+    gst_pad_add_probe(pad, GST_PAD_PROBE_TYPE_BUFFER, arrival_probe, &log, NULL);
+    gst_object_unref(pad);
+    const bool ok = run_live(pipeline);
+    gst_element_set_state(pipeline, GST_STATE_NULL);
+    gst_object_unref(log.sink);
+    gst_object_unref(pipeline);
+    CHECK(ok);
+
+    // A sub-frame that arrives before the pipeline has configured a latency waits in preroll for it.
+    const auto configured = std::find_if(log.latency.begin(), log.latency.end(), [](GstClockTime l) { return l > 0; });
+    CHECK(configured != log.latency.end());
+    std::fill(log.latency.begin(), configured, *configured);
+    int on_time = 0;
+    GstClockTimeDiff worst = G_MININT64;
+    std::vector<GstClockTimeDiff> slack;  // latency − lateness
+    for (size_t i = 0; i < log.lateness.size(); ++i) {
+        on_time += log.lateness[i] <= (GstClockTimeDiff)log.latency[i];
+        worst = std::max(worst, log.lateness[i]);
+        slack.push_back((GstClockTimeDiff)log.latency[i] - log.lateness[i]);
+    }
+    std::sort(slack.begin(), slack.end());
+    const GstClockTime last_latency = log.latency.empty() ? 0 : log.latency.back();
+    std::printf("%zu of %d sub-frames arrived, %d within the latency in effect (last %.1f ms); worst lateness "
+                "%.1f ms; slack median %.1f ms, smallest %.1f ms\n",
+                log.lateness.size(), frames, on_time, last_latency / 1e6, worst / 1e6,
+                slack.empty() ? 0.0 : slack[slack.size() / 2] / 1e6, slack.empty() ? 0.0 : slack.front() / 1e6);
+    CHECK(on_time * 100 >= frames * 95);
+    return 0;
+}
+
+/* A state change to NULL while cactidec runs a pnp-nlm solve in a live pipeline returns within
+   0.3 s, or within three of the solve's iterations where one iteration is slower than that here.
+   The iteration is timed with the library, on the same frame size, in the same run. The solve
+   asked for (1000 iterations) would take minutes: only an interruption returns within the bound. */
+static gint nlm_arrived;
+
+static GstPadProbeReturn solve_started(GstPad*, GstPadProbeInfo*, gpointer)
+{
+    g_atomic_int_set(&nlm_arrived, 1);
+    return GST_PAD_PROBE_OK;
+}
+
+static double nlm_iteration_seconds(cv::Size size, int T)
+{
+    cv::RNG rng(5);
+    cv::Mat coded(size, CV_32F);
+    rng.fill(coded, cv::RNG::UNIFORM, 0.0, 255.0 * T / 2);
+    const cv::cacti::Mask mask = cv::cacti::Mask::shiftedNormalized(size, T, 4, 7);
+    cv::Ptr<cv::cacti::Solver> solver = cv::cacti::Solver::create("pnp-nlm");
+    cv::cacti::setSolverParameters(*solver, "tv_iterations=0,stop.max_iterations=3");
+    std::vector<cv::Mat> frames;
+    const gint64 t0 = g_get_monotonic_time();
+    solver->reconstruct(coded, mask, frames);
+    return (g_get_monotonic_time() - t0) / 1e6 / 3;
+}
+
+static int live_stop()
+{
+    GError* err = NULL;
+    GstElement* pipeline = gst_parse_launch(
+        "videotestsrc is-live=true pattern=ball ! "
+        "video/x-raw,format=GRAY8,width=160,height=120,framerate=300/1 ! "
+        "cactienc frames-per-exposure=10 ! "
+        "cactidec name=dec frames-per-exposure=10 solver=pnp-nlm iterations=1000 parameters=tv_iterations=0 ! "
+        "fakesink sync=true qos=true",
+        &err);
+    CHECK(pipeline != NULL && err == NULL);
+    GstElement* dec = gst_bin_get_by_name(GST_BIN(pipeline), "dec");
+    GstPad* pad = gst_element_get_static_pad(dec, "sink");
+    gst_pad_add_probe(pad, GST_PAD_PROBE_TYPE_BUFFER, solve_started, NULL, NULL);
+    gst_object_unref(pad);
+    gst_object_unref(dec);
+    gst_element_set_state(pipeline, GST_STATE_PLAYING);
+    for (int i = 0; i < 2000 && !g_atomic_int_get(&nlm_arrived); ++i)
+        g_usleep(10 * 1000);
+    CHECK(g_atomic_int_get(&nlm_arrived));
+    // Well into the solve: past its set-up, a few denoiser iterations in.
+    g_usleep(300 * 1000);
+    const gint64 t0 = g_get_monotonic_time();
+    const GstStateChangeReturn ret = gst_element_set_state(pipeline, GST_STATE_NULL);
+    const double seconds = (g_get_monotonic_time() - t0) / 1e6;
+    gst_object_unref(pipeline);
+    const double iteration = nlm_iteration_seconds(cv::Size(160, 120), 10);
+    const double bound = std::max(0.3, 3 * iteration);
+    std::printf("NULL during the solve returned %s after %.3f s; one pnp-nlm iteration takes %.3f s here; "
+                "bound %.3f s\n",
+                gst_element_state_change_return_get_name(ret), seconds, iteration, bound);
+    CHECK(ret == GST_STATE_CHANGE_SUCCESS);
+    CHECK(seconds < bound);
+    return 0;
+}
+
 int main(int argc, char** argv)
 {
     return run_case(argc, argv,
@@ -1194,5 +1370,7 @@ int main(int argc, char** argv)
                      {"short-buffer", short_buffer},
                      {"lambda-negative", lambda_negative},
                      {"residual-none", residual_none},
-                     {"stop-interrupts", stop_interrupts}});
+                     {"stop-interrupts", stop_interrupts},
+                     {"live-latency", live_latency},
+                     {"live-stop", live_stop}});
 }
