@@ -60,4 +60,10 @@ if(CACTI_BUILD_TESTS)
   endif()
   include(GoogleTest)
   gtest_discover_tests(opencv_test_cacti DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+  # The stability suite: every registered solver on the hard cases of doc/stability.md.
+  add_executable(opencv_test_cacti_stability test/stability/test_stability.cpp)
+  target_link_libraries(opencv_test_cacti_stability PRIVATE opencv_cacti GTest::gtest GTest::gtest_main)
+  target_compile_options(opencv_test_cacti_stability PRIVATE ${CACTI_WARNINGS})
+  gtest_discover_tests(opencv_test_cacti_stability DISCOVERY_TIMEOUT 60 TEST_PREFIX "stab."
+                       PROPERTIES LABELS stability)
 endif()

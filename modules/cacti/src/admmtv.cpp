@@ -6,6 +6,8 @@
 
 #include "gap.hpp"
 #include "iteration_monitor.hpp"
+#include "parameters.hpp"
+#include "prepared_input.hpp"
 #include "tv.hpp"
 
 namespace cv {
@@ -18,6 +20,7 @@ ADMMTVSolver::Params::Params()
 
 void ADMMTVSolver::Params::read(const FileNode& node)
 {
+    detail::checkParameters(node, *this, "solver admmtv");
     if (!node["tv_weight"].empty())
         node["tv_weight"] >> tvWeight;
     if (!node["tv_iterations"].empty())
@@ -41,10 +44,10 @@ namespace {
 void checkParams(const ADMMTVSolver::Params& p)
 {
     CV_Check(p.tvWeight, p.tvWeight > 0 && std::isfinite(p.tvWeight),
-             "ADMM-TV tvWeight must be finite and > 0");
-    CV_CheckGE(p.tvIterations, 1, "ADMM-TV tvIterations must be at least 1");
+             "ADMM-TV tvWeight must be finite and > 0 (key tv_weight)");
+    CV_CheckGE(p.tvIterations, 1, "ADMM-TV tvIterations must be at least 1 (key tv_iterations)");
     CV_Check(p.temporalWeight, p.temporalWeight >= 0 && std::isfinite(p.temporalWeight),
-             "ADMM-TV temporalWeight must be finite and >= 0");
+             "ADMM-TV temporalWeight must be finite and >= 0 (key temporal_weight)");
     CV_Check(p.rho, p.rho > 0 && std::isfinite(p.rho), "ADMM-TV rho must be finite and > 0");
     detail::checkStopCriteria(p.stop);
 }
@@ -72,11 +75,9 @@ public:
 
     void reconstruct(InputArray coded, const Mask& mask, OutputArrayOfArrays frames) CV_OVERRIDE
     {
-        detail::Volume theta;
-        solveChecked(coded, mask, [&](auto precision, const Mat& y, detail::IterationMonitor& monitor) {
-            run<decltype(precision)>(y, mask, monitor, theta);
-        });
-        detail::fromVolume(theta, frames);
+        solveChecked(coded, mask, frames,
+                     [&](auto precision, const Mat& y, const Mask& used, detail::IterationMonitor& monitor,
+                         detail::Volume& theta) { run<decltype(precision)>(y, used, monitor, theta); });
     }
 
     String getName() const CV_OVERRIDE { return "admmtv"; }
@@ -88,7 +89,9 @@ private:
     {
         const int T = mask.frames(), depth = y.depth();
         const Size size = mask.size();
-        detail::MeasurementProjection<F> admm(y, mask, params_.rho);
+        // ρ in units of the mask's gain squared, like diag(ΦΦᵀ): a mask in any unit acts alike.
+        const double gain = detail::maskGain(mask);
+        detail::MeasurementProjection<F> admm(y, mask, params_.rho * gain * gain);
         detail::Volume x(T, size, depth), dual(T, size, depth), f(T, size, depth);
         theta.create(T, size, depth);
         detail::stillSceneEstimate(y, detail::MaskRows(mask), theta);

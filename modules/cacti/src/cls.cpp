@@ -6,6 +6,8 @@
 
 #include "iteration_monitor.hpp"
 #include "kernels.hpp"
+#include "parameters.hpp"
+#include "prepared_input.hpp"
 
 namespace cv {
 namespace cacti {
@@ -18,6 +20,7 @@ CLSSolver::Params::Params()
 
 void CLSSolver::Params::read(const FileNode& node)
 {
+    detail::checkParameters(node, *this, "solver cls");
     if (!node["lambda"].empty())
         node["lambda"] >> lambda;
     if (!node["temporal_weight"].empty())
@@ -66,13 +69,35 @@ void checkParams(const CLSSolver::Params& p)
 {
     CV_Check(p.lambda, p.lambda >= 0 && std::isfinite(p.lambda), "CLS lambda must be finite and >= 0");
     CV_Check(p.temporalWeight, p.temporalWeight >= 0 && std::isfinite(p.temporalWeight),
-             "CLS temporalWeight must be finite and >= 0");
-    CV_Check(p.stillWeight, p.stillWeight >= 0 && p.stillWeight <= 1, "CLS stillWeight must be in [0, 1]");
+             "CLS temporalWeight must be finite and >= 0 (key temporal_weight)");
+    CV_Check(p.stillWeight, p.stillWeight >= 0 && p.stillWeight <= 1, "CLS stillWeight must be in [0, 1] (key still_weight)");
     CV_Check(p.regularizer,
              p.regularizer == CLSSolver::REGULARIZER_LAPLACIAN ||
                  p.regularizer == CLSSolver::REGULARIZER_GRADIENT,
              "CLS regularizer must be REGULARIZER_LAPLACIAN or REGULARIZER_GRADIENT");
     detail::checkStopCriteria(p.stop);
+}
+
+//! The diagonal of ΘᵀΘ (the same at every pixel away from the border).
+double thetaDiagonal(const CLSSolver::Params& params, int T)
+{
+    const double w = params.temporalWeight;
+    const bool laplacian = params.regularizer == CLSSolver::REGULARIZER_LAPLACIAN;
+    return (laplacian ? (4 + 2 * w) * (4 + 2 * w) + 4 + 2 * w * w : 4 + 2 * w) * (1.0 - (1.0 - params.stillWeight) / T);
+}
+
+/* λ against the data term: λ·diag ΘᵀΘ over the mean of ΣM², both in the mask's units. Below about
+   1e-8 the regulariser's pull on a float32 estimate is smaller than the rounding of Φᵀy − Ax, and
+   float32 CG stops at once where float64 goes on to the minimiser (on the card scene, λ = 1e-9
+   gave 23.5 dB in float32 against 25.9 dB in float64). Such a solve is done in float64; the limit
+   keeps two decades of margin. */
+const double kSmallestFloat32Lambda = 1e-6;
+
+double relativeLambda(const CLSSolver::Params& params, const Mask& mask)
+{
+    const double gain = detail::maskGain(mask);
+    const double meanGram = mean(detail::gramDiagonal(detail::MaskRows(mask), mask.size()))[0];
+    return meanGram > 0 ? params.lambda * gain * gain * thetaDiagonal(params, mask.frames()) / meanGram : 0.0;
 }
 
 /* Preconditioned conjugate gradients on the normal equations (ΦᵀΦ + λ ΘᵀΘ) x = Φᵀy.
@@ -93,14 +118,17 @@ public:
           pOld_(work.pOld), Ap_(work.Ap)
     {
         const int depth = coded.depth();
-        mu_ = (F)(laplacianSquared_ ? params.lambda : -params.lambda);
+        // λ in units of the mask's gain squared, like ΦᵀΦ: a mask in any unit gives the same estimate.
+        const double gain = detail::maskGain(mask), lambda = params.lambda * gain * gain;
+        mu_ = (F)(laplacianSquared_ ? lambda : -lambda);
         stillDiscount_ = (F)((1.0 - params.stillWeight) / T_);
-        const double w = params.temporalWeight;
-        const double diagonal = (laplacianSquared_ ? (4 + 2 * w) * (4 + 2 * w) + 4 + 2 * w * w : 4 + 2 * w) *
-                                (1.0 - (1.0 - params.stillWeight) / T_);
+        const double diagonal = thetaDiagonal(params, T_);
         Mat gram = detail::gramDiagonal(m_, size_);
-        // δ > 0 keeps P invertible when λ = 0; its size only affects the convergence rate.
-        delta_ = std::max(params.lambda * diagonal, 1e-3 * std::max(mean(gram)[0], 1e-12));
+        /* δ = λ·diag ΘᵀΘ, however small λ: the preconditioner then scales the directions Φ does not
+           see by the regulariser's own weight, and CG moves along them at the speed λ allows
+           instead of stalling (a floor tied to ΣM² made tiny λ look converged after one step).
+           Only λ = 0 needs a floor, to keep P invertible; its size then only affects the rate. */
+        delta_ = lambda > 0 ? lambda * diagonal : 1e-3 * std::max(mean(gram)[0], 1e-12);
         gram.convertTo(invDenominator_, CV_MAKETYPE(depth, 1));
         invDenominator_ = 1.0 / (invDenominator_ + delta_);
         for (Volume* v : {&x_, &r_, &p_, &pOld_, &Ap_})
@@ -364,9 +392,9 @@ public:
 
     void reconstruct(InputArray coded, const Mask& mask, OutputArrayOfArrays frames) CV_OVERRIDE
     {
-        solveChecked(coded, mask, [&](auto precision, const Mat& y, detail::IterationMonitor& monitor) {
-            run<decltype(precision)>(y, mask, monitor, frames);
-        });
+        solveChecked(coded, mask, frames,
+                     [&](auto precision, const Mat& y, const Mask& used, detail::IterationMonitor& monitor,
+                         Volume& x) { run<decltype(precision)>(y, used, monitor, x); });
     }
 
     String getName() const CV_OVERRIDE { return "cls"; }
@@ -374,18 +402,21 @@ public:
     String getDefaultName() const CV_OVERRIDE { return "cacti_CLSSolver"; }
 
 private:
-    template <typename F>
-    void run(const Mat& y, const Mask& mask, detail::IterationMonitor& monitor, OutputArrayOfArrays frames)
+    template <typename F> void run(const Mat& y, const Mask& mask, detail::IterationMonitor& monitor, Volume& x)
     {
-        /* The problem is linear in y, so it is solved for y / max|y| and scaled back: float32 then
-           neither overflows in L² nor loses precision in subnormals, whatever the data's units. */
-        double scale;
-        const Mat unit = detail::unitScaleCoded(y, monitor, scale);
-        ConjugateGradients<F> cg(unit, mask, params_, workspace_);
+        const double relative = relativeLambda(params_, mask);
+        if (std::is_same<F, float>::value && params_.lambda > 0 && relative < kSmallestFloat32Lambda) {
+            Mat y64;
+            y.convertTo(y64, CV_64F);
+            run<double>(y64, mask, monitor, x);
+            Mat x32;
+            x.data.convertTo(x32, CV_32F);
+            x.data = x32;
+            return;
+        }
+        ConjugateGradients<F> cg(y, mask, params_, workspace_);
         cg.solve(monitor);
-        Volume x = cg.estimate();
-        detail::restoreScale(x, scale);
-        detail::fromVolume(x, frames);
+        x = cg.estimate();
     }
 
     Workspace workspace_;

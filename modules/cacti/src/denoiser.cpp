@@ -6,6 +6,7 @@
 
 #include <opencv2/photo.hpp>
 
+#include "parameters.hpp"
 #include "tv.hpp"
 
 namespace cv {
@@ -43,10 +44,10 @@ public:
     explicit TVDenoiserImpl(const Params& p) : params_(p)
     {
         CV_Check(p.weightPerSigma, p.weightPerSigma > 0 && std::isfinite(p.weightPerSigma),
-                 "TVDenoiser weightPerSigma must be finite and > 0");
+                 "TVDenoiser weightPerSigma must be finite and > 0 (key weight_per_sigma)");
         CV_CheckGE(p.iterations, 1, "TVDenoiser iterations must be at least 1");
         CV_Check(p.temporalWeight, p.temporalWeight >= 0 && std::isfinite(p.temporalWeight),
-                 "TVDenoiser temporalWeight must be finite and >= 0");
+                 "TVDenoiser temporalWeight must be finite and >= 0 (key temporal_weight)");
     }
 
     void denoise(InputArrayOfArrays noisy, OutputArrayOfArrays clean, double sigma) CV_OVERRIDE
@@ -79,9 +80,9 @@ class NLMDenoiserImpl CV_FINAL : public NLMDenoiser
 public:
     explicit NLMDenoiserImpl(const Params& p) : params_(p)
     {
-        CV_Check(p.hPerSigma, p.hPerSigma > 0 && std::isfinite(p.hPerSigma), "NLMDenoiser hPerSigma must be > 0");
+        CV_Check(p.hPerSigma, p.hPerSigma > 0 && std::isfinite(p.hPerSigma), "NLMDenoiser hPerSigma must be finite and > 0 (key h_per_sigma)");
         for (int w : {p.temporalWindow, p.templateWindow, p.searchWindow})
-            CV_Check(w, w >= 1 && w % 2 == 1, "NLMDenoiser windows must be odd and >= 1");
+            CV_Check(w, w >= 1 && w % 2 == 1, "NLMDenoiser windows must be odd and >= 1 (keys temporal_window, template_window, search_window)");
     }
 
     void denoise(InputArrayOfArrays noisy, OutputArrayOfArrays clean, double sigma) CV_OVERRIDE
@@ -127,6 +128,7 @@ TVDenoiser::Params::Params() : weightPerSigma(1.0), iterations(10), temporalWeig
 
 void TVDenoiser::Params::read(const FileNode& node)
 {
+    detail::checkParameters(node, *this, "TVDenoiser");
     if (!node["weight_per_sigma"].empty())
         node["weight_per_sigma"] >> weightPerSigma;
     if (!node["iterations"].empty())
@@ -149,6 +151,7 @@ NLMDenoiser::Params::Params() : hPerSigma(1.0), temporalWindow(3), templateWindo
 
 void NLMDenoiser::Params::read(const FileNode& node)
 {
+    detail::checkParameters(node, *this, "NLMDenoiser");
     if (!node["h_per_sigma"].empty())
         node["h_per_sigma"] >> hPerSigma;
     if (!node["temporal_window"].empty())

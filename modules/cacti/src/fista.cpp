@@ -8,6 +8,7 @@
 
 #include "iteration_monitor.hpp"
 #include "kernels.hpp"
+#include "parameters.hpp"
 
 namespace cv {
 namespace cacti {
@@ -19,6 +20,7 @@ FISTASolver::Params::Params()
 
 void FISTASolver::Params::read(const FileNode& node)
 {
+    detail::checkParameters(node, *this, "solver fista");
     if (!node["lambda"].empty())
         node["lambda"] >> lambda;
     if (!node["dct_mode"].empty()) {
@@ -70,7 +72,7 @@ void checkParams(const FISTASolver::Params& p)
     CV_Check(p.dctMode, p.dctMode == FISTASolver::DCT_BLOCKWISE || p.dctMode == FISTASolver::DCT_FRAMEWISE,
              "FISTA dctMode must be DCT_BLOCKWISE or DCT_FRAMEWISE");
     CV_Check(p.blockSize, p.blockSize >= 2 && p.blockSize <= kMaxBlockSize,
-             "FISTA blockSize must be in [2, 64]");
+             "FISTA blockSize must be in [2, 64] (key block_size)");
     detail::checkStopCriteria(p.stop);
 }
 
@@ -621,9 +623,9 @@ public:
 
     void reconstruct(InputArray coded, const Mask& mask, OutputArrayOfArrays frames) CV_OVERRIDE
     {
-        solveChecked(coded, mask, [&](auto precision, const Mat& y, detail::IterationMonitor& monitor) {
-            run<decltype(precision)>(y, mask, monitor, frames);
-        });
+        solveChecked(coded, mask, frames,
+                     [&](auto precision, const Mat& y, const Mask& used, detail::IterationMonitor& monitor,
+                         Volume& x) { run<decltype(precision)>(y, used, monitor, x); });
     }
 
     String getName() const CV_OVERRIDE { return "fista"; }
@@ -631,18 +633,11 @@ public:
     String getDefaultName() const CV_OVERRIDE { return "cacti_FISTASolver"; }
 
 private:
-    template <typename F>
-    void run(const Mat& y, const Mask& mask, detail::IterationMonitor& monitor, OutputArrayOfArrays frames)
+    template <typename F> void run(const Mat& y, const Mask& mask, detail::IterationMonitor& monitor, Volume& x)
     {
-        // Solved for y / max|y| and scaled back (the problem is 1-homogeneous in y, since the
-        // threshold scales with it), so float32 neither overflows nor underflows in ‖·‖².
-        double scale;
-        const Mat unit = detail::unitScaleCoded(y, monitor, scale);
-        FISTA<F> fista(unit, mask, params_, workspace_);
+        FISTA<F> fista(y, mask, params_, workspace_);
         fista.solve(monitor);
-        Volume x = fista.estimate();
-        detail::restoreScale(x, scale);
-        detail::fromVolume(x, frames);
+        x = fista.estimate();
     }
 
     Workspace workspace_;

@@ -6,6 +6,7 @@
 
 #include "gap.hpp"
 #include "iteration_monitor.hpp"
+#include "parameters.hpp"
 #include "tv.hpp"
 
 namespace cv {
@@ -18,6 +19,7 @@ GAPTVSolver::Params::Params()
 
 void GAPTVSolver::Params::read(const FileNode& node)
 {
+    detail::checkParameters(node, *this, "solver gaptv");
     if (!node["tv_weight"].empty())
         node["tv_weight"] >> tvWeight;
     if (!node["tv_iterations"].empty())
@@ -41,10 +43,10 @@ namespace {
 void checkParams(const GAPTVSolver::Params& p)
 {
     CV_Check(p.tvWeight, p.tvWeight > 0 && std::isfinite(p.tvWeight),
-             "GAP-TV tvWeight must be finite and > 0");
-    CV_CheckGE(p.tvIterations, 1, "GAP-TV tvIterations must be at least 1");
+             "GAP-TV tvWeight must be finite and > 0 (key tv_weight)");
+    CV_CheckGE(p.tvIterations, 1, "GAP-TV tvIterations must be at least 1 (key tv_iterations)");
     CV_Check(p.temporalWeight, p.temporalWeight >= 0 && std::isfinite(p.temporalWeight),
-             "GAP-TV temporalWeight must be finite and >= 0");
+             "GAP-TV temporalWeight must be finite and >= 0 (key temporal_weight)");
     detail::checkStopCriteria(p.stop);
 }
 
@@ -55,11 +57,9 @@ public:
 
     void reconstruct(InputArray coded, const Mask& mask, OutputArrayOfArrays frames) CV_OVERRIDE
     {
-        detail::Volume x;
-        solveChecked(coded, mask, [&](auto precision, const Mat& y, detail::IterationMonitor& monitor) {
-            run<decltype(precision)>(y, mask, monitor, x);
-        });
-        detail::fromVolume(x, frames);
+        solveChecked(coded, mask, frames,
+                     [&](auto precision, const Mat& y, const Mask& used, detail::IterationMonitor& monitor,
+                         detail::Volume& x) { run<decltype(precision)>(y, used, monitor, x); });
     }
 
     String getName() const CV_OVERRIDE { return "gaptv"; }

@@ -8,6 +8,7 @@
 #ifndef OPENCV_CACTI_ITERATION_MONITOR_HPP
 #define OPENCV_CACTI_ITERATION_MONITOR_HPP
 
+#include "prepared_input.hpp"
 #include "volume.hpp"
 
 namespace cv {
@@ -34,6 +35,8 @@ public:
     void setOutputScale(double scale) { outputScale_ = scale; }
     //! Ends the solve early because the solver found an exact solution.
     void converged() { reason_ = STOP_CONVERGED; }
+    //! How many coded pixels were left out as hot (see excludeHotPixels()), for the report.
+    void setHotPixels(int count) { hotPixels_ = count; }
     SolveReport report() const;
     double elapsed() const;
 
@@ -48,6 +51,7 @@ private:
     int iteration_;
     double residual_;
     int reason_;
+    int hotPixels_ = 0;
 };
 
 /* Holds what every Solver implementation shares: the callback, the ground truth and the last
@@ -124,39 +128,51 @@ public:
     }
 
 protected:
-    /* What every reconstruct() does around the solver's own work: validates the input, calls
-       body(F(), y, monitor) with F the coded image's precision (float, or double for a CV_64F
-       reference), and keeps the report. */
-    template <typename Body> void solveChecked(InputArray coded, const Mask& mask, const Body& body)
+    /* What every reconstruct() does around the solver's own work, so that each solver file holds
+       only its own arithmetic:
+       - validates the input;
+       - leaves hot pixels out (excludeHotPixels());
+       - answers a mask that codes nothing in time with the exact temporal mean, without iterating;
+       - divides y by its largest magnitude and multiplies the estimate back, so that float32
+         neither overflows nor underflows in squared norms whatever the data's units (every solver
+         is linear or 1-homogeneous in y);
+       - calls body(F(), y, mask, monitor, x), F being float, or double for a CV_64F reference,
+         where the body fills the Volume x;
+       - keeps the report and hands the frames out.
+       @p stop replaces the solver's stop criteria where given. */
+    template <typename Body>
+    void solveChecked(InputArray coded, const Mask& mask, OutputArrayOfArrays frames, const Body& body,
+                      const StopCriteria* stop = nullptr)
     {
-        const Mat y = coded.getMat();
-        checkCoded(y, mask);
-        IterationMonitor monitor(params_.stop, this->callback_, this->groundTruthFor(mask), this->peak_);
-        if (y.depth() == CV_64F)
-            body(double(), y, monitor);
-        else
-            body(float(), y, monitor);
+        const Mat input = coded.getMat();
+        checkCoded(input, mask);
+        IterationMonitor monitor(stop ? *stop : params_.stop, this->callback_, this->groundTruthFor(mask),
+                                 this->peak_);
+        Mat y;
+        Mask used;
+        monitor.setHotPixels(excludeHotPixels(input, mask, y, used));
+        Volume x;
+        if (codesNoTime(used)) {
+            x.create(used.frames(), used.size(), y.depth());
+            stillSceneEstimate(y, MaskRows(used), x);
+            monitor.converged();
+        } else {
+            const double scale = norm(y, NORM_INF);
+            monitor.setOutputScale(scale > 0 ? scale : 1.0);
+            const Mat unit = scale > 0 ? Mat(y / scale) : y;
+            if (y.depth() == CV_64F)
+                body(double(), unit, used, monitor, x);
+            else
+                body(float(), unit, used, monitor, x);
+            if (scale > 0 && scale != 1.0)
+                x.data *= scale;
+        }
         this->report_ = monitor.report();
+        fromVolume(x, frames);
     }
 
     Params params_;
 };
-
-/* Solvers whose result is linear (or 1-homogeneous) in y solve for y / max|y| and scale back, so
-   that float32 neither overflows nor underflows in squared norms whatever the data's units.
-   Returns that unit-scale y, tells @p monitor the scale, and sets @p scale for restoreScale(). */
-inline Mat unitScaleCoded(const Mat& y, IterationMonitor& monitor, double& scale)
-{
-    scale = norm(y, NORM_INF);
-    monitor.setOutputScale(scale > 0 ? scale : 1.0);
-    return scale > 0 ? Mat(y / scale) : y;
-}
-
-inline void restoreScale(Volume& x, double scale)
-{
-    if (scale > 0 && scale != 1.0)
-        x.data *= scale;
-}
 
 }  // namespace detail
 }  // namespace cacti

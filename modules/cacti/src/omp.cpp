@@ -6,6 +6,7 @@
 
 #include "iteration_monitor.hpp"
 #include "kernels.hpp"
+#include "parameters.hpp"
 #include "sparse_coding.hpp"
 
 namespace cv {
@@ -18,6 +19,7 @@ OMPSolver::Params::Params()
 
 void OMPSolver::Params::read(const FileNode& node)
 {
+    detail::checkParameters(node, *this, "solver omp", {"dictionary"});
     if (!node["sparsity"].empty())
         node["sparsity"] >> sparsity;
     if (!node["tolerance"].empty())
@@ -403,53 +405,34 @@ public:
 
     void reconstruct(InputArray coded, const Mask& mask, OutputArrayOfArrays frames) CV_OVERRIDE
     {
-        const Mat y = coded.getMat();
-        detail::checkCoded(y, mask);
-        const PatchDictionary dictionary =
-            params_.dictionary.empty() ? PatchDictionary::shipped(mask.frames()) : params_.dictionary;
-        if (dictionary.frames() != mask.frames())
-            CV_Error_(Error::StsBadArg, ("the dictionary's atoms are %dx%dx%d but the mask has T=%d",
-                                         dictionary.patchSize().width, dictionary.patchSize().height,
-                                         dictionary.frames(), mask.frames()));
-        const Size patch = dictionary.patchSize();
-        if (mask.size().width < patch.width || mask.size().height < patch.height)
-            CV_Error_(Error::StsBadSize, ("the mask is %dx%d, smaller than the dictionary's %dx%d patches",
-                                          mask.size().width, mask.size().height, patch.width, patch.height));
-        checkAgainstDictionary(params_, dictionary);
         // The tolerance would compare the change of one row of patches, which says nothing about the rest.
         StopCriteria stop = params_.stop;
         stop.tolerance = 0;
-        detail::IterationMonitor monitor(stop, callback_, groundTruthFor(mask), peak_);
-        if (y.depth() == CV_64F)
-            run<double>(y, mask, dictionary, monitor, frames);
-        else
-            run<float>(y, mask, dictionary, monitor, frames);
-        report_ = monitor.report();
+        solveChecked(
+            coded, mask, frames,
+            [&](auto precision, const Mat& y, const Mask& used, detail::IterationMonitor& monitor, Volume& x) {
+                // Only a solve that iterates needs a dictionary: T = 1 has an exact answer and none.
+                const PatchDictionary dictionary =
+                    params_.dictionary.empty() ? PatchDictionary::shipped(mask.frames()) : params_.dictionary;
+                if (dictionary.frames() != mask.frames())
+                    CV_Error_(Error::StsBadArg, ("the dictionary's atoms are %dx%dx%d but the mask has T=%d",
+                                                 dictionary.patchSize().width, dictionary.patchSize().height,
+                                                 dictionary.frames(), mask.frames()));
+                const Size patch = dictionary.patchSize();
+                if (mask.size().width < patch.width || mask.size().height < patch.height)
+                    CV_Error_(Error::StsBadSize, ("the mask is %dx%d, smaller than the dictionary's %dx%d patches",
+                                                  mask.size().width, mask.size().height, patch.width, patch.height));
+                checkAgainstDictionary(params_, dictionary);
+                PatchPursuit<decltype(precision)> pursuit(y, used, dictionary, params_);
+                pursuit.solve(monitor);
+                x = pursuit.estimate();
+            },
+            &stop);
     }
 
     String getName() const CV_OVERRIDE { return "omp"; }
     // Algorithm::save() uses it as a FileStorage key, which must not hold a dot.
     String getDefaultName() const CV_OVERRIDE { return "cacti_OMPSolver"; }
-
-
-private:
-    template <typename F>
-    void run(const Mat& y, const Mask& mask, const PatchDictionary& dictionary,
-             detail::IterationMonitor& monitor, OutputArrayOfArrays frames)
-    {
-        // Solved for y / max|y| and scaled back (OMP is scale-equivariant), so float32 squares of
-        // any data's units neither overflow nor vanish.
-        const double scale = norm(y, NORM_INF);
-        const Mat unit = scale > 0 ? Mat(y / scale) : y;
-        monitor.setOutputScale(scale > 0 ? scale : 1.0);
-        PatchPursuit<F> pursuit(unit, mask, dictionary, params_);
-        pursuit.solve(monitor);
-        Volume x = pursuit.estimate();
-        if (scale > 0 && scale != 1.0)
-            x.data *= scale;
-        detail::fromVolume(x, frames);
-    }
-
 };
 
 }  // namespace

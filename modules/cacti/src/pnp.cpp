@@ -6,6 +6,7 @@
 
 #include "gap.hpp"
 #include "iteration_monitor.hpp"
+#include "parameters.hpp"
 #include "tv.hpp"
 
 namespace cv {
@@ -19,6 +20,7 @@ PnPGAPSolver::Params::Params()
 
 void PnPGAPSolver::Params::read(const FileNode& node)
 {
+    detail::checkParameters(node, *this, "solver pnp-nlm or pnp-tv");
     if (!node["tv_iterations"].empty())
         node["tv_iterations"] >> tvIterations;
     if (!node["sigma_start"].empty())
@@ -45,11 +47,11 @@ namespace {
 void checkParams(const PnPGAPSolver::Params& p)
 {
     CV_Check(p.denoiser.empty(), !p.denoiser.empty(), "PnP-GAP needs a denoiser");
-    CV_CheckGE(p.tvIterations, 0, "PnP-GAP tvIterations must be >= 0");
-    CV_Check(p.sigmaStart, p.sigmaStart > 0 && std::isfinite(p.sigmaStart), "PnP-GAP sigmaStart must be > 0");
+    CV_CheckGE(p.tvIterations, 0, "PnP-GAP tvIterations must be >= 0 (key tv_iterations)");
+    CV_Check(p.sigmaStart, p.sigmaStart > 0 && std::isfinite(p.sigmaStart), "PnP-GAP sigmaStart must be finite and > 0 (key sigma_start)");
     CV_Check(p.sigmaEnd, p.sigmaEnd > 0 && p.sigmaEnd <= p.sigmaStart,
-             "PnP-GAP sigmaEnd must be > 0 and <= sigmaStart");
-    CV_Check(p.sigmaDecay, p.sigmaDecay > 0 && p.sigmaDecay <= 1, "PnP-GAP sigmaDecay must be in (0, 1]");
+             "PnP-GAP sigmaEnd must be > 0 and <= sigmaStart (keys sigma_end, sigma_start)");
+    CV_Check(p.sigmaDecay, p.sigmaDecay > 0 && p.sigmaDecay <= 1, "PnP-GAP sigmaDecay must be in (0, 1] (key sigma_decay)");
     detail::checkStopCriteria(p.stop);
 }
 
@@ -60,11 +62,9 @@ public:
 
     void reconstruct(InputArray coded, const Mask& mask, OutputArrayOfArrays frames) CV_OVERRIDE
     {
-        detail::Volume x;
-        solveChecked(coded, mask, [&](auto precision, const Mat& y, detail::IterationMonitor& monitor) {
-            run<decltype(precision)>(y, mask, monitor, x);
-        });
-        detail::fromVolume(x, frames);
+        solveChecked(coded, mask, frames,
+                     [&](auto precision, const Mat& y, const Mask& used, detail::IterationMonitor& monitor,
+                         detail::Volume& x) { run<decltype(precision)>(y, used, monitor, x); });
     }
 
     String getName() const CV_OVERRIDE { return name_; }

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "iteration_monitor.hpp"
+#include "parameters.hpp"
 
 namespace cv {
 namespace cacti {
@@ -55,11 +56,11 @@ namespace detail {
 
 void checkStopCriteria(const StopCriteria& stop)
 {
-    CV_CheckGE(stop.maxIterations, 0, "StopCriteria::maxIterations must be >= 0 (0 = no limit)");
+    CV_CheckGE(stop.maxIterations, 0, "StopCriteria::maxIterations must be >= 0 (0 = no limit; key stop.max_iterations)");
     CV_Check(stop.tolerance, stop.tolerance >= 0 && std::isfinite(stop.tolerance),
-             "StopCriteria::tolerance must be finite and >= 0 (0 = off)");
+             "StopCriteria::tolerance must be finite and >= 0 (0 = off; key stop.tolerance)");
     CV_Check(stop.timeBudget, stop.timeBudget >= 0 && std::isfinite(stop.timeBudget),
-             "StopCriteria::timeBudget must be finite and >= 0 seconds (0 = none)");
+             "StopCriteria::timeBudget must be finite and >= 0 seconds (0 = none; key stop.time_budget)");
     if (stop.maxIterations == 0 && stop.timeBudget == 0)
         CV_Error(Error::StsBadArg,
                  "StopCriteria: zero iterations with no time budget would never stop; set maxIterations "
@@ -126,6 +127,7 @@ SolveReport IterationMonitor::report() const
     r.seconds = elapsed();
     r.residual = residual_;
     r.stopReason = reason_;
+    r.hotPixels = hotPixels_;
     return r;
 }
 
@@ -316,7 +318,109 @@ void settableKeys(const FileNode& root, std::vector<std::pair<std::string, FileN
     }
 }
 
+// How a value in a file reads for messages: as written where it is text, else as a number.
+std::string nodeText(const FileNode& node)
+{
+    if (node.isString())
+        return node.string();
+    if (node.isInt())
+        return std::to_string((int)node);
+    if (node.isReal()) {
+        // YAML's spelling for the non-finite, and the shortest digits that read back the same.
+        const double v = (double)node;
+        if (std::isnan(v))
+            return ".nan";
+        if (std::isinf(v))
+            return v > 0 ? ".inf" : "-.inf";
+        for (int digits = 1;; digits++) {
+            const std::string text = cv::format("%.*g", digits, v);
+            if (digits >= 17 || std::strtod(text.c_str(), nullptr) == v)
+                return text;
+        }
+    }
+    return node.isMap() ? "(a map)" : node.isSeq() ? "(a list)" : "(empty)";
+}
+
+String keyList(const FileNode& known, const std::string& prefix)
+{
+    String list;
+    for (const String& k : known.keys())
+        if (k != "format" && k != "name")
+            list += (list.empty() ? "" : ", ") + prefix + k;
+    return list;
+}
+
+void checkScalar(const std::string& key, const FileNode& value, const FileNode& current)
+{
+    const std::string member = key.substr(key.rfind('.') + 1);
+    const std::string text = nodeText(value);
+    if (current.isInt() && isBooleanKey(member)) {
+        if (!value.isInt() || ((int)value != 0 && (int)value != 1))
+            badValue(key, text, "expected 0 or 1");
+    } else if (current.isInt()) {
+        if (value.isReal())
+            badValue(key, text, "must be an integer");
+        if (!value.isInt())
+            badValue(key, text, "not an integer");
+    } else if (current.isReal()) {
+        if (value.isString() && isNonFiniteWord(value.string()))
+            badValue(key, text, "must be finite");
+        if (!value.isInt() && !value.isReal())
+            badValue(key, text, "not a number");
+        if (!std::isfinite((double)value))
+            badValue(key, text, "must be finite");
+    } else if (current.isString()) {
+        if (!value.isString())
+            badValue(key, text, "expected a word");
+    }
+}
+
 }  // namespace
+
+namespace detail {
+
+void checkParameterNode(const FileNode& node, const FileNode& known, const String& owner,
+                        const std::vector<String>& nested)
+{
+    if (!node.isMap())
+        CV_Error_(Error::StsParseError, ("the parameters of %s must be a map of key: value, not %s", owner.c_str(),
+                                         nodeText(node).c_str()));
+    for (const String& key : node.keys()) {
+        if (key == "format" || key == "name")  // what Algorithm::write adds about the file
+            continue;
+        if (std::find(nested.begin(), nested.end(), key) != nested.end())
+            continue;
+        const FileNode current = known[key];
+        const FileNode value = node[key];
+        if (current.empty())
+            CV_Error_(Error::StsBadArg, ("%s has no parameter '%s'; it has %s", owner.c_str(), key.c_str(),
+                                         keyList(known, "").c_str()));
+        if (current.isMap()) {
+            bool scalars = true;
+            for (const String& m : current.keys())
+                scalars = scalars && (current[m].isInt() || current[m].isReal() || current[m].isString());
+            if (!scalars)  // a dictionary: its own reader knows its layout
+                continue;
+            if (!value.isMap())
+                badValue(key, nodeText(value), "expected a map");
+            for (const String& m : value.keys()) {
+                if (current[m].empty())
+                    CV_Error_(Error::StsBadArg,
+                              ("%s has no parameter '%s.%s'; %s has %s", owner.c_str(), key.c_str(), m.c_str(),
+                               key.c_str(), keyList(current, key + ".").c_str()));
+                checkScalar(key + "." + m, value[m], current[m]);
+            }
+        } else if (current.isSeq()) {
+            continue;
+        } else {
+            if (value.isMap() || value.isSeq())
+                badValue(key, nodeText(value), "expected a single value");
+            checkScalar(key, value, current);
+        }
+    }
+}
+
+}  // namespace detail
 
 void setSolverParameters(Solver& solver, const String& keyValues)
 {

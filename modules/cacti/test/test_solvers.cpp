@@ -103,56 +103,8 @@ TEST_P(CactiAllSolvers, time_budget_stops_within_one_iteration_of_the_budget)
     EXPECT_TRUE(allFinite(x));
 }
 
-TEST_P(CactiAllSolvers, stays_finite_on_degenerate_valid_input)
-{
-    const Size size(40, 36);
-    const int T = 8;
-    std::vector<Mat> holes;
-    Mask::shiftedNormalized(size, T, 3, 4).patterns(holes);
-    for (Mat& m : holes) {
-        m = m.clone();
-        m(Rect(4, 6, 12, 9)).setTo(0);  // pixels never open
-    }
-    const Mask withHoles = Mask::fromPatterns(holes);
-    const Mask binary = Mask::shiftedNormalized(size, T, 3, 4);
-    Mat saturated(size, CV_32F);
-    sense(std::vector<Mat>(T, Mat(size, CV_32F, Scalar(255))), binary, saturated);
-    Mat random(size, CV_32F);
-    RNG(3).fill(random, RNG::UNIFORM, 0, 255 * 3);
-    const struct
-    {
-        const char* what;
-        Mat coded;
-        Mask mask;
-    } cases[] = {{"all-zero coded image", Mat::zeros(size, CV_32F), binary},
-                 {"saturated coded image", saturated, binary},
-                 {"never-open pixels", random, withHoles},
-                 {"all-zero with never-open pixels", Mat::zeros(size, CV_32F), withHoles},
-                 {"float (calibrated) mask", random, allMaskKinds(size, T).back().second}};
-    for (const auto& c : cases) {
-        Ptr<Solver> solver = Solver::create(GetParam());
-        solver->setStopCriteria(StopCriteria(5));
-        std::vector<Mat> x;
-        solver->reconstruct(c.coded, c.mask, x);
-        ASSERT_EQ((int)x.size(), T) << c.what;
-        EXPECT_TRUE(allFinite(x)) << c.what;
-    }
-}
-
-TEST_P(CactiAllSolvers, float32_agrees_with_the_float64_reference)
-{
-    const Case c = cardCase(6.0, Size(48, 40));
-    Mat coded64;
-    c.coded.convertTo(coded64, CV_64F);
-    Ptr<Solver> solver = Solver::create(GetParam());
-    solver->setStopCriteria(StopCriteria(6));
-    std::vector<Mat> x32, x64;
-    solver->reconstruct(c.coded, c.mask, x32);
-    solver->reconstruct(coded64, c.mask, x64);
-    ASSERT_EQ(x64[0].depth(), CV_64F);
-    EXPECT_NEAR(videoPSNR(c.truth, x32), videoPSNR(c.truth, x64), 0.05);
-    EXPECT_GE(videoPSNR(x64, x32), 50.0) << "float32 and float64 estimates differ";
-}
+// Finite output on degenerate input and float32 against float64 are in the stability suite
+// (test/stability/test_stability.cpp).
 
 TEST_P(CactiAllSolvers, parameters_round_trip_through_FileStorage)
 {
@@ -174,6 +126,58 @@ TEST_P(CactiAllSolvers, text_parameters_name_an_unknown_key)
     Ptr<Solver> solver = Solver::create(GetParam());
     EXPECT_TRUE(throwsWith([&] { setSolverParameters(*solver, "no_such_key=1"); }, "no parameter 'no_such_key'"));
     EXPECT_TRUE(throwsWith([&] { setSolverParameters(*solver, "max_iterations"); }, "is not key=value"));
+}
+
+/* A parameter file is held to the same rules as text: what a solver's write() did not produce is
+   refused by name, and a value of the wrong kind is refused with its key, before anything is set. */
+static void readYaml(Solver& solver, const std::string& body)
+{
+    FileStorage in("%YAML:1.0\n---\n" + body, FileStorage::READ | FileStorage::MEMORY);
+    solver.read(in.root());
+}
+
+TEST_P(CactiAllSolvers, parameter_files_name_an_unknown_key)
+{
+    Ptr<Solver> solver = Solver::create(GetParam());
+    EXPECT_TRUE(throwsWith([&] { readYaml(*solver, "no_such_key: 1\n"); }, "has no parameter 'no_such_key'"));
+    EXPECT_TRUE(throwsWith([&] { readYaml(*solver, "stop: { max_iteration: 3 }\n"); },
+                           "has no parameter 'stop.max_iteration'; stop has stop.max_iterations"));
+    EXPECT_TRUE(throwsWith([&] { readYaml(*solver, "stop: 5\n"); }, "stop=5: expected a map"));
+    EXPECT_TRUE(throwsWith([&] { readYaml(*solver, "stop: { max_iterations: 2.5 }\n"); },
+                           "stop.max_iterations=2.5: must be an integer"));
+    EXPECT_TRUE(throwsWith([&] { readYaml(*solver, "stop: { tolerance: abc }\n"); },
+                           "stop.tolerance=abc: not a number"));
+}
+
+TEST(CactiSolverParameters, parameter_files_refuse_values_of_the_wrong_kind)
+{
+    Ptr<Solver> gaptv = Solver::create("gaptv");
+    setSolverParameters(*gaptv, "tv_weight=0.125");
+    const struct
+    {
+        const char* yaml;
+        const char* needle;
+    } bad[] = {
+        {"tv_weight: abc\n", "tv_weight=abc: not a number"},
+        {"tv_weight: .nan\n", "tv_weight=.nan: must be finite"},
+        {"tv_weight: [1, 2]\n", "tv_weight=(a list): expected a single value"},
+        {"tv_iterations: 2.7\n", "tv_iterations=2.7: must be an integer"},
+        {"tv_iterations: many\n", "tv_iterations=many: not an integer"},
+        {"accelerated: 2\n", "accelerated=2: expected 0 or 1"},
+        {"tv_weight: 0.5\ntv_weigth: 0.5\n", "solver gaptv has no parameter 'tv_weigth'; it has tv_weight, "},
+    };
+    for (const auto& b : bad)
+        EXPECT_TRUE(throwsWith([&] { readYaml(*gaptv, b.yaml); }, b.needle)) << b.yaml;
+    // Nothing of a refused file was kept.
+    EXPECT_EQ(gaptv.dynamicCast<GAPTVSolver>()->getParams().tvWeight, 0.125);
+    // Params::read itself is the strict reader, not only Solver::read.
+    CLSSolver::Params p;
+    FileStorage in("%YAML:1.0\n---\nlamda: 0.1\n", FileStorage::READ | FileStorage::MEMORY);
+    EXPECT_TRUE(throwsWith([&] { p.read(in.root()); }, "solver cls has no parameter 'lamda'; it has lambda"));
+    Ptr<Solver> cls = Solver::create("cls");
+    EXPECT_TRUE(throwsWith([&] { readYaml(*cls, "regularizer: 5\n"); }, "regularizer=5: expected a word"));
+    readYaml(*cls, "lambda: 1\nregularizer: gradient\n");  // an integer where a real goes is a number
+    EXPECT_EQ(cls.dynamicCast<CLSSolver>()->getParams().lambda, 1.0);
 }
 
 TEST(CactiSolverParameters, text_sets_the_named_keys_and_keeps_the_others)

@@ -34,7 +34,8 @@ public:
         CV_PROP_RW int tvIterations;
         //! Weight of the time axis in the TV; 0 is per-frame 2-D TV.
         CV_PROP_RW double temporalWeight;
-        //! ADMM penalty ρ > 0, in units of the mask's squared transmission (Σ_t M_t² is 0..T).
+        /** ADMM penalty ρ > 0, relative to the mask's gain squared (gain = ΣM² / ΣM, 1 for a
+        binary mask), so that a mask in any unit acts alike. */
         CV_PROP_RW double rho;
         CV_PROP_RW StopCriteria stop;
 

@@ -42,7 +42,9 @@ public:
     {
         CV_WRAP Params();
 
-        //! Weight λ ≥ 0 of the regulariser; scale-free, since both terms are quadratic in x.
+        /** Weight λ ≥ 0 of the regulariser. Scale-free in x, since both terms are quadratic in it,
+        and relative to the mask's gain squared (gain = ΣM² / ΣM, 1 for a binary mask), so that
+        a mask in any unit gives the same estimate. */
         CV_PROP_RW double lambda;
         //! Weight ≥ 0 of the time axis in Θ relative to each spatial axis.
         CV_PROP_RW double temporalWeight;

@@ -70,6 +70,9 @@ struct CV_EXPORTS_W_SIMPLE SolveReport
     CV_PROP_RW double seconds;
     CV_PROP_RW double residual;
     CV_PROP_RW int stopReason;  //!< a StopReason
+    /** Coded pixels left out of the data as hot: far brighter than every neighbour and than the
+    frame's bright end, which no scene seen through a lens gives (doc/stability.md). */
+    CV_PROP_RW int hotPixels;
 };
 
 /** @brief The interface every reconstruction algorithm implements: T frames from one coded image.

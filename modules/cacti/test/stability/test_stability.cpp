@@ -1,0 +1,321 @@
+// This file is part of the cacti project.
+// It is subject to the license terms in the LICENSE file found in the top-level directory
+// of this distribution.
+
+/* The stability suite (ctest -L stability, names stab.*): every solver Solver::create knows, on the
+   hard cases of doc/stability.md. A new solver is picked up from Solver::names(). Each failure
+   message carries the numbers that explain a conditioning problem: the range of diag(ΦΦᵀ), the
+   coded image's scale and the residual history. */
+
+#include <map>
+#include <sstream>
+
+#include "../test_precomp.hpp"
+
+namespace opencv_test {
+namespace {
+
+const Size kSize(48, 40);
+const int kT = 8;
+
+struct Scene
+{
+    std::vector<Mat> truth;
+    Mask mask;
+    Mat coded;
+};
+
+//! The moving card scene (one pixel per sub-frame), Shifted-Normalized P = 3, CV_32F 0..255.
+Scene movingCard(const Mask& mask = Mask::shiftedNormalized(kSize, kT, 3, 2))
+{
+    Scene s;
+    renderPlayingCardScene(mask.size(), mask.frames(), mask.frames(), mask.frames(), 5, s.truth);
+    s.mask = mask;
+    sense(s.truth, mask, s.coded);
+    return s;
+}
+
+//! A solve that records the residual of every iteration.
+struct SolveRun
+{
+    std::vector<Mat> x;
+    std::vector<double> residuals;
+    SolveReport report;
+};
+
+SolveRun runSolver(const std::string& name, const Mat& coded, const Mask& mask, const String& parameters = String())
+{
+    Ptr<Solver> solver = Solver::create(name);
+    if (!parameters.empty())
+        setSolverParameters(*solver, parameters);
+    SolveRun r;
+    solver->setIterationCallback([&](const IterationInfo& info) {
+        r.residuals.push_back(info.residual);
+        return true;
+    });
+    solver->reconstruct(coded, mask, r.x);
+    r.report = solver->getLastReport();
+    return r;
+}
+
+//! What a failure message says about the problem: diag(ΦΦᵀ) = Σ_t M_t², the coded scale, the residuals.
+std::string condition(const Mask& mask, const Mat& coded, const SolveRun& run)
+{
+    std::vector<Mat> m;
+    mask.patterns(m);
+    Mat diag = Mat::zeros(mask.size(), CV_64F);
+    for (const Mat& p : m) {
+        Mat p64;
+        p.convertTo(p64, CV_64F);
+        diag += p64.mul(p64);
+    }
+    double dmin, dmax, ymin, ymax;
+    minMaxLoc(diag, &dmin, &dmax);
+    minMaxLoc(coded, &ymin, &ymax);
+    std::ostringstream s;
+    s.precision(4);
+    s << "diag(PhiPhi^T) in [" << dmin << ", " << dmax << "], coded image in [" << ymin << ", " << ymax
+      << "], " << run.report.iterations << " iterations, residuals:";
+    for (size_t i = 0; i < run.residuals.size() && i < 12; i++)
+        s << " " << run.residuals[i];
+    if (run.residuals.size() > 12)
+        s << " ... " << run.residuals.back();
+    return s.str();
+}
+
+//! The largest |a − b·factor| over all frames, as a fraction of b's range.
+double relativeDifference(const std::vector<Mat>& a, const std::vector<Mat>& b, double factor)
+{
+    double lo = DBL_MAX, hi = -DBL_MAX, worst = 0;
+    for (size_t t = 0; t < b.size(); t++) {
+        Mat a64, b64;
+        a[t].convertTo(a64, CV_64F);
+        b[t].convertTo(b64, CV_64F, factor);
+        double l, h;
+        minMaxLoc(b64, &l, &h);
+        lo = std::min(lo, l);
+        hi = std::max(hi, h);
+        worst = std::max(worst, norm(a64, b64, NORM_INF));
+    }
+    return worst / std::max(hi - lo, DBL_MIN);
+}
+
+//! x_t = M_t·y / Σ_t M_t², written out here so that the baseline does not come from the library.
+std::vector<Mat> normalizedAdjointBaseline(const Mat& coded, const Mask& mask)
+{
+    std::vector<Mat> m;
+    mask.patterns(m);
+    Mat y, diag = Mat::zeros(coded.size(), CV_64F);
+    coded.convertTo(y, CV_64F);
+    std::vector<Mat> m64(m.size());
+    for (size_t t = 0; t < m.size(); t++) {
+        m[t].convertTo(m64[t], CV_64F);
+        diag += m64[t].mul(m64[t]);
+    }
+    std::vector<Mat> x(m.size());
+    for (size_t t = 0; t < m.size(); t++) {
+        x[t] = Mat::zeros(coded.size(), CV_64F);
+        for (int r = 0; r < y.rows; r++)
+            for (int c = 0; c < y.cols; c++) {
+                const double d = diag.at<double>(r, c);
+                if (d > 0)
+                    x[t].at<double>(r, c) = m64[t].at<double>(r, c) * y.at<double>(r, c) / d;
+            }
+        x[t].convertTo(x[t], CV_32F);
+    }
+    return x;
+}
+
+//! PSNR (peak 255) over the pixels where @p keep is non-zero, all frames together.
+double maskedPSNR(const std::vector<Mat>& truth, const std::vector<Mat>& x, const Mat& keep)
+{
+    double sum = 0;
+    int64 n = 0;
+    for (size_t t = 0; t < truth.size(); t++)
+        for (int r = 0; r < keep.rows; r++)
+            for (int c = 0; c < keep.cols; c++)
+                if (keep.at<uchar>(r, c)) {
+                    const double d = (double)truth[t].at<float>(r, c) - (double)x[t].at<float>(r, c);
+                    sum += d * d;
+                    n++;
+                }
+    return 10 * std::log10(255.0 * 255.0 / std::max(sum / (double)n, 1e-30));
+}
+
+class Stability : public ::testing::TestWithParam<std::string>
+{
+};
+
+// ---- Finite output on valid but degenerate input ---------------------------------------------
+
+TEST_P(Stability, stays_finite_on_degenerate_valid_input)
+{
+    std::vector<Mat> holes;
+    Mask::shiftedNormalized(kSize, kT, 3, 4).patterns(holes);
+    for (Mat& m : holes) {
+        m = m.clone();
+        m(Rect(4, 6, 12, 9)).setTo(0);  // pixels never open
+    }
+    const Mask withHoles = Mask::fromPatterns(holes);
+    const Mask binary = Mask::shiftedNormalized(kSize, kT, 3, 4);
+    Mat saturated;
+    sense(std::vector<Mat>(kT, Mat(kSize, CV_32F, Scalar(255))), binary, saturated);
+    Mat random(kSize, CV_32F);
+    RNG(3).fill(random, RNG::UNIFORM, 0, 255 * 3);
+    const struct
+    {
+        const char* what;
+        Mat coded;
+        Mask mask;
+    } cases[] = {{"all-zero coded image", Mat::zeros(kSize, CV_32F), binary},
+                 {"saturated coded image", saturated, binary},
+                 {"never-open pixels", random, withHoles},
+                 {"all-zero with never-open pixels", Mat::zeros(kSize, CV_32F), withHoles},
+                 {"float (calibrated) mask", random, allMaskKinds(kSize, kT).back().second}};
+    for (const auto& c : cases) {
+        const SolveRun run = runSolver(GetParam(), c.coded, c.mask, "stop.max_iterations=5");
+        ASSERT_EQ((int)run.x.size(), c.mask.frames()) << c.what;
+        EXPECT_TRUE(allFinite(run.x)) << c.what << ": " << condition(c.mask, c.coded, run);
+        EXPECT_TRUE(std::isfinite(run.report.residual)) << c.what << ": " << condition(c.mask, c.coded, run);
+    }
+}
+
+// ---- Scale: the problem is linear in y, so the answer must be too ------------------------------
+
+TEST_P(Stability, output_scales_with_the_input_at_extreme_magnitudes)
+{
+    const Scene s = movingCard();
+    const SolveRun unit = runSolver(GetParam(), s.coded, s.mask, "stop.max_iterations=10");
+    for (double factor : {1e30, 1e-30, 1e15, 1e-15}) {
+        const SolveRun scaled = runSolver(GetParam(), Mat(s.coded * factor), s.mask, "stop.max_iterations=10");
+        ASSERT_TRUE(allFinite(scaled.x)) << factor << ": " << condition(s.mask, s.coded * factor, scaled);
+        const double d = relativeDifference(scaled.x, unit.x, factor);
+        EXPECT_LE(d, 1e-3) << "y·" << factor << " gave x·" << factor << " off by " << d << " of the range; "
+                           << condition(s.mask, s.coded * factor, scaled);
+        EXPECT_NEAR(scaled.report.residual, unit.report.residual, 1e-3 * unit.report.residual + 1e-6)
+            << "the residual is relative and must not change with the scale; y·" << factor;
+    }
+}
+
+// ---- Amplitude: a mask in other units is the same measurement up to a gain ---------------------
+
+TEST_P(Stability, psnr_does_not_depend_on_the_mask_amplitude)
+{
+    std::vector<Mat> patterns;
+    Mask::shiftedNormalized(kSize, kT, 3, 2).patterns(patterns);
+    std::map<double, double> psnr;
+    for (double amplitude : {0.5, 1e-6}) {
+        const Scene s = movingCard(Mask::fromPatterns(patterns, 1.0 / amplitude));
+        const SolveRun run = runSolver(GetParam(), s.coded, s.mask);
+        psnr[amplitude] = videoPSNR(s.truth, run.x);
+        ASSERT_TRUE(allFinite(run.x)) << "mask x" << amplitude;
+    }
+    EXPECT_NEAR(psnr[1e-6], psnr[0.5], 0.1) << "PSNR " << psnr[0.5] << " dB with a mask of 0.5, " << psnr[1e-6]
+                                            << " dB with the same mask at 1e-6";
+}
+
+// ---- Outliers: a hot pixel is one bad sample, and must stay one ---------------------------------
+
+TEST_P(Stability, hot_pixels_stay_local)
+{
+    const Scene s = movingCard();
+    Mat coded = s.coded.clone();
+    Mat keep(kSize, CV_8U, Scalar(1));
+    const Point hot[] = {{7, 9}, {30, 12}, {20, 25}, {40, 33}, {11, 35}};
+    for (const Point& p : hot) {
+        coded.at<float>(p) = 1e6f;
+        keep(Rect(p.x - 5, p.y - 5, 11, 11) & Rect(Point(), kSize)).setTo(0);
+    }
+    const SolveRun clean = runSolver(GetParam(), s.coded, s.mask);
+    const SolveRun run = runSolver(GetParam(), coded, s.mask);
+    ASSERT_TRUE(allFinite(run.x)) << condition(s.mask, coded, run);
+    const double baseline = maskedPSNR(s.truth, normalizedAdjointBaseline(coded, s.mask), keep);
+    const double away = maskedPSNR(s.truth, run.x, keep);
+    const double withoutHot = maskedPSNR(s.truth, clean.x, keep);
+    EXPECT_GE(away, baseline) << "away from five hot pixels: " << away << " dB, the normalized adjoint "
+                              << baseline << " dB (" << withoutHot << " dB without them); "
+                              << condition(s.mask, coded, run);
+}
+
+// ---- Precision: float32 against the float64 reference ------------------------------------------
+
+TEST_P(Stability, float32_agrees_with_the_float64_reference)
+{
+    // NLMDenoiser works on 8-bit images in both precisions, so a float64 pnp-nlm is no reference.
+    if (GetParam() == "pnp-nlm")
+        GTEST_SKIP() << "pnp-nlm has no independent float64 path (doc/stability.md)";
+    const Scene s = movingCard();
+    Mat coded64;
+    s.coded.convertTo(coded64, CV_64F);
+    const SolveRun x32 = runSolver(GetParam(), s.coded, s.mask, "stop.max_iterations=6");
+    const SolveRun x64 = runSolver(GetParam(), coded64, s.mask, "stop.max_iterations=6");
+    ASSERT_EQ(x64.x[0].depth(), CV_64F);
+    EXPECT_NEAR(videoPSNR(s.truth, x32.x), videoPSNR(s.truth, x64.x), 0.05);
+    EXPECT_GE(videoPSNR(x64.x, x32.x), 50.0) << "float32 and float64 estimates differ; "
+                                             << condition(s.mask, s.coded, x32);
+}
+
+/* CLS with a tiny λ: the regulariser's pull is far below the data term. float32 and float64 must
+   still agree, and the tolerance stop must not mistake CG's slow start for convergence: with the
+   default tolerance the estimate is that of the solve without one, to 0.05 dB. */
+TEST(Stability, cls_with_a_tiny_lambda_agrees_with_float64_and_does_not_stop_early)
+{
+    const Scene s = movingCard();
+    Mat coded64;
+    s.coded.convertTo(coded64, CV_64F);
+    for (const char* lambda : {"1e-4", "1e-8", "1e-11"}) {
+        const String p = String("lambda=") + lambda;
+        const SolveRun x32 = runSolver("cls", s.coded, s.mask, p);
+        const SolveRun x64 = runSolver("cls", coded64, s.mask, p);
+        const SolveRun full = runSolver("cls", coded64, s.mask, p + ",stop.tolerance=0,stop.max_iterations=200");
+        const double d = relativeDifference(x32.x, x64.x, 1.0);
+        EXPECT_LE(d, 1e-3) << "λ = " << lambda << ": float32 and float64 differ by " << d << " of the range; float32 "
+                           << condition(s.mask, s.coded, x32) << "; float64 " << condition(s.mask, coded64, x64);
+        const double psnr = videoPSNR(s.truth, x32.x), limit = videoPSNR(s.truth, full.x);
+        EXPECT_NEAR(psnr, limit, 0.05) << "λ = " << lambda << ": " << psnr << " dB after " << x32.report.iterations
+                                       << " iterations, " << limit << " dB after 200 without the tolerance; "
+                                       << condition(s.mask, s.coded, x32);
+    }
+}
+
+// ---- Degenerate codings: where the exact answer is cheap, it is exact --------------------------
+
+TEST_P(Stability, one_sub_frame_gives_the_frame_back)
+{
+    // T = 1: y = M ⊙ x, so x = y / M wherever the mask lets light through.
+    Mat frame(kSize, CV_32F);
+    RNG(8).fill(frame, RNG::UNIFORM, 10, 250);
+    Mat transmission(kSize, CV_32F);
+    RNG(9).fill(transmission, RNG::UNIFORM, 0.2, 1.0);
+    const Mask mask = Mask::fromPatterns(std::vector<Mat>{transmission});
+    Mat coded;
+    sense(std::vector<Mat>{frame}, mask, coded);
+    const SolveRun run = runSolver(GetParam(), coded, mask);
+    ASSERT_EQ(run.x.size(), 1u);
+    EXPECT_GE(PSNR(frame, run.x[0], 255.0), 100.0) << condition(mask, coded, run);
+}
+
+TEST_P(Stability, an_uncoded_exposure_gives_the_temporal_mean)
+{
+    // P = T: every pixel open in every sub-frame. The exposure holds the sum and nothing else, and
+    // the answer with the least motion is the temporal mean in every sub-frame.
+    const Scene s = movingCard(Mask::shiftedNormalized(kSize, kT, kT, 2));
+    Mat mean = Mat::zeros(kSize, CV_32F);
+    for (const Mat& f : s.truth)
+        mean += f / kT;
+    const SolveRun run = runSolver(GetParam(), s.coded, s.mask);
+    for (int t = 0; t < kT; t++)
+        EXPECT_GE(PSNR(mean, run.x[t], 255.0), 100.0) << "sub-frame " << t << ": " << condition(s.mask, s.coded, run);
+}
+
+std::string testName(const ::testing::TestParamInfo<std::string>& info)
+{
+    std::string n = info.param;
+    std::replace(n.begin(), n.end(), '-', '_');
+    return n;
+}
+
+INSTANTIATE_TEST_CASE_P(Solvers, Stability, ::testing::ValuesIn(Solver::names()), testName);
+
+}  // namespace
+}  // namespace opencv_test
