@@ -93,11 +93,10 @@ double thetaDiagonal(const CLSSolver::Params& params, int T)
    keeps two decades of margin. */
 const double kSmallestFloat32Lambda = 1e-6;
 
-double relativeLambda(const CLSSolver::Params& params, const Mask& mask)
+double relativeLambda(const CLSSolver::Params& params, int T, const Mat& gram)
 {
-    const double gain = detail::maskGain(mask);
-    const double meanGram = mean(detail::gramDiagonal(detail::MaskRows(mask), mask.size()))[0];
-    return meanGram > 0 ? params.lambda * gain * gain * thetaDiagonal(params, mask.frames()) / meanGram : 0.0;
+    const double meanGram = mean(gram)[0];
+    return meanGram > 0 ? params.lambda * thetaDiagonal(params, T) / meanGram : 0.0;
 }
 
 /* Preconditioned conjugate gradients on the normal equations (ΦᵀΦ + λ ΘᵀΘ) x = Φᵀy.
@@ -112,18 +111,18 @@ double relativeLambda(const CLSSolver::Params& params, const Mask& mask)
 template <typename F> class ConjugateGradients
 {
 public:
-    ConjugateGradients(const Mat& coded, const Mask& mask, const CLSSolver::Params& params, Workspace& work)
+    /* @p params has λ already in the mask's units (see relativeLambda()); @p gram is Σ_t M_t². */
+    ConjugateGradients(const Mat& coded, const Mask& mask, const CLSSolver::Params& params, const Mat& gram,
+                       Workspace& work)
         : y_(coded), m_(mask), T_(mask.frames()), size_(mask.size()), w_((F)params.temporalWeight),
           laplacianSquared_(params.regularizer == CLSSolver::REGULARIZER_LAPLACIAN), r_(work.r), p_(work.p),
           pOld_(work.pOld), Ap_(work.Ap)
     {
         const int depth = coded.depth();
-        // λ in units of the mask's gain squared, like ΦᵀΦ: a mask in any unit gives the same estimate.
-        const double gain = detail::maskGain(mask), lambda = params.lambda * gain * gain;
+        const double lambda = params.lambda;
         mu_ = (F)(laplacianSquared_ ? lambda : -lambda);
         stillDiscount_ = (F)((1.0 - params.stillWeight) / T_);
         const double diagonal = thetaDiagonal(params, T_);
-        Mat gram = detail::gramDiagonal(m_, size_);
         /* δ = λ·diag ΘᵀΘ, however small λ: the preconditioner then scales the directions Φ does not
            see by the regulariser's own weight, and CG moves along them at the speed λ allows
            instead of stalling (a floor tied to ΣM² made tiny λ look converged after one step).
@@ -404,8 +403,13 @@ public:
 private:
     template <typename F> void run(const Mat& y, const Mask& mask, detail::IterationMonitor& monitor, Volume& x)
     {
-        const double relative = relativeLambda(params_, mask);
-        if (std::is_same<F, float>::value && params_.lambda > 0 && relative < kSmallestFloat32Lambda) {
+        // λ in units of the mask's gain squared, like ΦᵀΦ: a mask in any unit gives the same estimate.
+        CLSSolver::Params params = params_;
+        const double gain = detail::maskGain(mask);
+        params.lambda *= gain * gain;
+        const Mat gram = detail::gramDiagonal(detail::MaskRows(mask), mask.size());
+        if (std::is_same<F, float>::value && params.lambda > 0 &&
+            relativeLambda(params, mask.frames(), gram) < kSmallestFloat32Lambda) {
             Mat y64;
             y.convertTo(y64, CV_64F);
             run<double>(y64, mask, monitor, x);
@@ -414,7 +418,7 @@ private:
             x.data = x32;
             return;
         }
-        ConjugateGradients<F> cg(y, mask, params_, workspace_);
+        ConjugateGradients<F> cg(y, mask, params, gram, workspace_);
         cg.solve(monitor);
         x = cg.estimate();
     }

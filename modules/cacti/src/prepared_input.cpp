@@ -17,51 +17,43 @@ int excludeHotPixels(const Mat& coded, const Mask& mask, Mat& codedOut, Mask& ma
     maskOut = mask;
     const MaskRows m(mask);
     const int T = mask.frames(), rows = coded.rows, cols = coded.cols;
-    // The still-scene value of each pixel, in double whatever the coded depth; −1 where never open.
-    Mat still(coded.size(), CV_64F);
+    // The still-scene value of each pixel (float is plenty to compare factors of 16); −1 where never open.
+    Mat still(coded.size(), CV_32F);
     forEachStripe(rows, [&](int, const Range& rr) {
+        std::vector<float> open(cols);
         for (int r = rr.start; r < rr.end; r++) {
-            double* s = still.ptr<double>(r);
+            std::fill(open.begin(), open.end(), 0.f);
+            for (int t = 0; t < T; t++) {
+                const float* mt = m.row(t, r);
+                for (int c = 0; c < cols; c++)
+                    open[c] += mt[c];
+            }
+            float* s = still.ptr<float>(r);
             for (int c = 0; c < cols; c++) {
-                double open = 0;
-                for (int t = 0; t < T; t++)
-                    open += m.row(t, r)[c];
                 const double y = coded.depth() == CV_64F ? coded.ptr<double>(r)[c] : coded.ptr<float>(r)[c];
-                s[c] = open > 0 ? std::abs(y) / open : -1.0;
+                s[c] = open[c] > 0 ? (float)(std::abs(y) / open[c]) : -1.f;
             }
         }
     });
+    // The largest of the 8 neighbours (the border counts as never open), by a ring-shaped dilation.
+    Mat ring = Mat::ones(3, 3, CV_8U);
+    ring.at<uchar>(1, 1) = 0;
+    Mat neighbours;
+    dilate(still, neighbours, ring, Point(-1, -1), 1, BORDER_CONSTANT, Scalar(-1));
     // Candidates: far above every sampled neighbour. Most frames have none, and then no percentile.
-    std::vector<std::vector<Point>> perStripe(stripeCount(rows, kStripeRows));
-    forEachStripe(rows, [&](int stripe, const Range& rr) {
-        for (int r = rr.start; r < rr.end; r++) {
-            const double* s = still.ptr<double>(r);
-            for (int c = 0; c < cols; c++) {
-                if (s[c] <= 0)
-                    continue;
-                double neighbours = -1;
-                for (int nr = std::max(r - 1, 0); nr <= std::min(r + 1, rows - 1); nr++) {
-                    const double* n = still.ptr<double>(nr);
-                    for (int nc = std::max(c - 1, 0); nc <= std::min(c + 1, cols - 1); nc++)
-                        if (nr != r || nc != c)
-                            neighbours = std::max(neighbours, n[nc]);
-                }
-                if (neighbours >= 0 && s[c] > kHotPixelFactor * neighbours)
-                    perStripe[stripe].push_back(Point(c, r));
-            }
-        }
-    });
+    Mat candidate = (still > neighbours * kHotPixelFactor) & (neighbours >= 0);
     std::vector<Point> candidates;
-    for (const std::vector<Point>& found : perStripe)
-        candidates.insert(candidates.end(), found.begin(), found.end());
+    findNonZero(candidate, candidates);
     if (candidates.empty())
         return 0;
-    std::vector<double> values;
+    std::vector<float> values;
     values.reserve(still.total());
-    for (int r = 0; r < rows; r++)
+    for (int r = 0; r < rows; r++) {
+        const float* s = still.ptr<float>(r);
         for (int c = 0; c < cols; c++)
-            if (still.at<double>(r, c) >= 0)
-                values.push_back(still.at<double>(r, c));
+            if (s[c] >= 0)
+                values.push_back(s[c]);
+    }
     const size_t k = (size_t)(0.99 * (double)(values.size() - 1));
     std::nth_element(values.begin(), values.begin() + k, values.end());
     const double bright = values[k];
@@ -70,7 +62,7 @@ int excludeHotPixels(const Mat& coded, const Mask& mask, Mat& codedOut, Mask& ma
         return 0;
     std::vector<Point> hot;
     for (const Point& p : candidates)
-        if (still.at<double>(p) > kHotPixelFactor * bright)
+        if (still.at<float>(p) > kHotPixelFactor * bright)
             hot.push_back(p);
     if (hot.empty())
         return 0;
@@ -115,13 +107,24 @@ bool codesNoTime(const Mask& mask)
 
 double maskGain(const Mask& mask)
 {
-    double sum = 0, squares = 0;
-    for (int t = 0; t < mask.frames(); t++) {
-        const Mat p = mask.pattern(t);
-        sum += cv::sum(p)[0];
-        squares += p.dot(p);
-    }
-    return sum > 0 ? squares / sum : 1.0;
+    const MaskRows m(mask);
+    const int T = mask.frames(), cols = mask.size().width;
+    const Vec2d total = sumOverStripes<2>(mask.size().height, [&](const Range& rr) {
+        Vec2d acc;
+        for (int t = 0; t < T; t++)
+            for (int r = rr.start; r < rr.end; r++) {
+                const float* mt = m.row(t, r);
+                float sum = 0, squares = 0;  // one row of transmissions in 0..1: float is exact enough
+                for (int c = 0; c < cols; c++) {
+                    sum += mt[c];
+                    squares += mt[c] * mt[c];
+                }
+                acc[0] += sum;
+                acc[1] += squares;
+            }
+        return acc;
+    });
+    return total[0] > 0 ? total[1] / total[0] : 1.0;
 }
 
 }  // namespace detail
