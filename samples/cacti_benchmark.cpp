@@ -194,7 +194,7 @@ void fail(SolverRuns& s, const cacti::Scene& scene, const cv::Exception& e, int&
 {
     std::fflush(stdout);
     std::fprintf(stderr, "cacti_benchmark: error: %s on %s: %s\n", s.name.c_str(), scene.name.c_str(),
-                 e.err.c_str());
+                 errorText(e).c_str());
     s.failed = true;
     s.solver.release();
     failures++;
@@ -601,18 +601,14 @@ int main(int argc, char** argv)
         "                  [--time-budgets 0.01,0.05] [--repeats 3] [--threads N] [--out DIR]\n"
         "Solvers: " +
         solverList());
-    return runSample("cacti_benchmark", parser, [&]() -> int {
+    return runSample("cacti_benchmark", arguments, [&]() -> int {
         int failures = 0;
         applyThreadsOption(parser);
         const Options o = readOptions(parser);
-        if (!parser.check()) {
-            parser.printErrors();
-            return 2;
-        }
         // Every scene is read before any solving, so that a typo in the last one fails at once.
         std::vector<cacti::Scene> scenes;
         for (const std::string& dir : o.scenes) {
-            scenes.push_back(cacti::Scene::load(dir));
+            scenes.push_back(quietly([&] { return cacti::Scene::load(dir); }));
             if (!scenes.back().hasGroundTruth())
                 CV_Error_(Error::StsBadArg,
                           ("scene '%s' has no ground truth frames to score against", dir.c_str()));

@@ -59,7 +59,7 @@ struct PrintedDesign
 
 PrintedDesign readPrintedDesign(const std::string& path)
 {
-    const PrintedDesign d{readDesign(path), cacti::Mask::load(path)};
+    const PrintedDesign d{readDesign(path), quietly([&] { return cacti::Mask::load(path); })};
     if (d.params.spacing <= 0)
         CV_Error_(Error::StsBadArg, ("'%s': the design has no fiducials (fiducial_spacing 0)", path.c_str()));
     if (!d.mask.isShifted())
@@ -177,7 +177,8 @@ int reportUnusable(const cacti::MaskCalibration& c)
 {
     if (c.fit.usable)
         return 0;
-    std::fprintf(stderr, "cacti_calibrate: error: the fit is not usable: %s\n", c.fit.message.c_str());
+    std::fprintf(stderr, "cacti_calibrate: error: the fit is not usable: %s\n",
+                 oneLine(c.fit.message).c_str());
     return 1;
 }
 
@@ -197,7 +198,7 @@ struct Options
 
 Mat readFrame(const std::string& path, const char* what)
 {
-    const Mat m = imread(path, IMREAD_UNCHANGED);
+    const Mat m = readImage(path, IMREAD_UNCHANGED);
     if (m.empty())
         CV_Error_(Error::StsObjectNotFound, ("cannot read the %s '%s'", what, path.c_str()));
     return m;
@@ -252,7 +253,7 @@ void measureSequence(cacti::MaskCalibration& c, const Options& o, const std::str
 cacti::MaskCalibration calibrate(const std::string& capturePath, const std::string& designPath,
                                  const std::string& outDir, const Options& o)
 {
-    const Mat capture = imread(capturePath, IMREAD_UNCHANGED);
+    const Mat capture = readImage(capturePath, IMREAD_UNCHANGED);
     if (capture.empty())
         CV_Error_(Error::StsObjectNotFound, ("cannot read the capture '%s'", capturePath.c_str()));
     if (capture.channels() != 1)
@@ -354,7 +355,7 @@ Mat simulateSequence(const std::string& dir, const cacti::Mask& mask, Size senso
    0.1 either side may go either way). */
 void reportDust(const std::string& dir, const Mat& dust, const cacti::Mask& seen, double threshold)
 {
-    const Mat flagged = imread(dir + "/defects.png", IMREAD_GRAYSCALE);
+    const Mat flagged = readImage(dir + "/defects.png", IMREAD_GRAYSCALE);
     if (flagged.empty())
         CV_Error_(Error::StsError, ("cannot read back '%s/defects.png'", dir.c_str()));
     Mat open(dust.size(), CV_32F, Scalar(0));
@@ -500,12 +501,32 @@ int main(int argc, char** argv)
         "DIR/difference.png. --demo writes a simulated misregistered capture and sequence with "
         "design.yml and truth.yml to DIR, calibrates it and prints true against fitted and the flagged dust. "
         "See doc/calibration.md.");
-    return runSample("cacti_calibrate", parser, [&]() -> int {
+    return runSample("cacti_calibrate", arguments, [&]() -> int {
         if (parser.has("print")) {
+            arguments.allowOnly({"print"},
+                                "does not apply with --print, which only reads the calibration file");
             const std::string path = parser.get<String>("print");
-            printSummary(cacti::MaskCalibration::load(path));
+            printSummary(quietly([&] { return cacti::MaskCalibration::load(path); }));
             std::printf("loaded: %s\n", path.c_str());
             return 0;
+        }
+        // The options each way of running takes; one it does not take would be ignored.
+        const bool demoMode = parser.has("demo"), sequenceGiven = parser.has("sequence");
+        if (demoMode) {
+            arguments.forbid("capture", "does not apply with --demo: the demo simulates its own capture");
+            arguments.forbid("out", "does not apply with --demo: the demo writes everything to its DIR");
+            for (const char* k : {"sequence", "flat", "dark", "repeats", "moving"})
+                arguments.forbid(k, "does not apply with --demo: the demo simulates its own sequence");
+            if (parser.has("design"))
+                arguments.forbid("size", "does not apply with --design: the design gives the sensor size");
+        } else {
+            for (const char* k : {"size", "seed", "truth"})
+                arguments.forbid(k, "applies to --demo only");
+            if (!sequenceGiven)
+                for (const char* k : {"flat", "dark", "repeats", "moving", "defect-threshold", "edge-blur"})
+                    arguments.forbid(k, "applies with --sequence only");
+            if (!sequenceGiven && !parser.has("masks"))
+                arguments.forbid("mask-samples", "applies with --masks or --sequence only");
         }
         Options o;
         if (parser.has("guess"))
@@ -516,7 +537,7 @@ int main(int argc, char** argv)
         if (parser.has("masks"))
             o.masksOut = parser.get<String>("masks");
         o.maskSamples = option<int>(parser, "mask-samples");
-        if (parser.has("sequence"))
+        if (sequenceGiven)
             o.sequence = parser.get<String>("sequence");
         if (parser.has("flat"))
             o.flat = parser.get<String>("flat");
@@ -525,16 +546,14 @@ int main(int argc, char** argv)
         o.repeats = option<int>(parser, "repeats");
         o.moving = parser.has("moving");
         o.defectThreshold = option<double>(parser, "defect-threshold");
-        o.edgeBlur = parser.has("edge-blur") ? option<double>(parser, "edge-blur")
-                     : parser.has("demo")    ? 0.3
-                                             : 0;
+        o.edgeBlur = parser.has("edge-blur") ? option<double>(parser, "edge-blur") : demoMode ? 0.3 : 0;
         if (!(o.edgeBlur >= 0))
             CV_Error_(Error::StsBadArg, ("--edge-blur: %g; it must not be negative", o.edgeBlur));
         if (!(o.defectThreshold > 0 && o.defectThreshold < 1))
             CV_Error_(Error::StsBadArg, ("--defect-threshold: %g; it must be in (0, 1)", o.defectThreshold));
         if (o.maskSamples < 1 || o.maskSamples > 16)
             CV_Error_(Error::StsBadArg, ("--mask-samples: %d; it must be in 1..16", o.maskSamples));
-        if (parser.has("demo"))
+        if (demoMode)
             return demo(parser.get<String>("demo"), option<int>(parser, "size"),
                         (uint64)option<int>(parser, "seed"),
                         parser.has("design") ? parser.get<String>("design") : "",

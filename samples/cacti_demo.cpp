@@ -26,14 +26,14 @@ int main(int argc, char** argv)
     CommandLineParser& parser = *arguments;
     parser.about("cacti_demo: codes a built-in moving scene with a Shifted-Normalized mask, reconstructs it\n"
                  "with CLS, and writes the coded images, the frames and side-by-side strips.");
-    return runSample("cacti_demo", parser, [&]() -> int {
+    return runSample("cacti_demo", arguments, [&]() -> int {
         const int size = option<int>(parser, "size"), T = option<int>(parser, "T"),
                   P = option<int>(parser, "P");
-        const int K = option<int>(parser, "measurements");
+        const int K = integerOption(parser, "measurements", 1);
         const double motion = option<double>(parser, "motion");
         const uint64 seed = (uint64)option<int>(parser, "seed");
         const String outDir = parser.get<String>("out");
-        CV_CheckGE(K, 1, "--measurements must be at least 1");
+        checkOpenCount(T, P);  // before anything is rendered or written
         makeDirectory(outDir);
         std::vector<Mat> video;
         cacti::renderPlayingCardScene(Size(size, size), K * T, T, motion, seed, video);

@@ -141,7 +141,7 @@ double attribute(const std::string& element, const std::string& name)
 int verify(const std::string& dir, const std::string& idealPath)
 {
     const std::string yml = dir + "/design.yml";
-    const cacti::Mask stored = cacti::Mask::load(yml);
+    const cacti::Mask stored = quietly([&] { return cacti::Mask::load(yml); });
     const Design d = readDesign(yml);
     const bool shifted = isShiftedDesign(d.kind);
     if (stored.isShifted() != shifted || stored.frames() != d.T || stored.size() != d.printedArea())
@@ -155,7 +155,7 @@ int verify(const std::string& dir, const std::string& idealPath)
     std::vector<Run> runs;
     for (int t = 0; t < (int)expected.size(); t++) {
         const std::string file = layerFile(dir, shifted, t);
-        const Mat png = imread(file, IMREAD_UNCHANGED);
+        const Mat png = readImage(file, IMREAD_UNCHANGED);
         if (png.empty() || png.type() != CV_8UC1)
             CV_Error_(Error::StsError, ("'%s' is missing or not an 8-bit grey PNG", file.c_str()));
         if (png.size() != expected[t].size())
@@ -202,7 +202,7 @@ int verify(const std::string& dir, const std::string& idealPath)
         std::printf("mask.svg: %d rects, one per open run of the PNG\n", countOccurrences(svg, "<rect "));
     }
     if (!idealPath.empty()) {
-        const cacti::Mask ideal = cacti::Mask::load(idealPath);
+        const cacti::Mask ideal = quietly([&] { return cacti::Mask::load(idealPath); });
         const Point o = d.origin();
         if (ideal.frames() != d.T || ideal.size() != d.sensor)
             CV_Error_(Error::StsError,
@@ -248,11 +248,13 @@ int main(int argc, char** argv)
                  "one DIR/mask_NN.png per sub-frame and no SVG. The printed area is the sensor area plus "
                  "--margin cells on each side (plus T-1 columns for a shifted mask's travel), as "
                  "cacti_simulate prints it. See doc/printing_a_mask.md.");
-    auto typed = [&](const char* key) { return typedOption(argc, argv, key); };
-    return runSample("cacti_design_mask", parser, [&]() -> int {
-        if (parser.has("verify"))
+    return runSample("cacti_design_mask", arguments, [&]() -> int {
+        if (parser.has("verify")) {
+            arguments.allowOnly({"verify", "ideal"},
+                                "does not apply with --verify: the folder's design.yml gives the design");
             return verify(parser.get<String>("verify"),
                           parser.has("ideal") ? parser.get<String>("ideal") : "");
+        }
         if (parser.has("ideal"))
             CV_Error(Error::StsBadArg, "--ideal goes with --verify");
 
@@ -264,6 +266,8 @@ int main(int argc, char** argv)
                       ("--design: unknown design '%s'; the designs are slm_random slm_normalized "
                        "shifted_random shifted_normalized",
                        d.name.c_str()));
+        if (arguments.typed("width") && arguments.typed("height"))
+            arguments.forbid("size", "does not apply with both --width and --height");
         d.sensor = parseSize(parser.get<String>("size"));
         if (parser.has("width"))
             d.sensor.width = option<int>(parser, "width");
@@ -277,15 +281,14 @@ int main(int argc, char** argv)
         if (d.T < 1)
             CV_Error_(Error::StsBadArg, ("-T: %d sub-frames; at least 1 is needed", d.T));
         const bool random = isRandom(d.kind);
-        if (random && (typed("P") || typed("open")))
-            CV_Error_(Error::StsBadArg,
-                      ("-P applies to the normalized designs, not %s (use --threshold)", d.name.c_str()));
-        if (!random && typed("threshold"))
-            CV_Error_(Error::StsBadArg,
-                      ("--threshold applies to the random designs, not %s (use -P)", d.name.c_str()));
+        if (random)
+            arguments.forbid("P", format("applies to the normalized designs, not %s (use --threshold)",
+                                         d.name.c_str()));
+        else
+            arguments.forbid("threshold",
+                             format("applies to the random designs, not %s (use -P)", d.name.c_str()));
+        // The library's Mask::design checks P (1 <= P <= T) when d.make() designs the mask below.
         d.open = parser.has("P") ? option<int>(parser, "P") : std::max(1, (int)std::lround(0.4 * d.T));
-        if (!random && (d.open < 1 || d.open > d.T))
-            CV_Error_(Error::StsBadArg, ("-P: %d open sub-frames; it must be in 1..T (T = %d)", d.open, d.T));
         d.threshold = parser.has("threshold") ? option<double>(parser, "threshold") : 0.0;
         if (!std::isfinite(d.threshold))
             CV_Error(Error::StsBadArg, "--threshold must be finite");
@@ -299,6 +302,8 @@ int main(int argc, char** argv)
         if (d.margin < 0)
             CV_Error_(Error::StsBadArg, ("--margin: %d cells; it must be >= 0", d.margin));
         d.spacing = option<int>(parser, "fiducials");
+        if (d.spacing == 0)
+            arguments.forbid("fiducial-arm", "does not apply with --fiducials 0: there are no fiducials");
         d.arm = d.spacing > 0 ? option<int>(parser, "fiducial-arm") : 0;
         if (d.spacing != 0 && d.spacing < 4)
             CV_Error_(Error::StsBadArg,

@@ -48,15 +48,27 @@ bool isNormalized(int design)
 /* The threshold at which an N(0,1) draw exceeds it with probability @p density, that is
    sqrt(2)·erfcinv(2·density): a random design with it is as open on average as a normalized one
    with P = density·T, so that the comparison is between arrangements and not between densities.
-   The standard library has erfc but no inverse, and 0.5·erfc(t/√2) falls monotonically in t. */
+   The standard library has erfc but no inverse, and 0.5·erfc(t/√2) falls monotonically in t.
+   At density 1 (P = T, the open aperture) every cell must be open: the masks' draws are floats, and
+   each exceeds the lowest finite float, where a bisection would stop at a finite point past which
+   a draw may still fall. */
 double thresholdForDensity(double density)
 {
+    if (density >= 1)
+        return std::numeric_limits<float>::lowest();
     double lo = -40, hi = 40;
     for (int i = 0; i < 200; i++) {
         const double mid = 0.5 * (lo + hi);
         (0.5 * std::erfc(mid / std::sqrt(2.0)) > density ? lo : hi) = mid;
     }
     return 0.5 * (lo + hi);
+}
+
+//! A threshold for the report: the open aperture's is the lowest float, which says nothing as digits.
+std::string thresholdText(double threshold)
+{
+    return threshold <= std::numeric_limits<float>::lowest() ? std::string("-FLT_MAX (every cell open)")
+                                                             : format("%.4f", threshold);
 }
 
 struct Options
@@ -74,8 +86,7 @@ Options readOptions(const CommandLineParser& parser)
     o.size = integerOption(parser, "size", 32);
     o.T = integerOption(parser, "T", 2);
     o.P = parser.has("P") ? option<int>(parser, "P") : cvRound(0.4 * o.T);
-    if (o.P < 1 || o.P >= o.T)
-        CV_Error_(Error::StsBadArg, ("--P must be between 1 and T-1 = %d, not %d", o.T - 1, o.P));
+    checkOpenCount(o.T, o.P);
     o.solvers = parseSolverNames("solvers", parser.get<String>("solvers"));
     o.seeds = integerOption(parser, "seeds", 1);
     o.measurements = integerOption(parser, "measurements", 1);
@@ -154,9 +165,10 @@ std::string report(const Options& o, const std::vector<std::vector<Cell>>& cells
     std::string t;
     t += format("Mean PSNR (dB) over %d mask seed(s) x %d measurement(s), ± the seeds' standard deviation; "
                 "scene %s %dx%d, T = %d, motion %g px per exposure; normalized designs P = %d, random "
-                "designs threshold %.4f (expected density %.3f); %s.\n\n",
+                "designs threshold %s (expected density %.3f); %s.\n\n",
                 o.seeds, o.measurements, o.scene.c_str(), o.size, o.size, o.T, o.motion, o.P,
-                thresholdForDensity((double)o.P / o.T), (double)o.P / o.T, sensorText(o.light).c_str());
+                thresholdText(thresholdForDensity((double)o.P / o.T)).c_str(), (double)o.P / o.T,
+                sensorText(o.light).c_str());
     t += "| solver |";
     for (const char* d : kDesignNames)
         t += format(" %s |", d);
@@ -338,7 +350,7 @@ int main(int argc, char** argv)
         "                   [--out DIR]\n"
         "Solvers: " +
         solverList());
-    return runSample("cacti_mask_study", parser, [&]() -> int {
+    return runSample("cacti_mask_study", arguments, [&]() -> int {
         applyThreadsOption(parser);
         const Options o = readOptions(parser);
         makeDirectory(o.out);
@@ -355,9 +367,9 @@ int main(int argc, char** argv)
             setStudyStop(parser, *solvers.back());
         }
         std::printf("threads: %d; %s %dx%d, %d measurement(s) of T = %d, motion %g px per exposure; P = %d, "
-                    "threshold %.4f; %d seed(s); %s\n",
+                    "threshold %s; %d seed(s); %s\n",
                     getNumThreads(), o.scene.c_str(), o.size, o.size, o.measurements, o.T, o.motion, o.P,
-                    threshold, o.seeds, sensorText(o.light).c_str());
+                    thresholdText(threshold).c_str(), o.seeds, sensorText(o.light).c_str());
         for (size_t s = 0; s < solvers.size(); s++)
             std::printf("  %-8s stop: %s\n", o.solvers[s].c_str(),
                         stopText(solvers[s]->getStopCriteria()).c_str());

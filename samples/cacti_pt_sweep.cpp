@@ -20,7 +20,7 @@ static const char* const keys =
         "for one that moves at a constant speed (not thrown_cards)}"
     "{size           | 128            | frame width and height in pixels}"
     "{T-list         | 4,10,16,26,36  | comma-separated sub-frame counts T}"
-    "{P-list         |                | comma-separated open counts P (those >= T are skipped for that T; "
+    "{P-list         |                | comma-separated open counts P (those above T are skipped for that T; "
         "default: every P from 1 to T-1)}"
     "{P-stride       |                | without --P-list: every P-stride-th P from 1, and T-1 (default 1)}"
     "{solver         | fista          | solver name}"
@@ -83,7 +83,25 @@ struct Options
     std::vector<int> Ts, Ps;  // Ps empty: every P
 };
 
-Options readOptions(const CommandLineParser& parser)
+/* The P that T runs: those of --P-list that its masks take (P <= T, P = T being the open aperture),
+   else 1, 1 + stride, ... and T-1. */
+std::vector<int> openCounts(const Options& o, int T)
+{
+    std::vector<int> Ps;
+    if (!o.Ps.empty()) {
+        for (int P : o.Ps)
+            if (P <= T)
+                Ps.push_back(P);
+        return Ps;
+    }
+    for (int P = 1; P < T; P += o.stride)
+        Ps.push_back(P);
+    if (Ps.back() != T - 1)
+        Ps.push_back(T - 1);
+    return Ps;
+}
+
+Options readOptions(const ArgumentParser& arguments, const CommandLineParser& parser)
 {
     Options o;
     o.scene = builtInScene("scene", parser.get<String>("scene"));
@@ -91,19 +109,37 @@ Options readOptions(const CommandLineParser& parser)
     o.Ts = parseIntegers("T-list", parser.get<String>("T-list"), 2, 256);
     std::sort(o.Ts.begin(), o.Ts.end());
     if (parser.has("P-list"))
-        o.Ps = parseIntegers("P-list", parser.get<String>("P-list"), 1, 255);
+        o.Ps = parseIntegers("P-list", parser.get<String>("P-list"), 1, 256);
     std::sort(o.Ps.begin(), o.Ps.end());
     o.stride = parser.has("P-stride") ? integerOption(parser, "P-stride", 1) : 1;
     if (parser.has("P-list") && parser.has("P-stride"))
         CV_Error(Error::StsBadArg, "give --P-list or --P-stride, not both");
+    /* Each T runs the listed P that its masks take (openCounts); a T that takes none, or a P that no T
+       takes, would be silently left out. */
     for (int T : o.Ts)
-        if (!o.Ps.empty() && o.Ps.front() >= T)
-            CV_Error_(Error::StsBadArg, ("--P-list has no P below T = %d", T));
+        if (!o.Ps.empty() && openCounts(o, T).empty())
+            CV_Error_(Error::StsBadArg, ("--P-list has no P of at most T = %d", T));
+    if (!o.Ps.empty() && o.Ps.back() > o.Ts.back())
+        CV_Error_(Error::StsBadArg, ("--P-list: P = %d exceeds every T of --T-list (the largest is %d)",
+                                     o.Ps.back(), o.Ts.back()));
     const std::vector<std::string> solver = parseSolverNames("solver", parser.get<String>("solver"));
     if (solver.size() != 1)
         CV_Error(Error::StsBadArg, "--solver takes one solver name");
     o.solver = solver[0];
     o.params = parser.has("params") ? parser.get<String>("params") : "";
+    /* setStudyStop overrides what --params says of the stop criteria: --iterations N sets the limit,
+       and the tolerance is off unless --iterations 0. */
+    const std::vector<std::string> fromParams = o.params.empty() ? std::vector<std::string>()
+                                                                 : solverParameterKeys(o.params);
+    auto sets = [&](const char* key) {
+        return std::find(fromParams.begin(), fromParams.end(), key) != fromParams.end();
+    };
+    const int iterations = parser.has("iterations") ? integerOption(parser, "iterations", 0) : -1;
+    if (sets("stop.max_iterations") && iterations > 0)
+        arguments.forbid("iterations", "and --params both set stop.max_iterations; give it once");
+    if (sets("stop.tolerance") && iterations != 0)
+        CV_Error(Error::StsBadArg, "--params sets stop.tolerance, which does not apply: the sweep turns the "
+                                   "tolerance off unless --iterations 0");
     o.speed = option<double>(parser, "speed");
     if (!(o.speed >= 0) || !std::isfinite(o.speed))
         CV_Error_(Error::StsBadArg, ("--speed must be a number of pixels per frame >= 0, not %g", o.speed));
@@ -114,22 +150,6 @@ Options readOptions(const CommandLineParser& parser)
     if (o.out.empty())
         CV_Error(Error::StsBadArg, "--out must name a folder");
     return o;
-}
-
-std::vector<int> openCounts(const Options& o, int T)
-{
-    std::vector<int> Ps;
-    if (!o.Ps.empty()) {
-        for (int P : o.Ps)
-            if (P < T)
-                Ps.push_back(P);
-        return Ps;
-    }
-    for (int P = 1; P < T; P += o.stride)
-        Ps.push_back(P);
-    if (Ps.back() != T - 1)
-        Ps.push_back(T - 1);
-    return Ps;
 }
 
 struct SweepPoint
@@ -339,14 +359,14 @@ int main(int argc, char** argv)
         "                 [--frames 72] [--seeds 2] [--threads N] [--out DIR]\n"
         "Solvers: " +
         solverList());
-    return runSample("cacti_pt_sweep", parser, [&]() -> int {
+    return runSample("cacti_pt_sweep", arguments, [&]() -> int {
         applyThreadsOption(parser);
-        const Options o = readOptions(parser);
-        makeDirectory(o.out);
+        const Options o = readOptions(arguments, parser);
         Ptr<cacti::Solver> solver = cacti::Solver::create(o.solver);
         if (!o.params.empty())
             applySolverParams(*solver, o.params);
         setStudyStop(parser, *solver);
+        makeDirectory(o.out);  // once the options are all good, so that a refused one writes nothing
         std::printf("threads: %d; %s (stop: %s); %s %dx%d at %g px per frame; "
                     "%d seed(s); %s\n",
                     getNumThreads(), o.solver.c_str(), stopText(solver->getStopCriteria()).c_str(),

@@ -5,8 +5,6 @@
 // Reconstructs the T frames of each coded image of a scene folder, or of one coded image and its
 // masks, and reports PSNR/SSIM against the ground truth when there is one.
 
-#include <iostream>
-
 #include "sample_utils.hpp"
 
 using namespace cv;
@@ -37,10 +35,25 @@ static const char* const keys =
     "{out             |      | write the reconstructed frames (frame_NNN.png) and strips here}"
     "{threads         | -1   | worker threads (cv::setNumThreads; -1 = OpenCV's default)}";
 
-static Ptr<cacti::Solver> makeSolver(const CommandLineParser& parser)
+static Ptr<cacti::Solver> makeSolver(const ArgumentParser& arguments, const CommandLineParser& parser)
 {
     const String name = parser.get<String>("solver");
     Ptr<cacti::Solver> solver = cacti::Solver::create(name);
+    /* Each option beside the parameter it sets: an option and --params that set the same one are
+       refused, since --params would silently win over the option (or the option over --params). */
+    static const char* const options[][2] = {{"lambda", "lambda"},
+                                             {"temporal-weight", "temporal_weight"},
+                                             {"still-weight", "still_weight"},
+                                             {"regularizer", "regularizer"},
+                                             {"iterations", "stop.max_iterations"},
+                                             {"tolerance", "stop.tolerance"},
+                                             {"time-budget", "stop.time_budget"}};
+    if (parser.has("params")) {
+        const std::vector<std::string> fromParams = solverParameterKeys(parser.get<String>("params"));
+        for (const auto& o : options)
+            if (std::find(fromParams.begin(), fromParams.end(), o[1]) != fromParams.end())
+                arguments.forbid(o[0], format("and --params both set %s; give it once", o[1]));
+    }
     if (name == "cls") {
         cacti::CLSSolver::Params p;
         if (parser.has("lambda"))
@@ -62,8 +75,7 @@ static Ptr<cacti::Solver> makeSolver(const CommandLineParser& parser)
         solver = cacti::CLSSolver::create(p);
     } else {
         for (const char* k : {"lambda", "temporal-weight", "still-weight", "regularizer"})
-            if (parser.has(k))
-                CV_Error_(Error::StsBadArg, ("--%s applies to the cls solver only", k));
+            arguments.forbid(k, "applies to the cls solver only");
     }
     if (parser.has("params"))
         applySolverParams(*solver, parser.get<String>("params"));
@@ -78,21 +90,26 @@ static Ptr<cacti::Solver> makeSolver(const CommandLineParser& parser)
     return solver;
 }
 
-static cacti::Scene loadInput(const CommandLineParser& parser)
+static cacti::Scene loadInput(const ArgumentParser& arguments, const CommandLineParser& parser)
 {
     if (parser.has("scene")) {
         if (parser.has("coded") || parser.has("masks"))
             CV_Error(Error::StsBadArg, "give either --scene, or --coded with --masks, not both");
-        cacti::Scene scene = cacti::Scene::load(parser.get<String>("scene"));
+        // What a scene folder gives itself; the option would be ignored.
+        arguments.forbid("T", "does not apply with --scene: the scene folder gives T");
+        arguments.forbid("mask-scale", "does not apply with --scene: it scales the --masks images");
+        arguments.forbid("peak", "does not apply with --scene: the scene folder gives the peak");
         if (parser.has("mask") && parser.has("calibration"))
             CV_Error(Error::StsBadArg, "give --mask or --calibration, not both");
+        cacti::Scene scene = quietly([&] { return cacti::Scene::load(parser.get<String>("scene")); });
         if (parser.has("mask") || parser.has("calibration")) {
             const String file = parser.get<String>(parser.has("mask") ? "mask" : "calibration");
             cacti::Mask assumed;
             if (parser.has("mask")) {
-                assumed = cacti::Mask::load(file);
+                assumed = quietly([&] { return cacti::Mask::load(file); });
             } else {
-                const cacti::MaskCalibration calibration = cacti::MaskCalibration::load(file);
+                const cacti::MaskCalibration calibration =
+                    quietly([&] { return cacti::MaskCalibration::load(file); });
                 assumed = calibration.sensingMasks();
             }
             if (assumed.size() != scene.size() || assumed.frames() != scene.framesPerMeasurement())
@@ -112,10 +129,11 @@ static cacti::Scene loadInput(const CommandLineParser& parser)
     cacti::Scene scene;
     scene.name = parser.get<String>("coded");
     scene.peak = option<double>(parser, "peak");
-    scene.mask = cacti::Mask::loadImages(parser.get<String>("masks"), option<int>(parser, "T"),
-                                         option<double>(parser, "mask-scale"));
+    const int T = option<int>(parser, "T");
+    const double maskScale = option<double>(parser, "mask-scale");
+    scene.mask = quietly([&] { return cacti::Mask::loadImages(parser.get<String>("masks"), T, maskScale); });
     const String codedFile = parser.get<String>("coded");
-    Mat coded = imread(codedFile, IMREAD_UNCHANGED);
+    Mat coded = readImage(codedFile, IMREAD_UNCHANGED);
     if (coded.empty())
         CV_Error_(Error::StsObjectNotFound, ("cannot read the coded image '%s'", codedFile.c_str()));
     if (coded.channels() != 1)
@@ -134,20 +152,10 @@ int main(int argc, char** argv)
                  "  cacti_reconstruct --coded FILE --masks PATTERN -T N [options] [--out DIR]\n"
                  "Solvers: " +
                  solverList());
-    return runSample("cacti_reconstruct", parser, [&]() -> int {
-        const int threads = option<int>(parser, "threads");
-        if (!parser.check()) {
-            parser.printErrors();
-            return 2;
-        }
-        if (threads >= 0)
-            setNumThreads(threads);
-        const cacti::Scene scene = loadInput(parser);
-        Ptr<cacti::Solver> solver = makeSolver(parser);
-        if (!parser.check()) {
-            parser.printErrors();
-            return 2;
-        }
+    return runSample("cacti_reconstruct", arguments, [&]() -> int {
+        applyThreadsOption(parser);
+        const cacti::Scene scene = loadInput(arguments, parser);
+        Ptr<cacti::Solver> solver = makeSolver(arguments, parser);
         const String outDir = parser.has("out") ? parser.get<String>("out") : String();
         if (!outDir.empty())
             makeDirectory(outDir);

@@ -6,8 +6,6 @@
 // scene folder: the ground truth, the masks as the sensor saw them and the coded images, plus the
 // ideal mask a reconstruction would assume, so that model mismatch is one cacti_reconstruct away.
 
-#include <iostream>
-
 #include "sample_utils.hpp"
 
 using namespace cv;
@@ -76,18 +74,21 @@ int main(int argc, char** argv)
                  }() +
                  "\nThen: cacti_reconstruct --scene DIR (true masks) or add --mask DIR/ideal_mask.yml "
                  "(the design, as an uncalibrated camera would assume).");
-    return runSample("cacti_simulate", parser, [&]() -> int {
+    return runSample("cacti_simulate", arguments, [&]() -> int {
         applyThreadsOption(parser);
-        const int repeat = option<int>(parser, "repeat");
-        CV_Check(repeat, repeat >= 1, "--repeat must be at least 1");
+        const int repeat = integerOption(parser, "repeat", 1);
         const bool quick = !parser.has("description");
         if (!quick)
-            for (const char* k : {"scene", "size", "measurements", "T", "frames", "P", "open", "design", "motion",
-                                  "effects", "seed"})
-                if (typedOption(argc, argv, k))
-                    CV_Error_(Error::StsBadArg, ("--%s is a quick option; with --description, set it in the file", k));
-        const cacti::Simulation sim = quick ? cacti::Simulation::parse(quickDescription(parser))
-                                            : cacti::Simulation::load(parser.get<String>("description"));
+            for (const char* k :
+                 {"scene", "size", "measurements", "T", "P", "design", "motion", "effects", "seed"})
+                arguments.forbid(k, "is a quick option; with --description, set it in the file");
+        // A random design has a threshold, not an open count: the file's mask.open would be ignored.
+        const String design = parser.get<String>("design");
+        if (design == "slm_random" || design == "shifted_random")
+            arguments.forbid("P", "applies to the normalized designs, not " + design);
+        const cacti::Simulation sim =
+            quick ? cacti::Simulation::parse(quickDescription(parser))
+                  : quietly([&] { return cacti::Simulation::load(parser.get<String>("description")); });
         const String outDir = parser.get<String>("out");
         const std::vector<String> effects = sim.effects();
         std::string effectText;
@@ -99,7 +100,8 @@ int main(int argc, char** argv)
                     size.height, T, effects.empty() ? "none" : effectText.c_str());
 
         std::vector<Mat> frames;
-        const double sourceSeconds = timed([&] { sim.renderFrames(frames); });
+        // A video source is read here: a missing file is an error of its own, not OpenCV's log.
+        const double sourceSeconds = timed([&] { quietly([&] { sim.renderFrames(frames); }); });
         cacti::Mask ideal;
         std::vector<cacti::Mask> seen(K);
         const double maskSeconds = timed([&] {

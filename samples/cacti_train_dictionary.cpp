@@ -58,13 +58,17 @@ static std::vector<Mat> renderedClip(int k, int T, uint64 seed)
 static std::vector<Mat> imageFrames(const String& pattern)
 {
     std::vector<String> files;
-    glob(pattern, files, false);
+    try {
+        glob(pattern, files, false);
+    } catch (const cv::Exception& e) {
+        CV_Error_(Error::StsObjectNotFound, ("--images '%s': %s", pattern.c_str(), errorText(e).c_str()));
+    }
     if (files.empty())
         CV_Error_(Error::StsObjectNotFound, ("--images: no files match '%s'", pattern.c_str()));
     std::sort(files.begin(), files.end());
     std::vector<Mat> out;
     for (const String& file : files) {
-        Mat image = imread(file, IMREAD_GRAYSCALE | IMREAD_ANYDEPTH);
+        Mat image = readImage(file, IMREAD_GRAYSCALE | IMREAD_ANYDEPTH);
         if (image.empty())
             CV_Error_(Error::StsError, ("--images: cannot read '%s'", file.c_str()));
         image.convertTo(image, CV_32F);
@@ -85,45 +89,47 @@ int main(int argc, char** argv)
                  "from rendered moving card scenes, and optionally a scene folder or image files.\n"
                  "  cacti_train_dictionary [-T 8] [--patch 7] [--atoms K] [--out dictionary.yml]\n"
                  "Use it with OMPSolver::Params::dictionary = cv::cacti::PatchDictionary::load(file).");
-    return runSample("cacti_train_dictionary", parser, [&]() -> int {
-        const int T = option<int>(parser, "T"), patch = option<int>(parser, "patch");
+    return runSample("cacti_train_dictionary", arguments, [&]() -> int {
+        const int T = integerOption(parser, "T", 1), patch = integerOption(parser, "patch", 1);
         const int sparsity = option<int>(parser, "sparsity");
-        int atoms = option<int>(parser, "atoms");
+        int atoms = integerOption(parser, "atoms", 0);  // 0: the default size
         const int iterations = option<int>(parser, "iterations"), samples = option<int>(parser, "samples");
-        const int clips = option<int>(parser, "clips");
+        const int clips = integerOption(parser, "clips", 0);
         const uint64 seed = (uint64)option<int>(parser, "seed");
         const String out = parser.get<String>("out");
-        if (!parser.check()) {
-            parser.printErrors();
-            return 2;
-        }
-        CV_CheckGE(T, 1, "-T must be at least 1");
-        CV_CheckGE(patch, 1, "--patch must be at least 1");
-        CV_CheckGE(clips, 0, "--clips must be >= 0");
-        CV_CheckGE(atoms, 0, "--atoms must be >= 0 (0: the default size)");
         if (atoms == 0)  // overcomplete by the same factor for every T
             atoms = (int)std::ceil(1.3 * patch * patch * T / 64.0) * 64;
 
         // Every source is cut into clips of 2T frames: no patch spans two clips, nor two sources.
         const int clipLength = 2 * T;
-        std::vector<Mat> video;
-        for (int k = 0; k < clips; k++) {
-            const std::vector<Mat> c = renderedClip(k, T, seed);
-            video.insert(video.end(), c.begin(), c.end());
-        }
         String extraName;
         std::vector<std::vector<Mat>> extra;
+        // A source shorter than one clip would add nothing to the training set, silently.
+        auto checkLength = [&](const char* option, size_t frames) {
+            if ((int)frames < clipLength)
+                CV_Error_(Error::StsBadArg, ("--%s gives %d frames, fewer than one clip of 2T = %d", option,
+                                             (int)frames, clipLength));
+        };
         if (parser.has("scene")) {
-            const cacti::Scene scene = cacti::Scene::load(parser.get<String>("scene"));
+            const cacti::Scene scene =
+                quietly([&] { return cacti::Scene::load(parser.get<String>("scene")); });
             if (!scene.hasGroundTruth())
                 CV_Error(Error::StsBadArg, "--scene: the scene folder has no ground-truth frames");
+            checkLength("scene", scene.frames.size());
             extra.push_back(scene.frames);
             extraName = "scene " + scene.name;
         }
         if (parser.has("images")) {
             extra.push_back(imageFrames(parser.get<String>("images")));
+            checkLength("images", extra.back().size());
             extraName +=
                 (extraName.empty() ? "" : " and ") + String("images ") + parser.get<String>("images");
+        }
+        // Rendered after the sources are read, so that a source that cannot be used fails at once.
+        std::vector<Mat> video;
+        for (int k = 0; k < clips; k++) {
+            const std::vector<Mat> c = renderedClip(k, T, seed);
+            video.insert(video.end(), c.begin(), c.end());
         }
         int clipCount = clips;
         for (const std::vector<Mat>& source : extra)

@@ -168,7 +168,12 @@ inline void writeDesign(const std::string& path, const Design& d, const cv::cact
 //! Reads the parameters of a design.yml; the mask in it is Mask::load's.
 inline Design readDesign(const std::string& path)
 {
-    cv::FileStorage fs(path, cv::FileStorage::READ);
+    cv::FileStorage fs;
+    try {
+        quietly([&] { fs.open(path, cv::FileStorage::READ); });
+    } catch (const cv::Exception& e) {
+        CV_Error_(cv::Error::StsParseError, ("cannot read '%s': %s", path.c_str(), errorText(e).c_str()));
+    }
     if (!fs.isOpened())
         CV_Error_(cv::Error::StsObjectNotFound, ("cannot open '%s'", path.c_str()));
     const cv::FileNode n = fs["cacti_mask_design"];

@@ -65,15 +65,6 @@ inline std::vector<std::string> parseSolverNames(const std::string& option, cons
     return solvers;
 }
 
-//! An integer option of at least @p least, or an error that names it.
-inline int integerOption(const cv::CommandLineParser& parser, const std::string& name, int least)
-{
-    const int v = option<int>(parser, name);
-    if (v < least)
-        CV_Error_(cv::Error::StsBadArg, ("--%s must be at least %d, not %d", name.c_str(), least, v));
-    return v;
-}
-
 //! @p name if renderSyntheticScene knows it, else an error that names the option and lists the scenes.
 inline std::string builtInScene(const std::string& option, const std::string& name)
 {

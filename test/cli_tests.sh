@@ -17,12 +17,41 @@ psnr_of() { sed -n 's/^mean PSNR: \([0-9.]*\) dB$/\1/p' "$1"; }
 # at_least VALUE MIN: true when VALUE >= MIN (floats).
 at_least() { awk -v v="$1" -v m="$2" 'BEGIN { exit !(v != "" && v + 0 >= m + 0) }'; }
 
-# expect_error "what" "message part" command...: the command must fail with that message on stderr.
+# one_line_error "what" command...: the command must fail and print exactly one line on stderr,
+# "PROGRAM: error: MESSAGE"; leaves the MESSAGE in $message.
+one_line_error() {
+    local what=$1
+    shift
+    if "$@" >"$work/out" 2>"$work/err"; then fail "$what: exited 0"; fi
+    local prefix
+    prefix="$(basename "$1"): error: "
+    [ "$(wc -l <"$work/err")" -eq 1 ] && [ "$(head -c ${#prefix} "$work/err")" = "$prefix" ] ||
+        { cat "$work/err" >&2; fail "$what: stderr is not the one line '$prefix...'"; }
+    message=$(sed "s/^.\{${#prefix}\}//" "$work/err")
+}
+
+# expect_error "what" "message part" command...: the command must fail with one error line on stderr
+# that holds the message part.
 expect_error() {
     local what=$1 needle=$2
     shift 2
-    if "$@" >"$work/out" 2>"$work/err"; then fail "$what: exited 0"; fi
-    grep -qF -- "$needle" "$work/err" || { cat "$work/err" >&2; fail "$what: stderr lacks '$needle'"; }
+    one_line_error "$what" "$@"
+    grep -qF -- "$needle" <<<"$message" || fail "$what: the error '$message' lacks '$needle'"
+}
+
+# expect_one_line_error "what" "message" command...: the command must fail with exactly the line
+# "PROGRAM: error: message" on stderr.
+expect_one_line_error() {
+    local what=$1 expected=$2
+    shift 2
+    one_line_error "$what" "$@"
+    [ "$message" = "$expected" ] || fail "$what: the error is '$message', not '$expected'"
+}
+
+# The smallest scene folder the programs take, for the checks that need one to get that far.
+tiny_scene() {
+    "$bin/cacti_demo" --size 32 --measurements 1 -T 4 -P 2 --out "$work/tiny" >"$work/tiny.log" 2>&1 ||
+        { cat "$work/tiny.log" >&2; fail "cacti_demo (tiny scene) failed"; }
 }
 
 demo_scene() {
@@ -153,11 +182,11 @@ mask-study)
         awk 'NF != 2 || $2 + 0 >= $1 - 0.5 { bad = 1 } END { exit bad || NR != 4 }' ||
         fail "sensor noise at 30 e- did not cost at least 0.5 dB in every design"
     expect_error "negative light" "--light must be a number of electrons >= 0, not -1" "$m" --light -1 --out "$work/x"
-    expect_error "P = T" "--P must be between 1 and T-1 = 9, not 10" "$m" -P 10 --out "$work/x"
+    expect_error "P > T" "P, the number of open sub-frames per pixel, must not exceed T" "$m" -P 11 --out "$work/x"
     expect_error "unknown solver" "unknown solver 'magic'" "$m" --solvers cls,magic --out "$work/x"
     expect_error "unknown scene" "--scene: 'nowhere' is not a built-in scene" "$m" --scene nowhere --out "$work/x"
     expect_error "no seeds" "--seeds must be at least 1, not 0" "$m" --seeds 0 --out "$work/x"
-    expect_error "T = 1" "--T must be at least 2, not 1" "$m" -T 1 --out "$work/x"
+    expect_error "T = 1" "-T must be at least 2, not 1" "$m" -T 1 --out "$work/x"
     expect_error "size not a number" "--size: 'big' is not a valid value" "$m" --size big --out "$work/x"
     "$m" --help 2>&1 | grep -q -- '--seeds' || fail "cacti_mask_study --help lacks --seeds"
     ;;
@@ -195,13 +224,247 @@ pt-sweep)
     grep -q 'stop: 50 iterations or tolerance' "$work/pt2.log" || fail "--iterations 0 did not keep the tolerance"
     expect_error "T-list item" "--T-list: 'x' is not a number" "$p" --T-list 4,x --out "$work/x"
     expect_error "T = 1" "--T-list: '1' must be a whole number from 2 to 256" "$p" --T-list 1 --out "$work/x"
-    expect_error "P-list above T" "--P-list has no P below T = 4" "$p" --T-list 4 --P-list 5 --out "$work/x"
+    expect_error "P-list above T" "--P-list has no P of at most T = 4" "$p" --T-list 4 --P-list 5 --out "$work/x"
     expect_error "both P options" "give --P-list or --P-stride, not both" "$p" --P-list 1 --P-stride 2 --out "$work/x"
     expect_error "two solvers" "--solver takes one solver name" "$p" --solver cls,gaptv --out "$work/x"
     expect_error "unknown solver" "unknown solver 'magic'" "$p" --solver magic --out "$work/x"
     expect_error "negative speed" "--speed must be a number of pixels per frame >= 0" "$p" --speed -1 --out "$work/x"
     expect_error "negative iterations" "--iterations must be at least 0, not -1" "$p" --iterations -1 --out "$work/x"
     "$p" --help 2>&1 | grep -q -- '--T-list' || fail "cacti_pt_sweep --help lacks --T-list"
+    ;;
+strict-options)
+    # Every program refuses what is not one of its options, naming the nearest one when it is a typo.
+    expect_one_line_error "reconstruct typo" "unknown option '--itertions'; did you mean --iterations?" \
+        "$bin/cacti_reconstruct" --scene "$work/nowhere" --itertions 5
+    expect_one_line_error "demo typo" "unknown option '--sise'; did you mean --size?" "$bin/cacti_demo" --sise 64 \
+        --out "$work/x"
+    expect_one_line_error "benchmark typo" "unknown option '--solver'; did you mean --solvers?" \
+        "$bin/cacti_benchmark" --scene "$work/nowhere" --solver cls
+    expect_one_line_error "calibrate typo" "unknown option '--captur'; did you mean --capture?" \
+        "$bin/cacti_calibrate" --captur "$work/none.png"
+    expect_one_line_error "design_mask typo" "unknown option '--fiducial'; did you mean --fiducials?" \
+        "$bin/cacti_design_mask" --fiducial 16 --out "$work/x"
+    expect_one_line_error "mask_study typo" "unknown option '--seed'; did you mean --seeds?" \
+        "$bin/cacti_mask_study" --seed 2 --out "$work/x"
+    expect_one_line_error "pt_sweep typo" "unknown option '--Tlist'; did you mean --T-list?" \
+        "$bin/cacti_pt_sweep" --Tlist 4 --out "$work/x"
+    expect_one_line_error "simulate typo" "unknown option '--effect'; did you mean --effects?" \
+        "$bin/cacti_simulate" --effect read_noise --out "$work/x"
+    expect_one_line_error "train_dictionary typo" "unknown option '--atom'; did you mean --atoms?" \
+        "$bin/cacti_train_dictionary" --atom 64 --out "$work/x.yml"
+    if [ -x "$bin/cacti_perf" ]; then
+        expect_one_line_error "perf typo" "unknown option '--repeat'; did you mean --repeats?" "$bin/cacti_perf" \
+            --repeat 3
+    fi
+    expect_one_line_error "case only" "unknown option '-t'; did you mean -T?" "$bin/cacti_demo" -t 4 --out "$work/x"
+    expect_one_line_error "nothing near" "unknown option '--colour' (see --help)" "$bin/cacti_demo" --colour red \
+        --out "$work/x"
+    expect_one_line_error "with =" "unknown option '--itertions'; did you mean --iterations?" \
+        "$bin/cacti_reconstruct" --scene "$work/nowhere" --itertions=5
+    expect_one_line_error "stray argument" \
+        "unexpected argument 'scene' (this program takes options only; see --help)" "$bin/cacti_reconstruct" scene
+    expect_one_line_error "second value" "unexpected argument '64' (this program takes options only; see --help)" \
+        "$bin/cacti_demo" --size 32 64 --out "$work/x"
+    expect_one_line_error "missing value" "--scene needs a value" "$bin/cacti_reconstruct" --scene
+    expect_one_line_error "value before an option" "--out needs a value" "$bin/cacti_mask_study" --out --seeds 1
+    expect_one_line_error "flag with a value" "--radial takes no value" "$bin/cacti_calibrate" --radial=yes \
+        --demo "$work/x"
+    expect_one_line_error "twice" "--size is given twice" "$bin/cacti_demo" --size 32 --size 40 --out "$work/x"
+    expect_one_line_error "two names of one option" "-T and --frames are the same option, given twice" \
+        "$bin/cacti_demo" -T 4 --frames 5 --out "$work/x"
+    [ ! -e "$work/x" ] && [ ! -e "$work/x.yml" ] || fail "a refused command line wrote output"
+    # A boolean option may go without its value (it means true); every program still takes --help.
+    expect_one_line_error "boolean without a value" "cannot read the capture '$work/none.png'" "$bin/cacti_calibrate" \
+        --embed-design --capture "$work/none.png" --design "$work/none.yml"
+    for p in cacti_benchmark cacti_calibrate cacti_demo cacti_design_mask cacti_mask_study cacti_perf cacti_pt_sweep \
+        cacti_reconstruct cacti_simulate cacti_train_dictionary; do
+        [ -x "$bin/$p" ] || continue
+        "$bin/$p" --help >"$work/help" 2>&1 || fail "$p --help exited non-zero"
+        grep -q -- 'print this help' "$work/help" || fail "$p --help does not print the usage"
+    done
+    ;;
+not-applicable)
+    # An option that the rest of the command line makes pointless is refused, with the reason.
+    r="$bin/cacti_reconstruct"
+    expect_one_line_error "-T with --scene" "-T does not apply with --scene: the scene folder gives T" \
+        "$r" --scene "$work/nowhere" -T 0
+    expect_one_line_error "--frames with --scene" "--frames does not apply with --scene: the scene folder gives T" \
+        "$r" --scene "$work/nowhere" --frames 8
+    expect_one_line_error "--mask-scale with --scene" \
+        "--mask-scale does not apply with --scene: it scales the --masks images" "$r" --scene "$work/nowhere" \
+        --mask-scale 1
+    expect_one_line_error "--peak with --scene" "--peak does not apply with --scene: the scene folder gives the peak" \
+        "$r" --scene "$work/nowhere" --peak 1
+    tiny_scene
+    s="$work/tiny/scene"
+    expect_one_line_error "cls option with gaptv" "--lambda applies to the cls solver only" "$r" --scene "$s" \
+        --solver gaptv --lambda 0.1
+    expect_one_line_error "option and --params" "--lambda and --params both set lambda; give it once" "$r" \
+        --scene "$s" --lambda 0.1 --params lambda=0.2
+    expect_one_line_error "--iterations and --params" \
+        "--iterations and --params both set stop.max_iterations; give it once" "$r" --scene "$s" --iterations 4 \
+        --params stop.max_iterations=3
+    printf '%%YAML:1.0\n---\nstop: { tolerance: 0.01 }\n' >"$work/stop.yml"
+    expect_one_line_error "--tolerance and a parameter file" \
+        "--tolerance and --params both set stop.tolerance; give it once" "$r" --scene "$s" --tolerance 0.1 \
+        --params "$work/stop.yml"
+    cal="$bin/cacti_calibrate"
+    expect_one_line_error "option with --print" \
+        "--size does not apply with --print, which only reads the calibration file" "$cal" --print "$work/c.yml" \
+        --size 128
+    expect_one_line_error "--capture with --demo" \
+        "--capture does not apply with --demo: the demo simulates its own capture" "$cal" --demo "$work/x" \
+        --capture "$work/c.png"
+    expect_one_line_error "--out with --demo" "--out does not apply with --demo: the demo writes everything to its DIR" \
+        "$cal" --demo "$work/x" --out "$work/y"
+    expect_one_line_error "--flat with --demo" "--flat does not apply with --demo: the demo simulates its own sequence" \
+        "$cal" --demo "$work/x" --flat "$work/f.png"
+    expect_one_line_error "--size with --design" "--size does not apply with --design: the design gives the sensor size" \
+        "$cal" --demo "$work/x" --design "$work/d.yml" --size 128
+    expect_one_line_error "--seed without --demo" "--seed applies to --demo only" "$cal" --capture "$work/c.png" \
+        --design "$work/d.yml" --seed 3
+    expect_one_line_error "--flat without --sequence" "--flat applies with --sequence only" "$cal" \
+        --capture "$work/c.png" --design "$work/d.yml" --flat "$work/f.png"
+    expect_one_line_error "--mask-samples without --masks" "--mask-samples applies with --masks or --sequence only" \
+        "$cal" --capture "$work/c.png" --design "$work/d.yml" --mask-samples 4
+    dm="$bin/cacti_design_mask"
+    expect_one_line_error "option with --verify" \
+        "-T does not apply with --verify: the folder's design.yml gives the design" "$dm" --verify "$work/m" -T 8
+    expect_one_line_error "arm without fiducials" "--fiducial-arm does not apply with --fiducials 0: there are no fiducials" \
+        "$dm" --fiducials 0 --fiducial-arm 3 --out "$work/x"
+    expect_one_line_error "--size with --width and --height" "--size does not apply with both --width and --height" \
+        "$dm" --size 64 --width 32 --height 32 --out "$work/x"
+    expect_one_line_error "P with a random design" \
+        "-P applies to the normalized designs, not slm_random (use --threshold)" "$dm" --design slm_random -P 3 \
+        --out "$work/x"
+    expect_one_line_error "threshold with a normalized design" \
+        "--threshold applies to the random designs, not shifted_normalized (use -P)" "$dm" --threshold 0.5 \
+        --out "$work/x"
+    p="$bin/cacti_pt_sweep"
+    expect_one_line_error "P that no T takes" "--P-list: P = 40 exceeds every T of --T-list (the largest is 8)" \
+        "$p" --T-list 4,8 --P-list 2,40 --out "$work/x"
+    expect_one_line_error "tolerance in --params" \
+        "--params sets stop.tolerance, which does not apply: the sweep turns the tolerance off unless --iterations 0" \
+        "$p" --params stop.tolerance=0.01 --out "$work/x"
+    expect_one_line_error "--iterations and --params" \
+        "--iterations and --params both set stop.max_iterations; give it once" "$p" --iterations 3 \
+        --params stop.max_iterations=5 --out "$work/x"
+    sim="$bin/cacti_simulate"
+    expect_one_line_error "P with a random design" "-P applies to the normalized designs, not shifted_random" \
+        "$sim" --design shifted_random -P 3 --out "$work/x"
+    expect_one_line_error "quick option with a file" "-T is a quick option; with --description, set it in the file" \
+        "$sim" -d "$work/none.yml" -T 8 --out "$work/x"
+    expect_one_line_error "a scene shorter than a clip" "--scene gives 4 frames, fewer than one clip of 2T = 16" \
+        "$bin/cacti_train_dictionary" --scene "$s" --clips 0 --out "$work/x.yml"
+    [ ! -e "$work/x" ] && [ ! -e "$work/x.yml" ] || fail "a refused option wrote output"
+    # An option and --params that set different parameters go together.
+    "$r" --scene "$s" --solver gaptv --params tv_weight=0.1 --iterations 3 >"$work/log" 2>&1 ||
+        { cat "$work/log" >&2; fail "--params with --iterations on another key"; }
+    grep -q '3 iterations' "$work/log" || fail "--iterations 3 beside --params was not honoured"
+    ;;
+one-line-errors)
+    # Errors that OpenCV spreads over lines, or precedes with its log or libpng's, are one line.
+    expect_one_line_error "check of P" \
+        "P, the number of open sub-frames per pixel, must not exceed T ('open' is 12, 'frames' is 10)" \
+        "$bin/cacti_demo" -P 12 --size 32 --out "$work/x"
+    expect_one_line_error "measurements" "--measurements must be at least 1, not 0" "$bin/cacti_demo" \
+        --measurements 0 --out "$work/x"
+    expect_one_line_error "dictionary T" "-T must be at least 1, not 0" "$bin/cacti_train_dictionary" -T 0 \
+        --out "$work/x.yml"
+    expect_one_line_error "simulate repeat" "--repeat must be at least 1, not 0" "$bin/cacti_simulate" --repeat 0 \
+        --out "$work/x"
+    r="$bin/cacti_reconstruct"
+    expect_one_line_error "missing scene" "'$work/nowhere' is not a scene folder: cannot open '$work/nowhere/scene.yml'" \
+        "$r" --scene "$work/nowhere"
+    tiny_scene
+    s="$work/tiny/scene"
+    expect_error "missing mask file" "cannot load a mask from '$work/none.yml'" "$r" --scene "$s" --mask "$work/none.yml"
+    # A check inside a load that adds its own context: the '>' markers go, the values stay.
+    printf '%%YAML:1.0\n---\ncacti_mask:\n  layout: stack\n  frames: 0\n  rows: 32\n  cols: 32\n' >"$work/f0.yml"
+    printf '  data: !!opencv-matrix\n    rows: 1\n    cols: 1\n    dt: f\n    data: [ 0. ]\n' >>"$work/f0.yml"
+    expect_error "wrapped check" "cannot load a mask from '$work/f0.yml': mask 'frames' must be at least 1 ('" \
+        "$r" --scene "$s" --mask "$work/f0.yml"
+    [[ $message != *'>'* && $message == *" is 0)" ]] || fail "the wrapped check reads '$message'"
+    head -c 100 "$s/meas_00.png" >"$work/cut.png"
+    expect_one_line_error "corrupt coded image" "cannot read the coded image '$work/cut.png'" "$r" \
+        --coded "$work/cut.png" --masks "$s/mask_%02d.png" -T 4
+    expect_one_line_error "corrupt capture" "cannot read the capture '$work/cut.png'" "$bin/cacti_calibrate" \
+        --capture "$work/cut.png" --design "$work/d.yml"
+    expect_one_line_error "missing calibration" "cannot open calibration file '$work/none.yml'" \
+        "$bin/cacti_calibrate" --print "$work/none.yml"
+    expect_one_line_error "missing description" "cannot open simulation description '$work/none.yml'" \
+        "$bin/cacti_simulate" -d "$work/none.yml" --out "$work/x"
+    "$bin/cacti_design_mask" --size 16 -T 4 --fiducials 0 --out "$work/m" >/dev/null || fail "cacti_design_mask"
+    cp "$work/cut.png" "$work/m/mask.png"
+    expect_one_line_error "corrupt mask.png" "'$work/m/mask.png' is missing or not an 8-bit grey PNG" \
+        "$bin/cacti_design_mask" --verify "$work/m"
+    # --params: inline text goes to the library's parser; a file to OpenCV's FileStorage first.
+    expect_error "inline group" "solver parameters: stop=5: stop cannot be set as text" "$r" --scene "$s" \
+        --params stop=5
+    expect_error "inline non-number" "solver parameters: lambda=1e: not a number" "$r" --scene "$s" --params lambda=1e
+    printf '%%YAML:1.0\n---\nlambda: 1e\n' >"$work/bad_number.yml"
+    expect_one_line_error "file OpenCV cannot parse" \
+        "cannot read the parameter file '$work/bad_number.yml': $work/bad_number.yml(3): Bad format of floating-point constant" \
+        "$r" --scene "$s" --params "$work/bad_number.yml"
+    printf 'lambda: 0.1\n' >"$work/no_header.yml"
+    expect_one_line_error "file without a header" \
+        "cannot read the parameter file '$work/no_header.yml': it does not begin with %YAML:1.0, which OpenCV's YAML reader needs" \
+        "$r" --scene "$s" --params "$work/no_header.yml"
+    expect_one_line_error "missing parameter file" "cannot open the parameter file '$work/none.yml'" "$r" --scene "$s" \
+        --params "$work/none.yml"
+    [ ! -e "$work/x" ] && [ ! -e "$work/x.yml" ] || fail "a failed run wrote output"
+    ;;
+params-file)
+    # A parameter file is as strict as key=value text: a misspelt key and a value that is not a number.
+    tiny_scene
+    s="$work/tiny/scene"
+    printf '%%YAML:1.0\n---\nlamda: 0.1\n' >"$work/typo.yml"
+    expect_error "misspelt key" "has no parameter 'lamda'" "$bin/cacti_reconstruct" --scene "$s" --params "$work/typo.yml"
+    printf '%%YAML:1.0\n---\nlambda: abc\n' >"$work/word.yml"
+    expect_error "not a number" "not a number" "$bin/cacti_reconstruct" --scene "$s" --params "$work/word.yml"
+    printf '%%YAML:1.0\n---\nlambda: 0.1\n' >"$work/cls.yml"
+    expect_error "another solver's key" "has no parameter 'lambda'" "$bin/cacti_pt_sweep" --solver gaptv \
+        --params "$work/cls.yml" --T-list 4 --size 32 --out "$work/x"
+    [ ! -e "$work/x" ] || fail "a refused parameter file left an output folder"
+    ;;
+open-count)
+    # Normalized designs take 1 <= P <= T; P = T, the open aperture, leaves every cell open.
+    dm="$bin/cacti_design_mask"
+    expect_error "design P = T + 1" "P, the number of open sub-frames per pixel, must not exceed T ('open' is 5" \
+        "$dm" --size 16 -T 4 -P 5 --fiducials 0 --out "$work/x"
+    expect_error "design P = 0" "P, the number of open sub-frames per pixel, must be at least 1" \
+        "$dm" --size 16 -T 4 -P 0 --fiducials 0 --out "$work/x"
+    for design in shifted_normalized slm_normalized; do
+        "$dm" --design $design --size 16 -T 4 -P 4 --fiducials 0 --out "$work/dm-$design" >"$work/log" 2>&1 ||
+            { cat "$work/log" >&2; fail "$design with P = T"; }
+        grep -q '^density: 1.0000 ' "$work/log" || fail "$design with P = T is not wholly open"
+        "$dm" --verify "$work/dm-$design" >/dev/null 2>&1 || fail "--verify of $design with P = T"
+    done
+    m="$bin/cacti_mask_study"
+    expect_error "study P = T + 1" "must not exceed T ('open' is 5, 'frames' is 4)" "$m" --size 32 -T 4 -P 5 \
+        --out "$work/x"
+    "$m" --size 32 -T 4 -P 4 --seeds 1 --solvers cls --measurements 1 --out "$work/ms" >"$work/log" 2>&1 ||
+        { cat "$work/log" >&2; fail "cacti_mask_study with P = T"; }
+    # Every design is the open aperture: the random ones too, at density 1.
+    [ "$(awk -F, 'NR > 1 && $3 == 4 && $7 == "1.0000"' "$work/ms/mask_study_runs.csv" | wc -l)" -eq 4 ] ||
+        fail "with P = T, the four designs should each have density 1.0000"
+    grep -q 'threshold -FLT_MAX (every cell open)' "$work/log" || fail "the open aperture's threshold is not said"
+    expect_error "demo P = T + 1" "must not exceed T ('open' is 5, 'frames' is 4)" "$bin/cacti_demo" --size 32 -T 4 \
+        -P 5 --measurements 1 --out "$work/x"
+    "$bin/cacti_demo" --size 32 -T 4 -P 4 --measurements 1 --out "$work/demo" >"$work/log" 2>&1 ||
+        { cat "$work/log" >&2; fail "cacti_demo with P = T"; }
+    grep -q 'P = 4 of T = 4 (density 1.00)' "$work/log" || fail "cacti_demo with P = T: density"
+    p="$bin/cacti_pt_sweep"
+    "$p" --size 32 --T-list 4 --P-list 3,4 --seeds 1 --frames 4 --out "$work/pt" >"$work/log" 2>&1 ||
+        { cat "$work/log" >&2; fail "cacti_pt_sweep with P = T"; }
+    [ "$(awk -F, 'NR > 1 { printf "%s ", $4 }' "$work/pt/pt_sweep.csv")" = "3 4 " ] ||
+        fail "--P-list 3,4 of T = 4 should run P = 3 and 4"
+    sim="$bin/cacti_simulate"
+    expect_error "simulate P = T + 1" "'mask.open' must be in [1, 4], not 5" "$sim" --size 32 --measurements 1 -T 4 \
+        -P 5 --out "$work/x"
+    "$sim" --size 32 --measurements 1 -T 4 -P 4 --out "$work/sim" >"$work/log" 2>&1 ||
+        { cat "$work/log" >&2; fail "cacti_simulate with P = T"; }
+    [ ! -e "$work/x" ] || fail "a refused P wrote output"
     ;;
 drop40)
     [ -d "$data/drop40" ] || { echo "SKIP: no $data/drop40"; exit 77; }
@@ -272,7 +535,7 @@ design-mask)
     grep -q '^density: 0.5000 ' "$work/log" || fail "SLM-Normalized 2 of 4 should be half open"
     "$dm" --verify "$work/slm" >/dev/null 2>&1 || fail "--verify on the SLM design"
     # Bad options name the option and write nothing.
-    expect_error "P > T" "-P: 12 open sub-frames" "$dm" -T 10 -P 12 --out "$work/x"
+    expect_error "P > T" "P, the number of open sub-frames per pixel, must not exceed T" "$dm" -T 10 -P 12 --out "$work/x"
     expect_error "unknown design" "--design: unknown design 'checkerboard'" "$dm" --design checkerboard --out "$work/x"
     expect_error "negative pitch" "--pitch-um: -4.5" "$dm" --pitch-um -4.5 --out "$work/x"
     expect_error "P with a random design" "-P applies to the normalized designs" "$dm" --design shifted_random -P 3 \
