@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -606,6 +607,32 @@ static GstPadProbeReturn live_probe(GstPad*, GstPadProbeInfo* info, gpointer dat
     return GST_PAD_PROBE_OK;
 }
 
+/* Runs @p pipeline to EOS (or an error, or 60 s of silence), recalculating the latency whenever an
+   element asks, as gst-launch does, and handing every other message to @p other. Returns whether
+   it reached EOS without an error. */
+static bool run_live(GstElement* pipeline, const std::function<void(GstMessage*)>& other = nullptr)
+{
+    GstBus* bus = gst_element_get_bus(pipeline);
+    gst_element_set_state(pipeline, GST_STATE_PLAYING);
+    bool eos = false, error = false;
+    while (!eos && !error) {
+        GstMessage* m = gst_bus_timed_pop(bus, 60 * GST_SECOND);
+        if (!m)
+            break;
+        if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_EOS)
+            eos = true;
+        else if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_ERROR)
+            error = true;
+        else if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_LATENCY)
+            gst_bin_recalculate_latency(GST_BIN(pipeline));
+        else if (other)
+            other(m);
+        gst_message_unref(m);
+    }
+    gst_object_unref(bus);
+    return eos && !error;
+}
+
 static int live()
 {
     GError* err = NULL;
@@ -628,35 +655,23 @@ static int live()
     gst_pad_add_probe(pad, GST_PAD_PROBE_TYPE_BUFFER, coded_probe, &check, NULL);
     gst_object_unref(pad);
     gst_object_unref(dec);
-    GstBus* bus = gst_element_get_bus(pipeline);
-    gst_element_set_state(pipeline, GST_STATE_PLAYING);
     guint64 dropped = 0, processed = 0, qos_messages = 0;
-    bool eos = false, error = false;
-    while (!eos && !error) {
-        GstMessage* m = gst_bus_timed_pop(bus, 60 * GST_SECOND);
-        if (!m)
-            break;
-        if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_EOS)
-            eos = true;
-        else if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_ERROR)
-            error = true;
-        else if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_QOS && g_str_equal(GST_OBJECT_NAME(GST_MESSAGE_SRC(m)), "dec"))
+    const bool ok = run_live(pipeline, [&](GstMessage* m) {
+        if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_QOS && g_str_equal(GST_OBJECT_NAME(GST_MESSAGE_SRC(m)), "dec"))
             qos_messages++;
         else if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_ELEMENT &&
                  gst_structure_has_name(gst_message_get_structure(m), "cactidec-stats")) {
             gst_structure_get_uint64(gst_message_get_structure(m), "dropped", &dropped);
             gst_structure_get_uint64(gst_message_get_structure(m), "processed", &processed);
         }
-        gst_message_unref(m);
-    }
+    });
     gst_element_set_state(pipeline, GST_STATE_NULL);
-    gst_object_unref(bus);
     gst_object_unref(pipeline);
-    std::printf("eos %d, error %d; processed %" G_GUINT64_FORMAT ", dropped %" G_GUINT64_FORMAT
+    std::printf("ok %d; processed %" G_GUINT64_FORMAT ", dropped %" G_GUINT64_FORMAT
                 " (%" G_GUINT64_FORMAT " QoS messages); %" G_GUINT64_FORMAT " sub-frames, %" G_GUINT64_FORMAT
                 " GAP events, %" G_GUINT64_FORMAT " with wrong timestamps\n",
-                eos, error, processed, dropped, qos_messages, check.buffers, check.gaps, check.bad);
-    CHECK(eos && !error);
+                ok, processed, dropped, qos_messages, check.buffers, check.gaps, check.bad);
+    CHECK(ok);
     CHECK(dropped > 0 && qos_messages == dropped && check.gaps == dropped);
     CHECK(check.buffers >= 10 && check.buffers % 10 == 0);
     CHECK(check.bad == 0);
@@ -1199,29 +1214,6 @@ static GstPadProbeReturn arrival_probe(GstPad* pad, GstPadProbeInfo* info, gpoin
     gst_event_unref(event);
     gst_object_unref(clock);
     return GST_PAD_PROBE_OK;
-}
-
-/* Runs @p pipeline to EOS (or an error, or 60 s of silence), recalculating the latency whenever an
-   element asks, as gst-launch does. Returns whether it reached EOS without an error. */
-static bool run_live(GstElement* pipeline)
-{
-    GstBus* bus = gst_element_get_bus(pipeline);
-    gst_element_set_state(pipeline, GST_STATE_PLAYING);
-    bool eos = false, error = false;
-    while (!eos && !error) {
-        GstMessage* m = gst_bus_timed_pop(bus, 60 * GST_SECOND);
-        if (!m)
-            break;
-        if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_EOS)
-            eos = true;
-        else if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_ERROR)
-            error = true;
-        else if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_LATENCY)
-            gst_bin_recalculate_latency(GST_BIN(pipeline));
-        gst_message_unref(m);
-    }
-    gst_object_unref(bus);
-    return eos && !error;
 }
 
 /* A live 160×120 source at 300/1 through cactienc and cactidec (GAP-TV, 5 ms budget) into a
