@@ -12,11 +12,22 @@ option(CACTI_BUILD_SAMPLES "Build the sample programs" ON)
 option(CACTI_BUILD_PERF "Build the benchmark programs" ON)
 option(CACTI_BUILD_GST_PLUGIN "Build the GStreamer plugin (gst-plugin/)" ON)
 set(CACTI_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefined")
+option(CACTI_BUILD_FUZZERS "Build the libFuzzer targets (fuzz/); needs clang" OFF)
 
 set(CACTI_WARNINGS -Wall -Wextra)
 if(CACTI_SANITIZE)
   add_compile_options(-fsanitize=${CACTI_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=${CACTI_SANITIZE})
+endif()
+
+if(CACTI_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "CACTI_BUILD_FUZZERS needs clang (libFuzzer), but the C++ compiler is "
+                        "${CMAKE_CXX_COMPILER_ID}; configure with CXX=clang++ in a fresh build folder")
+  endif()
+  # Coverage instrumentation for everything, the library included, or the fuzzers would be blind
+  # inside it; only the fuzz targets themselves link libFuzzer's main().
+  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 if(CACTI_BUILD_TESTS)
@@ -32,4 +43,7 @@ if(CACTI_BUILD_TESTS)
 endif()
 if(CACTI_BUILD_GST_PLUGIN)
   add_subdirectory(gst-plugin)
+endif()
+if(CACTI_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()

@@ -35,5 +35,7 @@ case "$what" in
         cmake --build "$asan" -j "$jobs"
         UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 ASAN_OPTIONS=detect_leaks=1 \
             ctest --test-dir "$asan" --output-on-failure --no-tests=error -j "$jobs"
+        # The readers' fuzz targets, 20 s each, in their own clang build (build-fuzz).
+        bash fuzz/run.sh 20
         ;;
 esac

@@ -117,7 +117,8 @@ void MaskCalibration::write(FileStorage& fs) const
        << "cacti_calibration 1";
     fs << "sensor_width" << sensorSize.width << "sensor_height" << sensorSize.height;
     fs << "frames" << frames << "stage_step" << stageStep;
-    fs << "design_file" << designFile;
+    // Text goes through write(), not <<, which takes a leading '{', '[', '}' or ']' for structure.
+    cv::write(fs, "design_file", designFile);
     fs << "origin" << origin;
     fs << "fiducial_spacing" << fiducialSpacing << "fiducial_arm" << fiducialArm << "pitch_um" << pitchUm;
     fs << "geometry"
@@ -138,7 +139,8 @@ void MaskCalibration::write(FileStorage& fs) const
        << "{";
     fs << "final_cost" << fit.finalCost << "rms_px" << fit.rmsResidual;
     fs << "inliers" << fit.inliers << "outliers" << fit.outliers;
-    fs << "usable" << (int)fit.usable << "message" << fit.message;
+    fs << "usable" << (int)fit.usable;
+    cv::write(fs, "message", fit.message);
     fs << "residuals_px" << fit.residuals;
     fs << "inlier_mask" << std::vector<int>(fit.inlierMask.begin(), fit.inlierMask.end());
     fs << "}";
@@ -174,6 +176,10 @@ void MaskCalibration::read(const FileNode& node)
     c.stageStep = r.number("stage_step");
     c.designFile = r.text("design_file");
     const Point2d o = r.pair("origin");
+    // A cast of a non-integer, NaN or out-of-range double to int is undefined behaviour.
+    for (double v : {o.x, o.y})
+        if (!(v == std::floor(v) && std::abs(v) <= INT_MAX))
+            CV_Error(Error::StsParseError, "key 'origin' must be a pair of integers [x, y]");
     c.origin = Point((int)o.x, (int)o.y);
     c.fiducialSpacing = r.integer("fiducial_spacing");
     c.fiducialArm = r.integer("fiducial_arm");
@@ -238,6 +244,10 @@ MaskCalibration MaskCalibration::load(const String& filename)
             throw;
         CV_Error_(Error::StsParseError,
                   ("cannot load a calibration from '%s': %s", filename.c_str(), e.err.c_str()));
+    } catch (const std::length_error& e) {
+        // OpenCV 4.6's YAML parser throws this, not a cv::Exception, for some malformed keys.
+        CV_Error_(Error::StsParseError,
+                  ("cannot load a calibration from '%s': %s", filename.c_str(), e.what()));
     }
     return c;
 }

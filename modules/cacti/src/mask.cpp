@@ -240,10 +240,12 @@ Mask Mask::fromNativePattern(InputArray native, int frames, double scale)
 Mask Mask::loadImages(const String& filePattern, int frames, double scale)
 {
     CV_CheckGE(frames, 1, "the number of sub-frames T must be at least 1");
-    std::vector<Mat> patterns(frames);
+    // Grown as the files are read: T comes from a manifest, and a huge one must fail at the first
+    // missing file, not allocate T matrices up front.
+    std::vector<Mat> patterns;
     for (int t = 0; t < frames; t++) {
         const String name = detail::formatIndexed(filePattern, t);
-        patterns[t] = detail::readImage(name, "mask pattern");
+        patterns.push_back(detail::readImage(name, "mask pattern"));
         if (patterns[t].channels() != 1)
             CV_Error_(Error::StsBadArg, ("mask pattern '%s' has %d channels; masks are single-channel images",
                                          name.c_str(), patterns[t].channels()));
@@ -291,13 +293,33 @@ void Mask::read(const FileNode& node)
     node["frames"] >> T;
     node["rows"] >> rows;
     node["cols"] >> cols;
-    node["data"] >> data;
     CV_CheckGE(T, 1, "mask 'frames' must be at least 1");
+    // Without these, a shifted mask of cols <= 0 (and a large T) would match its data and have no pixels.
+    CV_CheckGE(rows, 1, "mask 'rows' must be at least 1");
+    CV_CheckGE(cols, 1, "mask 'cols' must be at least 1");
     if (layout != "shifted" && layout != "stack")
         CV_Error_(Error::StsParseError,
                   ("mask 'layout' is '%s'; expected 'shifted' or 'stack'", layout.c_str()));
     const bool shifted = layout == "shifted";
-    const Size expected = shifted ? Size(cols + T - 1, rows) : Size(cols, rows * T);
+    // In 64 bits: cols + T - 1 and rows * T overflow int for sizes a file can claim.
+    const int64 expectedCols = shifted ? (int64)cols + T - 1 : cols;
+    const int64 expectedRows = shifted ? rows : (int64)rows * T;
+    /* OpenCV's matrix reader allocates rows x cols before it counts the values given, so a few bytes
+       claiming a huge matrix would allocate gigabytes. A matrix of the expected size has at least
+       that many values, so fewer is a malformed file, rejected before anything is allocated. */
+    const FileNode dataNode = node["data"];
+    const int dataRows = dataNode.isMap() ? (int)dataNode["rows"] : 0;
+    const int dataCols = dataNode.isMap() ? (int)dataNode["cols"] : 0;
+    if (dataCols != expectedCols || dataRows != expectedRows)
+        CV_Error_(Error::StsParseError,
+                  ("mask 'data' is %dx%d; a %s mask of %dx%d with T=%d needs %lldx%lld", dataCols, dataRows,
+                   layout.c_str(), cols, rows, T, (long long)expectedCols, (long long)expectedRows));
+    const int64 values = (int64)dataNode["data"].size();
+    if (values < expectedCols * expectedRows)
+        CV_Error_(Error::StsParseError,
+                  ("mask 'data' is %dx%d but holds only %lld values", dataCols, dataRows, (long long)values));
+    const Size expected(dataCols, dataRows);
+    dataNode >> data;
     if (data.empty() || data.size() != expected || data.channels() != 1)
         CV_Error_(Error::StsParseError,
                   ("mask 'data' is %dx%d; a %s mask of %dx%d with T=%d needs %dx%d", data.cols, data.rows,
@@ -319,6 +341,9 @@ Mask Mask::load(const String& filename)
     } catch (const cv::Exception& e) {
         CV_Error_(e.code == Error::StsObjectNotFound ? e.code : Error::StsParseError,
                   ("cannot load a mask from '%s': %s", filename.c_str(), e.err.c_str()));
+    } catch (const std::length_error& e) {
+        // OpenCV 4.6's YAML parser throws this, not a cv::Exception, for some malformed keys.
+        CV_Error_(Error::StsParseError, ("cannot load a mask from '%s': %s", filename.c_str(), e.what()));
     }
     return m;
 }

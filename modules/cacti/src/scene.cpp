@@ -92,6 +92,10 @@ Scene Scene::load(const String& directory)
     } catch (const cv::Exception& e) {
         CV_Error_(Error::StsParseError,
                   ("cannot parse scene manifest '%s': %s", manifest.c_str(), e.err.c_str()));
+    } catch (const std::length_error& e) {
+        // OpenCV 4.6's YAML parser throws this, not a cv::Exception, for some malformed keys.
+        CV_Error_(Error::StsParseError,
+                  ("cannot parse scene manifest '%s': %s", manifest.c_str(), e.what()));
     }
     if (!fs.isOpened())
         CV_Error_(Error::StsObjectNotFound,
@@ -161,7 +165,9 @@ void Scene::save(const String& directory) const
         FileStorage fs(joinPath(directory, kManifest), FileStorage::WRITE);
         if (!fs.isOpened())
             CV_Error_(Error::StsError, ("cannot write '%s'", joinPath(directory, kManifest).c_str()));
-        fs << "name" << name << "source" << source;
+        // Text goes through write(), not <<, which takes a leading '{', '[', '}' or ']' for structure.
+        cv::write(fs, "name", name);
+        cv::write(fs, "source", source);
         fs << "rows" << size().height << "cols" << size().width;
         fs << "frames_per_measurement" << T << "measurements" << measurements();
         fs << "mask_pattern"

@@ -427,9 +427,11 @@ void writeSeed(FileStorage& fs, const char* key, uint64 seed)
         fs << (double)seed;
 }
 
+/* Text from the description goes through write(), not <<: `fs << value` takes a value that starts
+   with '{', '[', '}' or ']' for the start or end of a structure, which corrupts the file. */
 void writeDescription(FileStorage& fs, const Description& d)
 {
-    fs << "name" << d.name;
+    cv::write(fs, "name", d.name);
     fs << "source"
        << "{"
        << "type" << d.source;
@@ -440,8 +442,10 @@ void writeDescription(FileStorage& fs, const Description& d)
         fs << "motion_px" << d.motion;
         writeSeed(fs, "seed", d.sourceSeed);
     }
-    else
-        fs << "path" << d.path << "first_frame" << d.firstFrame;
+    else {
+        cv::write(fs, "path", d.path);
+        fs << "first_frame" << d.firstFrame;
+    }
     fs << "}";
     fs << "measurements" << d.exposures << "frames_per_exposure" << d.T << "exposure_ms" << d.exposureMs
        << "peak" << d.peak;
@@ -713,6 +717,9 @@ Simulation parseText(const String& text, const String& origin)
         fs.open(headed ? text : "%YAML:1.0\n---\n" + text, FileStorage::READ | FileStorage::MEMORY);
     } catch (const cv::Exception& e) {
         CV_Error_(Error::StsParseError, ("cannot parse %s: %s", origin.c_str(), e.err.c_str()));
+    } catch (const std::length_error& e) {
+        // OpenCV 4.6's YAML parser throws this, not a cv::Exception, for some malformed keys.
+        CV_Error_(Error::StsParseError, ("cannot parse %s: %s", origin.c_str(), e.what()));
     }
     if (!fs.isOpened())
         CV_Error_(Error::StsParseError, ("cannot parse %s", origin.c_str()));

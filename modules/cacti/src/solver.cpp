@@ -492,7 +492,7 @@ void setSolverParameters(Solver& solver, const String& keyValues)
         else if (s.type == FileNode::REAL)
             out << name << s.real;
         else
-            out << name << s.value;
+            cv::write(out, name, s.value);  // a string through operator<< may open a structure: "}x"
     };
     for (const Setting& s : settings)
         if (s.key.find('.') == std::string::npos)

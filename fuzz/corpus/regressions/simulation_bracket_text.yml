@@ -1,0 +1,2 @@
+name: "[card"
+source: { type: video, path: "}clip.avi" }

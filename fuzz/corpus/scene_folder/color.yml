@@ -1,0 +1,12 @@
+%YAML:1.0
+---
+name: tiny
+source: "fuzz folder"
+rows: 3
+cols: 4
+frames_per_measurement: 2
+measurements: 1
+mask_pattern: "mask_%02d.png"
+meas_pattern: "color_%d.png"
+mask_scale: 255.
+peak: 255.

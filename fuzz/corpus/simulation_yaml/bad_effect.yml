@@ -1,0 +1,1 @@
+effects: [ shot_noise, shot_noise ]

@@ -1,0 +1,2 @@
+frames_per_exposure: 4
+mask: { open: 5 }
