@@ -402,6 +402,10 @@ one-line-errors)
     expect_error "inline group" "solver parameters: stop=5: stop cannot be set as text" "$r" --scene "$s" \
         --params stop=5
     expect_error "inline non-number" "solver parameters: lambda=1e: not a number" "$r" --scene "$s" --params lambda=1e
+    expect_error "inline word" "solver parameters: tv_weight=abc: not a number" "$r" --scene "$s" --solver gaptv \
+        --params tv_weight=abc
+    expect_error "inline fraction for an integer" "solver parameters: tv_iterations=2.7: must be an integer" "$r" \
+        --scene "$s" --solver gaptv --params tv_iterations=2.7
     printf '%%YAML:1.0\n---\nlambda: 1e\n' >"$work/bad_number.yml"
     expect_one_line_error "file OpenCV cannot parse" \
         "cannot read the parameter file '$work/bad_number.yml': $work/bad_number.yml(3): Bad format of floating-point constant" \

@@ -539,6 +539,17 @@ static int properties_playing()
     GstElement* e = gst_element_factory_make("cactidec", NULL);
     g_object_set(e, "solver", 4 /* omp */, "lambda", 0.5, NULL);
     CHECK(start_error(e).find("lambda does not apply to omp") != std::string::npos);
+    // A value of the wrong kind is named, with what is wrong with it.
+    for (const auto& bad : {std::make_pair("tv_weight=abc", "tv_weight=abc: not a number"),
+                            std::make_pair("tv_weight=nan", "tv_weight=nan: must be finite"),
+                            std::make_pair("tv_iterations=2.7", "tv_iterations=2.7: must be an integer")}) {
+        e = gst_element_factory_make("cactidec", NULL);
+        gst_util_set_object_arg(G_OBJECT(e), "solver", "gaptv");
+        g_object_set(e, "parameters", bad.first, NULL);
+        text = start_error(e);
+        std::printf("parameters=%s: %s\n", bad.first, text.c_str());
+        CHECK(text.find(bad.second) != std::string::npos);
+    }
     return 0;
 }
 
