@@ -1227,24 +1227,28 @@ static GstPadProbeReturn arrival_probe(GstPad* pad, GstPadProbeInfo* info, gpoin
     return GST_PAD_PROBE_OK;
 }
 
-/* A live 160×120 source at 300/1 through cactienc and cactidec (GAP-TV, 5 ms budget) into a
+/* A live 160×120 source at 100/1 through cactienc and cactidec (GAP-TV, 20 ms budget) into a
    synchronised, QoS-enabled sink. A sync sink shows a sub-frame on time when it arrives no later
    than its running time plus the pipeline's latency, so the latency the elements report has to
-   cover what their processing really costs: at least 95 % of the 600 sub-frames must arrive
+   cover what their processing really costs: at least 95 % of the 300 sub-frames must arrive
    within it. The sink's processing-deadline (20 ms by default, added to the latency) is 0 here, so
    that it does not cover for what the elements leave out: without the encoder's T − 1 held frames
-   in the latency, 444 of 600 were on time; without the decoder's solve, 469. The queue after the decoder is what doc/gstreamer.md tells a live user to put there: without it
+   in the latency, 54 of 300 were on time; without the decoder's solve, 240. The rate leaves the
+   coded-frame period (100 ms) well above the work, so that a loaded machine (measured: the
+   sanitizer build with two busy loops beside it, 296 to 300) still keeps up, and the budget keeps
+   the solve above the source's own frame of latency, which would otherwise hide a missing one.
+   The queue after the decoder is what doc/gstreamer.md tells a live user to put there: without it
    the sink holds the streaming thread until the last sub-frame's time, and the next solve starts
    only then, however much latency is reported. */
 static int live_latency()
 {
-    const int frames = 600;
+    const int frames = 300;
     GError* err = NULL;
     GstElement* pipeline = gst_parse_launch(
-        "videotestsrc is-live=true num-buffers=600 pattern=ball ! "
-        "video/x-raw,format=GRAY8,width=160,height=120,framerate=300/1 ! "
+        "videotestsrc is-live=true num-buffers=300 pattern=ball ! "
+        "video/x-raw,format=GRAY8,width=160,height=120,framerate=100/1 ! "
         "cactienc frames-per-exposure=10 ! "
-        "cactidec frames-per-exposure=10 solver=gaptv time-budget=0.005 ! "
+        "cactidec frames-per-exposure=10 solver=gaptv time-budget=0.02 ! "
         "queue max-size-buffers=20 max-size-bytes=0 max-size-time=0 ! "
         "fakesink name=sink sync=true qos=true processing-deadline=0",
         &err);
@@ -1260,24 +1264,21 @@ static int live_latency()
     gst_object_unref(pipeline);
     CHECK(ok);
 
-    // A sub-frame that arrives before the pipeline has configured a latency waits in preroll for it.
-    const auto configured = std::find_if(log.latency.begin(), log.latency.end(), [](GstClockTime l) { return l > 0; });
-    CHECK(configured != log.latency.end());
-    std::fill(log.latency.begin(), configured, *configured);
-    int on_time = 0;
+    /* Against the latency the sink had at the end: what the elements reported, after every LATENCY
+       message they posted. Counting against the latency at each arrival also charges the
+       exposure whose slower solve raised it, which on a loaded machine is a few exposures more. */
+    CHECK(!log.latency.empty() && log.latency.back() > 0);
+    const GstClockTimeDiff latency = (GstClockTimeDiff)log.latency.back();
+    int on_time = 0, on_time_then = 0;
     GstClockTimeDiff worst = G_MININT64;
-    std::vector<GstClockTimeDiff> slack;  // latency − lateness
     for (size_t i = 0; i < log.lateness.size(); ++i) {
-        on_time += log.lateness[i] <= (GstClockTimeDiff)log.latency[i];
+        on_time += log.lateness[i] <= latency;
+        on_time_then += log.latency[i] > 0 && log.lateness[i] <= (GstClockTimeDiff)log.latency[i];
         worst = std::max(worst, log.lateness[i]);
-        slack.push_back((GstClockTimeDiff)log.latency[i] - log.lateness[i]);
     }
-    std::sort(slack.begin(), slack.end());
-    const GstClockTime last_latency = log.latency.empty() ? 0 : log.latency.back();
-    std::printf("%zu of %d sub-frames arrived, %d within the latency in effect (last %.1f ms); worst lateness "
-                "%.1f ms; slack median %.1f ms, smallest %.1f ms\n",
-                log.lateness.size(), frames, on_time, last_latency / 1e6, worst / 1e6,
-                slack.empty() ? 0.0 : slack[slack.size() / 2] / 1e6, slack.empty() ? 0.0 : slack.front() / 1e6);
+    std::printf("%zu of %d sub-frames arrived; %d within the latency reported at the end (%.1f ms), %d within the "
+                "latency in effect when they arrived; worst lateness %.1f ms\n",
+                log.lateness.size(), frames, on_time, latency / 1e6, on_time_then, worst / 1e6);
     CHECK(on_time * 100 >= frames * 95);
     return 0;
 }
