@@ -21,6 +21,8 @@ packages=(
     libceres-dev libeigen3-dev
     # tests
     libgtest-dev
+    # the performance harness (perf/): Google Benchmark
+    libbenchmark-dev
     # the fuzz targets (fuzz/): clang with libFuzzer and the sanitizer runtimes
     clang libclang-rt-14-dev
 )

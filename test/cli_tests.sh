@@ -252,10 +252,6 @@ strict-options)
         "$bin/cacti_simulate" --effect read_noise --out "$work/x"
     expect_one_line_error "train_dictionary typo" "unknown option '--atom'; did you mean --atoms?" \
         "$bin/cacti_train_dictionary" --atom 64 --out "$work/x.yml"
-    if [ -x "$bin/cacti_perf" ]; then
-        expect_one_line_error "perf typo" "unknown option '--repeat'; did you mean --repeats?" "$bin/cacti_perf" \
-            --repeat 3
-    fi
     expect_one_line_error "case only" "unknown option '-t'; did you mean -T?" "$bin/cacti_demo" -t 4 --out "$work/x"
     expect_one_line_error "nothing near" "unknown option '--colour' (see --help)" "$bin/cacti_demo" --colour red \
         --out "$work/x"
@@ -276,7 +272,7 @@ strict-options)
     # A boolean option may go without its value (it means true); every program still takes --help.
     expect_one_line_error "boolean without a value" "cannot read the capture '$work/none.png'" "$bin/cacti_calibrate" \
         --embed-design --capture "$work/none.png" --design "$work/none.yml"
-    for p in cacti_benchmark cacti_calibrate cacti_demo cacti_design_mask cacti_mask_study cacti_perf cacti_pt_sweep \
+    for p in cacti_benchmark cacti_calibrate cacti_demo cacti_design_mask cacti_mask_study cacti_pt_sweep \
         cacti_reconstruct cacti_simulate cacti_train_dictionary; do
         [ -x "$bin/$p" ] || continue
         "$bin/$p" --help >"$work/help" 2>&1 || fail "$p --help exited non-zero"

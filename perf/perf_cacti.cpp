@@ -1,0 +1,430 @@
+// This file is part of the cacti project.
+// It is subject to the license terms in the LICENSE file found in the top-level directory
+// of this distribution.
+
+// Performance harness (a program, not a test): the sensing operators, one iteration of every
+// solver and whole solves, each against the memory bandwidth measured in the same run. See
+// perf/README.md for how to run it and what the counters mean.
+
+#include <algorithm>
+#include <cstdio>
+#include <map>
+#include <memory>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+#include <opencv2/cacti.hpp>
+#include <opencv2/core/utility.hpp>
+
+namespace {
+
+using namespace cv;
+
+double median(std::vector<double> v)
+{
+    CV_Assert(!v.empty());
+    std::sort(v.begin(), v.end());
+    const size_t n = v.size();
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+double secondsSince(int64 start)
+{
+    return (double)(getTickCount() - start) / getTickFrequency();
+}
+
+/* Sustained bandwidth, bytes/s, of a parallel triad a = b + s·c over buffers far larger than any
+   cache, counting 3 streams (the reads of b and c and the write of a; not the write-allocate read
+   of a, which the solvers' stores pay too and the traffic model below does not count either). */
+double triadBandwidth(size_t floats, int repeats)
+{
+    std::vector<float> a(floats), b(floats, 1.f), c(floats, 2.f);
+    const int chunks = 64;
+    auto triad = [&]() {
+        parallel_for_(Range(0, chunks), [&](const Range& r) {
+            const size_t chunk = floats / chunks;
+            for (int k = r.start; k < r.end; k++)
+                for (size_t i = k * chunk; i < (k + 1) * chunk; i++)
+                    a[i] = b[i] + 1.5f * c[i];
+        });
+    };
+    triad();  // the thread pool's start-up is not bandwidth
+    std::vector<double> rates;
+    for (int r = 0; r < repeats; r++) {
+        const int64 t0 = getTickCount();
+        triad();
+        rates.push_back(3.0 * floats * sizeof(float) / secondsSince(t0));
+    }
+    return median(rates);
+}
+
+double gBandwidth = 0;  // bytes/s, set once in main() before any case runs
+
+struct Shape
+{
+    Size size;
+    int T;
+    std::string label() const { return format("%dx%dx%d", size.width, size.height, T); }
+    double voxels() const { return (double)size.area() * T; }
+};
+
+const Shape kSmall{Size(256, 256), 8}, kMedium{Size(640, 480), 10}, kLarge{Size(1920, 1080), 10};
+
+/* The card scene through a Shifted-Normalized mask (P = 0.4·T, seed 7), rendered once per shape:
+   at 1080p the rendering costs more than most of the cases that use it. */
+struct Scene
+{
+    std::vector<Mat> video;
+    cacti::Mask mask;
+    Mat coded;
+};
+
+const Scene& scene(const Shape& s)
+{
+    static std::map<std::tuple<int, int, int>, std::unique_ptr<Scene>> cache;
+    std::unique_ptr<Scene>& entry = cache[std::make_tuple(s.size.width, s.size.height, s.T)];
+    if (!entry) {
+        entry.reset(new Scene);
+        cacti::renderPlayingCardScene(s.size, s.T, s.T, 15, 1, entry->video);
+        entry->mask = cacti::Mask::shiftedNormalized(s.size, s.T, std::max(1, cvRound(0.4 * s.T)), 7);
+        cacti::sense(entry->video, entry->mask, entry->coded);
+    }
+    return *entry;
+}
+
+/* Bytes a pass over the mask reads: the buffers its T patterns live in, each once. A shifted mask
+   holds one H×(W+T−1) pattern whose T frames are column offsets of it, so its row stays in cache
+   across t and a pass costs about one image, not T of them. */
+double maskBytes(const cacti::Mask& mask)
+{
+    std::vector<Mat> patterns;
+    mask.patterns(patterns);
+    std::vector<const uchar*> seen;
+    double bytes = 0;
+    for (const Mat& p : patterns)
+        if (std::find(seen.begin(), seen.end(), p.datastart) == seen.end()) {
+            seen.push_back(p.datastart);
+            bytes += (double)(p.dataend - p.datastart);
+        }
+    return bytes;
+}
+
+/* Main-memory traffic of one pass of a solver, in whole T-frame float volumes, H×W float images
+   and passes over the mask. Reads and writes count once each; a row that a loop revisits while it
+   is still in cache (the T frames of one image row, the neighbour rows of a stencil) does not
+   count again. */
+struct Traffic
+{
+    double volumes = 0, images = 0, masks = 0;
+    bool modelled = true;  // false: not a matter of streams (patch searches), no bytes reported
+
+    Traffic& operator+=(const Traffic& o)
+    {
+        volumes += o.volumes;
+        images += o.images;
+        masks += o.masks;
+        modelled = modelled && o.modelled;
+        return *this;
+    }
+    double bytes(const Shape& s, double maskPass) const
+    {
+        const double image = (double)s.size.area() * sizeof(float);
+        return volumes * image * s.T + images * image + masks * maskPass;
+    }
+};
+
+Traffic traffic(double volumes, double images, double masks)
+{
+    Traffic t;
+    t.volumes = volumes;
+    t.images = images;
+    t.masks = masks;
+    return t;
+}
+
+Traffic notModelled()
+{
+    Traffic t;
+    t.modelled = false;
+    return t;
+}
+
+// ---- The per-solver traffic model: everything counted from modules/cacti/src, in one place. ----
+
+/* TVDenoising::run (tv.cpp) after reset(): reset() clears the 2 duals (3 with a time axis); each
+   dual step is a divergence pass (reads f and the duals, writes u) and a dual pass (reads u, reads
+   and writes the duals); run() ends with one more divergence pass. Default GAP-TV (3 steps, time
+   axis on): 3 + 3·12 + 5 = 44 volumes. */
+Traffic tvDenoising(int steps, bool temporal)
+{
+    const int duals = temporal ? 3 : 2;
+    const int divergence = 1 + duals + 1, dual = 1 + 2 * duals;
+    return traffic(duals + steps * (divergence + dual) + divergence, 0, 0);
+}
+
+/* MeasurementProjection::project (gap.hpp): reads v, writes x; reads y and 1/(ΣM² + ρ); the
+   accelerated form also reads and writes the accumulated target. */
+Traffic gapProjection(bool accumulate)
+{
+    return traffic(2, accumulate ? 4 : 2, 1);
+}
+
+// MeasurementProjection::progress (gap.hpp): reads x and y, reads and overwrites the previous x.
+Traffic gapProgress()
+{
+    return traffic(3, 1, 1);
+}
+
+/* One iteration of @p solver (iteration numbers start at 1, as in IterationInfo), with its current
+   parameters. */
+Traffic iterationTraffic(const cacti::Solver& solver, int iteration)
+{
+    const String name = solver.getName();
+    if (name == "cls") {
+        /* cls.cpp, one CG iteration: applyNormal reads r and the old direction and writes the new
+           direction and A·p (4), reading the preconditioner's 1/(δ + ΣM²) (1 image); update()
+           reads x, p, r, A·p and writes x and r (6), reading y and 1/(δ + ΣM²) (2 images). The
+           fused pass recomputes 2 halo rows per side of each 32-row stripe, not counted. */
+        return traffic(10, 3, 2);
+    }
+    if (name == "gaptv") {
+        // gaptv.cpp: project, TV denoising from a zero dual, progress.
+        const cacti::GAPTVSolver::Params p = dynamic_cast<const cacti::GAPTVSolver&>(solver).getParams();
+        Traffic t = gapProjection(p.accelerated);
+        t += tvDenoising(p.tvIterations, p.temporalWeight > 0);
+        t += gapProgress();
+        return t;
+    }
+    if (name == "admmtv") {
+        /* admmtv.cpp: three addScaled passes (v = θ + b, f = x − b, b = θ − f: 2 reads, 1 write
+           each), the in-place ρ-projection, TV denoising, progress. */
+        const cacti::ADMMTVSolver::Params p = dynamic_cast<const cacti::ADMMTVSolver&>(solver).getParams();
+        Traffic t = traffic(9, 0, 0);
+        t += gapProjection(false);
+        t += tvDenoising(p.tvIterations, p.temporalWeight > 0);
+        t += gapProgress();
+        return t;
+    }
+    if (name == "fista") {
+        const cacti::FISTASolver::Params p = dynamic_cast<const cacti::FISTASolver&>(solver).getParams();
+        if (p.dctMode == cacti::FISTASolver::DCT_BLOCKWISE) {
+            /* fista.cpp, blockwiseStep: per block row, gradientRow reads x_k, x_{k−1}, Φx_k, Φx_{k−1}
+               and y; the transforms work in the block row's own buffers (not counted) and write
+               x_{k+1}; finishRow reads x_{k+1} and x_k again (a block row of T frames, 2.4 MB at
+               1080p, is out of L2 by then), reads y and writes Φx_{k+1}. */
+            return traffic(5, 5, 2);
+        }
+        /* framewiseStep: the gradient pass (reads x_k, x_{k−1}, writes x_{k+1}), cv::dct per frame
+           both ways and the shrinking pass (each reads and writes x_{k+1}), the measuring pass
+           (reads x_{k+1}, x_k); images as blockwise. */
+        return traffic(11, 5, 2);
+    }
+    if (name == "pnp-tv" || name == "pnp-nlm") {
+        /* pnp.cpp: the first tvIterations iterations are GAP-TV's with GAPTVSolver's default TV
+           settings; after that, project, the denoiser on the projected frames, the copy of its
+           output into x, progress. */
+        const cacti::PnPGAPSolver::Params p = dynamic_cast<const cacti::PnPGAPSolver&>(solver).getParams();
+        Traffic t = gapProjection(p.accelerated);
+        if (iteration <= p.tvIterations) {
+            const cacti::GAPTVSolver::Params tv;
+            t += tvDenoising(tv.tvIterations, tv.temporalWeight > 0);
+        } else if (name == "pnp-tv") {
+            /* denoiser.cpp, TVDenoiser (registered with its default parameters): copies the frames
+               into a volume (1 read, 1 write), TV denoising, hands the volume out (1 read, 1
+               write); then pnp.cpp copies that output into x (1 read, 1 write). */
+            const cacti::TVDenoiser::Params d;
+            t += traffic(2, 0, 0);
+            t += tvDenoising(d.iterations, d.temporalWeight > 0);
+            t += traffic(2, 0, 0);
+            t += traffic(2, 0, 0);
+        } else {
+            // OpenCV's fastNlMeansDenoisingMulti on 8-bit copies: bound by its patch search.
+            return notModelled();
+        }
+        t += gapProgress();
+        return t;
+    }
+    // omp.cpp: an iteration is one row of patch pursuits, bound by arithmetic on small matrices.
+    return notModelled();
+}
+
+// ---- Cases. ----
+
+/* The counters every case reports, for one unit of it (an operator call, a solver iteration, a
+   whole solve) that took @p seconds and moved @p bytes, @p iterations solver iterations of it. */
+void setCounters(benchmark::State& state, const Shape& shape, double seconds, const Traffic& t, double bytes,
+                 int iterations = 1)
+{
+    state.counters["voxels/s"] = shape.voxels() / seconds;
+    if (t.modelled) {
+        state.counters["bytes/iter"] = bytes / iterations;
+        state.counters["bw_fraction"] = bytes / seconds / gBandwidth;
+    }
+}
+
+/* sense() reads the T frames and the mask and writes the coded image; senseAdjoint() reads the
+   coded image and the mask and writes T frames. Both also stage the volume through an internal
+   row-interleaved copy (toVolume / fromVolume in sensing.cpp), which the bytes leave out: that copy
+   is overhead of the public entry points, not of the operator. */
+void operatorCase(benchmark::State& state, const Shape& shape, bool adjoint)
+{
+    const Scene& s = scene(shape);
+    std::vector<Mat> frames;
+    Mat coded;
+    double total = 0;
+    for (auto _ : state) {
+        const int64 t0 = getTickCount();
+        if (adjoint)
+            cacti::senseAdjoint(s.coded, s.mask, frames);
+        else
+            cacti::sense(s.video, s.mask, coded);
+        const double seconds = secondsSince(t0);
+        state.SetIterationTime(seconds);
+        total += seconds;
+    }
+    const Traffic t = traffic(1, 1, 1);
+    setCounters(state, shape, total / state.iterations(), t, t.bytes(shape, maskBytes(s.mask)));
+}
+
+/* Timed iterations per solve; the first iteration is never timed, since IterationInfo's clock
+   includes the set-up before it. */
+const int kTimedIterations = 4;
+
+/* One iteration: the median of the differences between consecutive iterations' elapsedSeconds,
+   over kTimedIterations of one solve, per benchmark iteration. The plug-and-play solvers start
+   with GAP-TV iterations, so they are set to go straight to their denoiser here. */
+void iterationCase(benchmark::State& state, const Shape& shape, const String& name)
+{
+    const Scene& s = scene(shape);
+    Ptr<cacti::Solver> solver = cacti::Solver::create(name);
+    if (auto* pnp = dynamic_cast<cacti::PnPGAPSolver*>(solver.get())) {
+        cacti::PnPGAPSolver::Params p = pnp->getParams();
+        p.tvIterations = 0;
+        pnp->setParams(p);
+    }
+    // No tolerance: a solve that stopped early would leave iterations untimed.
+    solver->setStopCriteria(cacti::StopCriteria(kTimedIterations + 1, 0.0, 0.0));
+    std::vector<double> stamps;
+    solver->setIterationCallback([&](const cacti::IterationInfo& info) {
+        stamps.push_back(info.elapsedSeconds);
+        return true;
+    });
+    std::vector<Mat> frames;
+    double total = 0;
+    for (auto _ : state) {
+        stamps.clear();
+        solver->reconstruct(s.coded, s.mask, frames);
+        if (stamps.size() < 2) {
+            state.SkipWithError("the solve stopped before a second iteration");
+            return;
+        }
+        std::vector<double> steps;
+        for (size_t i = 1; i < stamps.size(); i++)
+            steps.push_back(stamps[i] - stamps[i - 1]);
+        const double m = median(steps);
+        state.SetIterationTime(m);
+        total += m;
+    }
+    const Traffic t = iterationTraffic(*solver, kTimedIterations + 1);
+    setCounters(state, shape, total / state.iterations(), t, t.bytes(shape, maskBytes(s.mask)));
+}
+
+/* A whole solve with the solver's defaults, as reconstruct() returns it. The solver is kept across
+   the runs Google Benchmark makes of a case, and solved once untimed first, so that the workspaces
+   some solvers keep between calls are page-faulted in before the clock starts. bytes/iter is the
+   mean over the solve's iterations; set-up and output copies are not counted, so bw_fraction
+   understates what the whole solve moves. */
+void solveCase(benchmark::State& state, const Shape& shape, const String& name)
+{
+    const Scene& s = scene(shape);
+    static std::map<std::string, Ptr<cacti::Solver>> solvers;
+    Ptr<cacti::Solver>& solver = solvers[name + "/" + shape.label()];
+    std::vector<Mat> frames;
+    if (!solver) {
+        solver = cacti::Solver::create(name);
+        solver->reconstruct(s.coded, s.mask, frames);
+    }
+    double total = 0;
+    for (auto _ : state) {
+        const int64 t0 = getTickCount();
+        solver->reconstruct(s.coded, s.mask, frames);
+        const double seconds = secondsSince(t0);
+        state.SetIterationTime(seconds);
+        total += seconds;
+    }
+    const int iterations = std::max(1, solver->getLastReport().iterations);
+    const double maskPass = maskBytes(s.mask);
+    Traffic t;
+    double bytes = 0;
+    for (int k = 1; k <= iterations; k++) {
+        const Traffic step = iterationTraffic(*solver, k);
+        t += step;
+        bytes += step.bytes(shape, maskPass);
+    }
+    setCounters(state, shape, total / state.iterations(), t, bytes, iterations);
+    state.counters["iters"] = iterations;
+    state.counters["psnr_dB"] = cacti::videoPSNR(s.video, frames);
+}
+
+/* The solvers whose cost is not traffic (patch pursuits, NLM) take minutes per solve at 1080p:
+   they run at the two smaller shapes only, and their solves once per run. */
+bool patchBound(const String& name)
+{
+    Ptr<cacti::Solver> solver = cacti::Solver::create(name);
+    if (auto* pnp = dynamic_cast<cacti::PnPGAPSolver*>(solver.get()))
+        return !iterationTraffic(*solver, pnp->getParams().tvIterations + 1).modelled;
+    return !iterationTraffic(*solver, 1).modelled;
+}
+
+template <typename Body> benchmark::internal::Benchmark* addCase(const std::string& name, Body body)
+{
+    return benchmark::RegisterBenchmark(name.c_str(), body)->UseManualTime()->Unit(benchmark::kMillisecond);
+}
+
+void registerCases()
+{
+    const Shape shapes[] = {kSmall, kMedium, kLarge};
+    for (const Shape& shape : shapes)
+        for (bool adjoint : {false, true})
+            addCase((adjoint ? "senseAdjoint/" : "sense/") + shape.label(),
+                    [shape, adjoint](benchmark::State& state) { operatorCase(state, shape, adjoint); });
+    for (const String& name : cacti::Solver::names())
+        for (const Shape& shape : shapes)
+            if (!(patchBound(name) && shape.size == kLarge.size))
+                addCase("iteration/" + name + "/" + shape.label(),
+                        [shape, name](benchmark::State& state) { iterationCase(state, shape, name); });
+    for (const String& name : cacti::Solver::names()) {
+        const bool slow = patchBound(name);
+        for (const Shape& shape : shapes) {
+            if (slow && shape.size == kLarge.size)
+                continue;
+            benchmark::internal::Benchmark* b =
+                addCase("solve/" + name + "/" + shape.label(),
+                        [shape, name](benchmark::State& state) { solveCase(state, shape, name); });
+            if (slow)
+                b->Iterations(1);
+        }
+    }
+}
+
+}  // namespace
+
+int main(int argc, char** argv)
+{
+    benchmark::Initialize(&argc, argv);
+    if (benchmark::ReportUnrecognizedArguments(argc, argv))
+        return 1;
+    registerCases();
+    // 256 MB per buffer, far beyond any cache; the median of 7 runs.
+    gBandwidth = triadBandwidth(64u << 20, 7);
+    std::printf("threads: %d, triad bandwidth: %.2f GB/s (median of 7, 3 streams of 256 MB)\n",
+                getNumThreads(), gBandwidth / 1e9);
+    std::fflush(stdout);
+    benchmark::AddCustomContext("cacti_threads", std::to_string(getNumThreads()));
+    benchmark::AddCustomContext("cacti_triad_bandwidth_GBps", format("%.2f", gBandwidth / 1e9));
+    benchmark::RunSpecifiedBenchmarks();
+    benchmark::Shutdown();
+    return 0;
+}
