@@ -412,12 +412,19 @@ private:
             relativeLambda(params, mask.frames(), gram) < kSmallestFloat32Lambda) {
             Mat y64;
             y.convertTo(y64, CV_64F);
-            run<double>(y64, mask, monitor, x);
+            solve<double>(y64, mask, params, gram, monitor, x);
             Mat x32;
             x.data.convertTo(x32, CV_32F);
             x.data = x32;
             return;
         }
+        solve<F>(y, mask, params, gram, monitor, x);
+    }
+
+    template <typename F>
+    void solve(const Mat& y, const Mask& mask, const CLSSolver::Params& params, const Mat& gram,
+               detail::IterationMonitor& monitor, Volume& x)
+    {
         ConjugateGradients<F> cg(y, mask, params, gram, workspace_);
         cg.solve(monitor);
         x = cg.estimate();
