@@ -12,6 +12,7 @@
 #include <utility>
 #include <vector>
 
+#include <gst/check/gstharness.h>
 #include <gst/gst.h>
 #include <gst/video/video.h>
 
@@ -104,6 +105,25 @@ inline std::string start_error(GstElement* element)
     gst_object_unref(element);
     return text;
 }
+
+/* A harness whose element posts to a bus of the test's own, so that the test can read its errors
+   and messages. Takes @p harness; detaches the bus and tears the harness down however the test
+   returns, a failed CHECK included. */
+struct BusHarness
+{
+    explicit BusHarness(GstHarness* harness) : h(harness), bus(gst_bus_new()) { gst_element_set_bus(h->element, bus); }
+    ~BusHarness()
+    {
+        gst_element_set_bus(h->element, NULL);
+        gst_object_unref(bus);
+        gst_harness_teardown(h);
+    }
+    BusHarness(const BusHarness&) = delete;
+    BusHarness& operator=(const BusHarness&) = delete;
+
+    GstHarness* const h;
+    GstBus* const bus;
+};
 
 typedef int (*TestCase)();
 

@@ -235,8 +235,8 @@ static int size_mismatch()
     g_object_set(e, "location", path, NULL);
     GstHarness* h = gst_harness_new_with_element(e, "sink", "src");
     gst_object_unref(e);
-    GstBus* bus = gst_bus_new();
-    gst_element_set_bus(h->element, bus);
+    BusHarness watched(h);
+    GstBus* bus = watched.bus;
     gst_harness_set_src_caps_str(h, kCaps);
     CHECK(gst_harness_push(h, coded_buffer(32 * 24, 0, GST_SECOND / 30, 0)) != GST_FLOW_OK);
     CHECK(gst_harness_push(h, coded_buffer(32 * 24, GST_SECOND / 30, GST_SECOND / 30, 1)) != GST_FLOW_OK);
@@ -245,9 +245,6 @@ static int size_mismatch()
     CHECK(text.find("16x12") != std::string::npos && text.find("32x24") != std::string::npos);
     // error_text() took the first; there is no second.
     CHECK(error_text(bus).empty());
-    gst_element_set_bus(h->element, NULL);
-    gst_object_unref(bus);
-    gst_harness_teardown(h);
     g_remove(path);
     g_free(path);
     return 0;
@@ -311,8 +308,8 @@ static int qos()
     const int T = 4;
     const GstClockTime D = GST_SECOND / 30;
     GstHarness* h = gst_harness_new_parse("cactidec frames-per-exposure=4 solver=cls post-messages=true");
-    GstBus* bus = gst_bus_new();
-    gst_element_set_bus(h->element, bus);
+    BusHarness watched(h);
+    GstBus* bus = watched.bus;
     gst_harness_set_src_caps_str(h, kCaps);
     CHECK(gst_harness_push(h, coded_buffer(32 * 24, 0, D, 0)) == GST_FLOW_OK);
     CHECK(gst_harness_buffers_in_queue(h) == (guint)T);
@@ -354,9 +351,6 @@ static int qos()
         CHECK(GST_BUFFER_FLAG_IS_SET(b, GST_BUFFER_FLAG_DISCONT) == (k == 0));
         gst_buffer_unref(b);
     }
-    gst_element_set_bus(h->element, NULL);
-    gst_object_unref(bus);
-    gst_harness_teardown(h);
     return 0;
 }
 
@@ -513,8 +507,8 @@ static int properties_playing()
     g_object_set(dec, "frames-per-exposure", 4, "iterations", 3, "post-messages", TRUE, NULL);
     GstHarness* h = gst_harness_new_with_element(dec, "sink", "src");
     gst_object_unref(dec);
-    GstBus* bus = gst_bus_new();
-    gst_element_set_bus(h->element, bus);
+    BusHarness watched(h);
+    GstBus* bus = watched.bus;
     gst_harness_set_src_caps_str(h, kCaps);
     CHECK(gst_harness_push(h, coded_buffer(32 * 24, 0, GST_SECOND / 30, 0)) == GST_FLOW_OK);
     GstStructure* stats = pop_stats(bus);
@@ -532,9 +526,6 @@ static int properties_playing()
     CHECK(gst_harness_push(h, coded_buffer(32 * 24, 2 * GST_SECOND / 30, GST_SECOND / 30, 2)) == GST_FLOW_ERROR);
     std::string text = error_text(bus);
     CHECK(text.find("tv_wieght") != std::string::npos && text.find("tv_weight") != std::string::npos);
-    gst_element_set_bus(h->element, NULL);
-    gst_object_unref(bus);
-    gst_harness_teardown(h);
 
     GstElement* e = gst_element_factory_make("cactidec", NULL);
     g_object_set(e, "solver", 4 /* omp */, "lambda", 0.5, NULL);
@@ -839,17 +830,14 @@ static int meta_bit_depth()
 static int meta_frames_mismatch()
 {
     GstHarness* h = gst_harness_new_parse("cactidec frames-per-exposure=8 solver=cls");
-    GstBus* bus = gst_bus_new();
-    gst_element_set_bus(h->element, bus);
+    BusHarness watched(h);
+    GstBus* bus = watched.bus;
     gst_harness_set_src_caps_str(h, kCaps);
     GstBuffer* in = coded_buffer(32 * 24, 0, GST_SECOND / 30, 0);
     gst_buffer_add_cacti_capture_meta(in, 0, 0, GST_SECOND / 30, 8, 6, GST_CACTI_SWEEP_FORWARD);
     CHECK(gst_harness_push(h, in) == GST_FLOW_ERROR);
     const std::string text = error_text(bus);
     CHECK(text.find("sweeps 6 positions, the mask has 8") != std::string::npos);
-    gst_element_set_bus(h->element, NULL);
-    gst_object_unref(bus);
-    gst_harness_teardown(h);
     return 0;
 }
 
@@ -909,8 +897,8 @@ static int ready_latched()
 {
     GstHarness* h = element_harness("cactidec frames-per-exposure=10 solver=cls");
     CHECK(h != NULL);
-    GstBus* bus = gst_bus_new();
-    gst_element_set_bus(h->element, bus);
+    BusHarness watched(h);
+    GstBus* bus = watched.bus;
     gst_harness_set_src_caps_str(h, kCaps);
     CHECK(gst_harness_push(h, coded_buffer(32 * 24, 0, GST_SECOND / 30, 0)) == GST_FLOW_OK);
     CHECK(gst_harness_buffers_in_queue(h) == 10u);
@@ -932,9 +920,6 @@ static int ready_latched()
     gint frames = 0;
     g_object_get(h->element, "frames-per-exposure", &frames, NULL);
     CHECK(frames == 5);
-    gst_element_set_bus(h->element, NULL);
-    gst_object_unref(bus);
-    gst_harness_teardown(h);
     return 0;
 }
 
@@ -1018,14 +1003,11 @@ static int timestamps_no_duration()
 static int short_buffer()
 {
     GstHarness* h = gst_harness_new_parse("cactidec frames-per-exposure=4 solver=cls");
-    GstBus* bus = gst_bus_new();
-    gst_element_set_bus(h->element, bus);
+    BusHarness watched(h);
+    GstBus* bus = watched.bus;
     gst_harness_set_src_caps_str(h, kCaps);
     CHECK(gst_harness_push(h, coded_buffer(100, 0, GST_SECOND / 30, 0)) == GST_FLOW_ERROR);
     CHECK(bus_error_is(bus, GST_STREAM_ERROR, GST_STREAM_ERROR_FORMAT, {"The coded buffer has 100 bytes, the caps need 768."}));
-    gst_element_set_bus(h->element, NULL);
-    gst_object_unref(bus);
-    gst_harness_teardown(h);
     return 0;
 }
 
@@ -1076,8 +1058,8 @@ static int lambda_negative()
 static int residual_none()
 {
     GstHarness* h = gst_harness_new_parse("cactidec frames-per-exposure=4 solver=cls post-messages=true");
-    GstBus* bus = gst_bus_new();
-    gst_element_set_bus(h->element, bus);
+    BusHarness watched(h);
+    GstBus* bus = watched.bus;
     gst_harness_set_src_caps_str(h, kCaps);
     CHECK(gst_harness_push_upstream_event(h, gst_event_new_qos(GST_QOS_TYPE_UNDERFLOW, 2.0, 0, GST_SECOND)));
     CHECK(gst_harness_push(h, coded_buffer(32 * 24, 0, GST_SECOND / 30, 0)) == GST_FLOW_OK);
@@ -1100,9 +1082,6 @@ static int residual_none()
     std::printf("residual after a solve: %g\n", residual);
     CHECK(residual >= 0 && residual <= 1);
     gst_structure_free(stats);
-    gst_element_set_bus(h->element, NULL);
-    gst_object_unref(bus);
-    gst_harness_teardown(h);
     return 0;
 }
 

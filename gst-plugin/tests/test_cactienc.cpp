@@ -221,15 +221,12 @@ static int description_size()
     g_object_set(e, "description", path, NULL);
     GstHarness* h = gst_harness_new_with_element(e, "sink", "src");
     gst_object_unref(e);
-    GstBus* bus = gst_bus_new();
-    gst_element_set_bus(h->element, bus);
+    BusHarness watched(h);
+    GstBus* bus = watched.bus;
     gst_harness_set_src_caps_str(h, caps_text("GRAY8", cv::Size(48, 32), 300).c_str());
     CHECK(gst_harness_push(h, image_buffer(cv::Mat(32, 48, CV_8U, cv::Scalar(9)), 0, kD, 0)) != GST_FLOW_OK);
     const std::string text = error_text(bus);
     CHECK(text.find("64x64") != std::string::npos && text.find("48x32") != std::string::npos);
-    gst_element_set_bus(h->element, NULL);
-    gst_object_unref(bus);
-    gst_harness_teardown(h);
     g_remove(path);
     g_free(path);
     return 0;
@@ -245,8 +242,8 @@ static int mask_size_once()
     g_object_set(e, "location", path, NULL);
     GstHarness* h = gst_harness_new_with_element(e, "sink", "src");
     gst_object_unref(e);
-    GstBus* bus = gst_bus_new();
-    gst_element_set_bus(h->element, bus);
+    BusHarness watched(h);
+    GstBus* bus = watched.bus;
     gst_harness_set_src_caps_str(h, caps_text("GRAY8", cv::Size(32, 24), 300).c_str());
     for (int k = 0; k < 3; ++k)
         CHECK(gst_harness_push(h, image_buffer(cv::Mat(24, 32, CV_8U, cv::Scalar(9)), k * kD, kD, k)) != GST_FLOW_OK);
@@ -257,9 +254,6 @@ static int mask_size_once()
     CHECK(text.find("16x12") != std::string::npos && text.find("32x24") != std::string::npos);
     // error_text() took the first; there is no second.
     CHECK(error_text(bus).empty());
-    gst_element_set_bus(h->element, NULL);
-    gst_object_unref(bus);
-    gst_harness_teardown(h);
     return 0;
 }
 
@@ -267,14 +261,11 @@ static int mask_size_once()
 static int short_buffer()
 {
     GstHarness* h = gst_harness_new_parse("cactienc frames-per-exposure=4");
-    GstBus* bus = gst_bus_new();
-    gst_element_set_bus(h->element, bus);
+    BusHarness watched(h);
+    GstBus* bus = watched.bus;
     gst_harness_set_src_caps_str(h, caps_text("GRAY8", cv::Size(48, 32), 300).c_str());
     CHECK(gst_harness_push(h, image_buffer(cv::Mat(10, 10, CV_8U, cv::Scalar(9)), 0, kD, 0)) == GST_FLOW_ERROR);
     CHECK(bus_error_is(bus, GST_STREAM_ERROR, GST_STREAM_ERROR_FORMAT, {"The input buffer has 100 bytes, the caps need 1536."}));
-    gst_element_set_bus(h->element, NULL);
-    gst_object_unref(bus);
-    gst_harness_teardown(h);
     return 0;
 }
 
