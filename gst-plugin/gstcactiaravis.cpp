@@ -298,6 +298,8 @@ private:
     CactiGrabResult take(ArvBuffer* b, CactiFrame& frame, GError** error)
     {
         frame.frame_id = unwrap(arv_buffer_get_frame_id(b));
+        const guint64 stamp = arv_buffer_get_timestamp(b);
+        frame.device_time = stamp != 0 ? (GstClockTime)stamp : GST_CLOCK_TIME_NONE;
         if (arv_buffer_get_status(b) != ARV_BUFFER_STATUS_SUCCESS) {
             GST_DEBUG("%s: frame %" G_GUINT64_FORMAT " incomplete (status %d)", name_.c_str(), frame.frame_id,
                       (int)arv_buffer_get_status(b));

@@ -46,6 +46,9 @@ struct CactiFrame
 {
     GstBuffer* buffer = NULL;  //!< owned by the caller: the pixels, copied out of the driver's memory
     guint64 frame_id = 0;      //!< the camera's frame count, unwrapped to 64 bits (GigE block id, V4L2 sequence)
+    //! When the camera stamped the frame, in ns of its own clock (GigE Vision timestamp, V4L2 buffer
+    //! timestamp); GST_CLOCK_TIME_NONE when it gives none. Only differences between frames mean anything.
+    GstClockTime device_time = GST_CLOCK_TIME_NONE;
 };
 
 enum CactiGrabResult {

@@ -62,6 +62,8 @@ enum CactiSweepMode { CACTI_SWEEP_BIDIRECTIONAL, CACTI_SWEEP_FLYBACK };
 #define DEFAULT_GAIN -1.0
 #define DEFAULT_PIXEL_FORMAT CACTI_PIXEL_MONO8
 #define DEFAULT_TRIGGER CACTI_TRIGGER_NONE
+// Free-running frames whose camera-to-arrival delays make up the estimate of an exposure's end.
+#define DELAY_WINDOW 64
 #define DEFAULT_TRIGGER_SOURCE "Line0"
 #define DEFAULT_GPIO_CHIP "gpiochip0"
 #define DEFAULT_GPIO_LINE 0
@@ -202,6 +204,10 @@ struct _GstCactiSrc
     GstClockTime last_end;
     GstClockTime last_trigger;  // running time of the previous trigger
     guint64 lost;
+    // free-running: arrival running time minus camera time of the latest frames, a ring
+    gint64 delays[DELAY_WINDOW];
+    guint delay_count;
+    GstClockTime last_device_time;
 
     // the wait for the stage to finish its sweep, under the object lock so that unlock() can end it
     GstClockID sweep_wait;
@@ -376,6 +382,8 @@ static gboolean gst_cacti_src_start(GstBaseSrc* base)
     self->last_end = GST_CLOCK_TIME_NONE;
     self->last_trigger = GST_CLOCK_TIME_NONE;
     self->lost = 0;
+    self->delay_count = 0;
+    self->last_device_time = GST_CLOCK_TIME_NONE;
     GST_INFO_OBJECT(self, "%dx%d %s, %d bits, exposure %" GST_TIME_FORMAT, self->capture->width(),
                     self->capture->height(), gst_video_format_to_string(self->capture->format()),
                     self->capture->bit_depth(), GST_TIME_ARGS(self->exposure_time));
@@ -469,6 +477,36 @@ static void note_delivery(GstCactiSrc* self, GstClockTime pts, GstClockTime arri
         gst_element_post_message(GST_ELEMENT(self), gst_message_new_latency(GST_OBJECT(self)));
 }
 
+/* Free-running, nothing marks when an exposure began; it ended about when its frame began to arrive.
+   Arrival times carry the transfer's jitter (a frame held up behind a busy host arrives late), the
+   camera's own timestamps do not. With them the end is the camera's time plus the smallest
+   camera-to-arrival delay of the latest DELAY_WINDOW frames: the transfer that queued behind
+   nothing. A window and not the whole run, so that the two clocks may drift apart; a camera whose
+   clock went back (it was reset) starts the window again. Either way an exposure begins no earlier
+   than the previous one ended. */
+static GstClockTime free_running_start(GstCactiSrc* self, const CactiFrame& frame, GstClockTime arrival)
+{
+    if (!GST_CLOCK_TIME_IS_VALID(arrival))
+        return GST_CLOCK_TIME_NONE;
+    GstClockTime end = arrival;
+    if (GST_CLOCK_TIME_IS_VALID(frame.device_time)) {
+        if (GST_CLOCK_TIME_IS_VALID(self->last_device_time) && frame.device_time < self->last_device_time)
+            self->delay_count = 0;
+        self->last_device_time = frame.device_time;
+        const gint64 delay = (gint64)arrival - (gint64)frame.device_time;
+        self->delays[self->delay_count++ % DELAY_WINDOW] = delay;
+        gint64 smallest = delay;
+        for (guint i = 0; i < MIN(self->delay_count, (guint)DELAY_WINDOW); ++i)
+            smallest = MIN(smallest, self->delays[i]);
+        const gint64 estimate = (gint64)frame.device_time + smallest;  // never after the arrival
+        end = estimate > 0 ? (GstClockTime)estimate : 0;
+    }
+    GstClockTime start = end > self->exposure_time ? end - self->exposure_time : 0;
+    if (GST_CLOCK_TIME_IS_VALID(self->last_end))
+        start = MAX(start, self->last_end);
+    return start;
+}
+
 static GstFlowReturn gst_cacti_src_create(GstPushSrc* src, GstBuffer** out)
 {
     GstCactiSrc* self = GST_CACTI_SRC(src);
@@ -514,10 +552,8 @@ static GstFlowReturn gst_cacti_src_create(GstPushSrc* src, GstBuffer** out)
 
         const GstClockTime arrival = running_time_now(self);
         if (!self->trigger_impl) {
-            // Free-running: the exposure ended about when the frame began to arrive, and the stage
-            // swept once per frame the camera counted.
-            triggered = GST_CLOCK_TIME_IS_VALID(arrival) ? (arrival > self->exposure_time ? arrival - self->exposure_time : 0)
-                                                         : GST_CLOCK_TIME_NONE;
+            // Free-running: the stage swept once per frame the camera counted.
+            triggered = free_running_start(self, frame, arrival);
             sweep = frame.frame_id - self->first_id;
         }
         GstBuffer* b = frame.buffer;
@@ -864,6 +900,8 @@ static void gst_cacti_src_init(GstCactiSrc* self)
     self->last_end = GST_CLOCK_TIME_NONE;
     self->last_trigger = GST_CLOCK_TIME_NONE;
     self->lost = 0;
+    self->delay_count = 0;
+    self->last_device_time = GST_CLOCK_TIME_NONE;
     self->sweep_wait = NULL;
     self->flushing = FALSE;
     self->latency = 0;

@@ -676,6 +676,8 @@ private:
             return CACTI_GRAB_ERROR;
         }
         frame.frame_id = unwrap(buffer.sequence);
+        if (buffer.timestamp.tv_sec != 0 || buffer.timestamp.tv_usec != 0)
+            frame.device_time = GST_TIMEVAL_TO_TIME(buffer.timestamp);
         const gboolean complete = !(buffer.flags & V4L2_BUF_FLAG_ERROR) && buffer.bytesused >= frame_bytes_;
         GstBuffer* out = complete ? copy_frame((const guint8*)mappings_[buffer.index].data) : NULL;
         // Back to the driver at once: while it is out, the driver has one buffer fewer to fill.

@@ -11,6 +11,7 @@
 
 #include <cstdio>
 #include <cstring>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -97,6 +98,8 @@ static int timestamps(const char* trigger, const char* sweep, bool alternating)
     GstHarness* h = play_source("cactisrc camera=" + camera.id() + " trigger=" + trigger +
                                 " exposure=5000 sweep=" + sweep + " frames-per-exposure=8 num-buffers=20");
     CHECK(h != NULL);
+    // Torn down before the camera, however the test returns.
+    std::unique_ptr<GstHarness, void (*)(GstHarness*)> teardown(h, gst_harness_teardown);
     GstClockTime previous_end = 0;
     guint64 first_offset = 0, previous_offset = 0;
     GstCactiSweep first_direction = GST_CACTI_SWEEP_FORWARD;
@@ -151,7 +154,6 @@ static int timestamps(const char* trigger, const char* sweep, bool alternating)
     CHECK(gst_structure_get_int(s, "width", &width) && width > 0);
     CHECK(framerate_of(caps) == "0/1");
     gst_caps_unref(caps);
-    gst_harness_teardown(h);
     return 0;
 }
 
