@@ -153,15 +153,12 @@ Traffic notModelled()
 
 // ---- The per-solver traffic model: everything counted from modules/cacti/src, in one place. ----
 
-/* TVDenoising::run (tv.cpp) after reset(): reset() clears the 2 duals (3 with a time axis); each
-   dual step is a divergence pass (reads f and the duals, writes u) and a dual pass (reads u, reads
-   and writes the duals); run() ends with one more divergence pass. Default GAP-TV (3 steps, time
-   axis on): 3 + 3·12 + 5 = 44 volumes. */
-Traffic tvDenoising(int steps, bool temporal)
+/* denoiseTV (tv.cpp): each row stripe steps its rows (and the few it needs from its neighbours)
+   in local arrays that stay in cache, so the volume is read once (f) and written once (u),
+   whatever the number of steps. The steps are arithmetic, not traffic. */
+Traffic tvDenoising()
 {
-    const int duals = temporal ? 3 : 2;
-    const int divergence = 1 + duals + 1, dual = 1 + 2 * duals;
-    return traffic(duals + steps * (divergence + dual) + divergence, 0, 0);
+    return traffic(2, 0, 0);
 }
 
 /* MeasurementProjection::project (gap.hpp): reads v, writes x; reads y and 1/(ΣM² + ρ); the
@@ -193,17 +190,16 @@ Traffic iterationTraffic(const cacti::Solver& solver, int iteration)
         // gaptv.cpp: project, TV denoising from a zero dual, progress.
         const cacti::GAPTVSolver::Params p = dynamic_cast<const cacti::GAPTVSolver&>(solver).getParams();
         Traffic t = gapProjection(p.accelerated);
-        t += tvDenoising(p.tvIterations, p.temporalWeight > 0);
+        t += tvDenoising();
         t += gapProgress();
         return t;
     }
     if (name == "admmtv") {
         /* admmtv.cpp: three addScaled passes (v = θ + b, f = x − b, b = θ − f: 2 reads, 1 write
            each), the in-place ρ-projection, TV denoising, progress. */
-        const cacti::ADMMTVSolver::Params p = dynamic_cast<const cacti::ADMMTVSolver&>(solver).getParams();
         Traffic t = traffic(9, 0, 0);
         t += gapProjection(false);
-        t += tvDenoising(p.tvIterations, p.temporalWeight > 0);
+        t += tvDenoising();
         t += gapProgress();
         return t;
     }
@@ -228,15 +224,13 @@ Traffic iterationTraffic(const cacti::Solver& solver, int iteration)
         const cacti::PnPGAPSolver::Params p = dynamic_cast<const cacti::PnPGAPSolver&>(solver).getParams();
         Traffic t = gapProjection(p.accelerated);
         if (iteration <= p.tvIterations) {
-            const cacti::GAPTVSolver::Params tv;
-            t += tvDenoising(tv.tvIterations, tv.temporalWeight > 0);
+            t += tvDenoising();
         } else if (name == "pnp-tv") {
             /* denoiser.cpp, TVDenoiser (registered with its default parameters): copies the frames
                into a volume (1 read, 1 write), TV denoising, hands the volume out (1 read, 1
                write); then pnp.cpp copies that output into x (1 read, 1 write). */
-            const cacti::TVDenoiser::Params d;
             t += traffic(2, 0, 0);
-            t += tvDenoising(d.iterations, d.temporalWeight > 0);
+            t += tvDenoising();
             t += traffic(2, 0, 0);
             t += traffic(2, 0, 0);
         } else {

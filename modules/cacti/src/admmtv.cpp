@@ -97,14 +97,13 @@ private:
         detail::stillSceneEstimate(y, detail::MaskRows(mask), theta);
         dual.setTo(0);
         const double weight = params_.tvWeight * admm.intensityScale(theta);
-        detail::TVDenoising tv(T, size, depth, params_.temporalWeight);
         admm.progress(theta);
         for (;;) {
             addScaled<F>(theta, 1, dual, x);  // v = θ + b
             admm.project(x, x, false);        // x = v + Φᵀ((y − Φv) ⊘ (ΣM² + ρ))
             addScaled<F>(x, -1, dual, f);     // f = x − b
-            tv.reset();  // as in GAP-TV: a few dual steps from zero smooth less than a converged ROF
-            tv.run(f, theta, weight, params_.tvIterations);
+            // As in GAP-TV: a few dual steps from zero smooth less than a converged ROF.
+            detail::denoiseTV(f, theta, weight, params_.temporalWeight, params_.tvIterations);
             addScaled<F>(theta, -1, f, dual);  // b ← b − (x − θ) = θ − f
             const Vec2d p = admm.progress(theta);
             if (!monitor.next(p[0], p[1], theta))

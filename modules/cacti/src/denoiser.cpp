@@ -54,15 +54,8 @@ public:
     {
         checkSigma(sigma);
         const detail::Volume f = framesToVolume(noisy);
-        if (!tv_ || tvFrames_ != f.frames || tvSize_ != f.size || tvDepth_ != f.depth()) {
-            tv_.reset(new detail::TVDenoising(f.frames, f.size, f.depth(), params_.temporalWeight));
-            tvFrames_ = f.frames;
-            tvSize_ = f.size;
-            tvDepth_ = f.depth();
-        }
-        tv_->reset();
         detail::Volume u;
-        tv_->run(f, u, params_.weightPerSigma * sigma, params_.iterations);
+        detail::denoiseTV(f, u, params_.weightPerSigma * sigma, params_.temporalWeight, params_.iterations);
         detail::fromVolume(u, clean);
     }
 
@@ -70,9 +63,6 @@ public:
 
 private:
     Params params_;
-    std::unique_ptr<detail::TVDenoising> tv_;
-    int tvFrames_ = 0, tvDepth_ = -1;
-    Size tvSize_;
 };
 
 class NLMDenoiserImpl CV_FINAL : public NLMDenoiser

@@ -75,15 +75,13 @@ private:
         x.create(T, mask.size(), depth);
         detail::stillSceneEstimate(y, detail::MaskRows(mask), x);
         const double weight = params_.tvWeight * gap.intensityScale(x);
-        detail::TVDenoising tv(T, mask.size(), depth, params_.temporalWeight);
         gap.progress(x);  // the change of the first iteration is measured from x0
         for (;;) {
             gap.project(x, projected, params_.accelerated);
             /* Each TV step starts its dual from zero, as in the reference GAP-TV. A few dual steps
                from zero are a milder, edge-keeping smoothing than the converged ROF a warm start
                tends to: on drop40, warm starts lost about 1 dB at any weight. */
-            tv.reset();
-            tv.run(projected, x, weight, params_.tvIterations);
+            detail::denoiseTV(projected, x, weight, params_.temporalWeight, params_.tvIterations);
             const Vec2d p = gap.progress(x);
             if (!monitor.next(p[0], p[1], x))
                 return;

@@ -84,14 +84,13 @@ private:
         /* The first iterations are GAP-TV's (default settings): TV removes the mask's imprint, which
            a patch-based denoiser would otherwise keep as texture. */
         const GAPTVSolver::Params tvParams;
-        detail::TVDenoising tv(T, mask.size(), depth, tvParams.temporalWeight);
         std::vector<Mat> in(T), out(T);  // sized, so that denoisers may also assign() to it
         double sigma = params_.sigmaStart;
         for (int iteration = 0;; iteration++) {
             gap.project(x, projected, params_.accelerated);
             if (iteration < params_.tvIterations) {
-                tv.reset();
-                tv.run(projected, x, tvParams.tvWeight * scale, tvParams.tvIterations);
+                detail::denoiseTV(projected, x, tvParams.tvWeight * scale, tvParams.temporalWeight,
+                                  tvParams.tvIterations);
                 const Vec2d p = gap.progress(x);
                 if (!monitor.next(p[0], p[1], x))
                     return;

@@ -133,6 +133,94 @@ TEST(CactiPnP, any_denoiser_plugs_in_and_gets_the_decaying_schedule)
     EXPECT_TRUE(allFinite(x));
 }
 
+/* Chambolle's dual projection written out over the whole volume, in double, one step after the
+   other: p ← (p − τ∇u) / (1 + (τ/w)|∇u|) and u = f + ∇ᵀp (= f − div p), forward differences with
+   a zero difference past the last row, column and frame, and τ = 1/(2·dims). */
+std::vector<Mat> chambolleReference(const std::vector<Mat>& f, double w, double wt, int steps)
+{
+    const int T = (int)f.size(), H = f[0].rows, W = f[0].cols;
+    const bool temporal = wt > 0;
+    const double tau = 1.0 / (2.0 * (temporal ? 3 : 2));
+    std::vector<Mat> u(T), px(T), py(T), pt(T);
+    for (int t = 0; t < T; t++) {
+        f[t].convertTo(u[t], CV_64F);
+        px[t] = Mat::zeros(H, W, CV_64F);
+        py[t] = Mat::zeros(H, W, CV_64F);
+        pt[t] = Mat::zeros(H, W, CV_64F);
+    }
+    auto U = [&](int t, int y, int x) { return u[t].at<double>(y, x); };
+    for (int k = 0; k <= steps; k++) {
+        if (k > 0)
+            for (int t = 0; t < T; t++)
+                for (int y = 0; y < H; y++)
+                    for (int x = 0; x < W; x++) {
+                        // −div p with the backward differences that are the adjoint of ∇.
+                        double d = px[t].at<double>(y, x) - (x > 0 ? px[t].at<double>(y, x - 1) : 0) +
+                                   py[t].at<double>(y, x) - (y > 0 ? py[t].at<double>(y - 1, x) : 0);
+                        if (temporal)
+                            d += wt * (pt[t].at<double>(y, x) - (t > 0 ? pt[t - 1].at<double>(y, x) : 0));
+                        u[t].at<double>(y, x) = f[t].at<float>(y, x) - d;
+                    }
+        if (k == steps)
+            break;
+        for (int t = 0; t < T; t++)
+            for (int y = 0; y < H; y++)
+                for (int x = 0; x < W; x++) {
+                    const double gx = x + 1 < W ? U(t, y, x + 1) - U(t, y, x) : 0;
+                    const double gy = y + 1 < H ? U(t, y + 1, x) - U(t, y, x) : 0;
+                    const double gt = temporal && t + 1 < T ? wt * (U(t + 1, y, x) - U(t, y, x)) : 0;
+                    const double d = 1 + tau / w * std::sqrt(gx * gx + gy * gy + gt * gt);
+                    px[t].at<double>(y, x) = (px[t].at<double>(y, x) - tau * gx) / d;
+                    py[t].at<double>(y, x) = (py[t].at<double>(y, x) - tau * gy) / d;
+                    pt[t].at<double>(y, x) = (pt[t].at<double>(y, x) - tau * gt) / d;
+                }
+    }
+    return u;
+}
+
+/* TVDenoiser works in row stripes, each stepping the rows it needs from its neighbours' too. On
+   heights that cut the volume into several stripes, uneven last ones and a single row, and with
+   enough steps that each reaches far past its stripe, it gives what the steps give done over the
+   whole volume. */
+TEST(CactiDenoisers, tv_in_stripes_equals_the_steps_over_the_whole_volume)
+{
+    RNG rng(5);
+    const struct
+    {
+        Size size;
+        int frames, steps;
+        double temporalWeight;
+    } cases[] = {{Size(23, 101), 3, 3, 0.5}, {Size(17, 70), 4, 9, 0.5}, {Size(31, 45), 2, 5, 0.0},
+                 {Size(40, 1), 3, 4, 0.5},   {Size(1, 40), 3, 4, 0.5},  {Size(9, 33), 1, 2, 0.7}};
+    for (const auto& c : cases) {
+        std::vector<Mat> noisy(c.frames);
+        for (Mat& f : noisy) {
+            f.create(c.size, CV_32F);
+            rng.fill(f, RNG::UNIFORM, 0, 255);
+        }
+        TVDenoiser::Params p;
+        p.iterations = c.steps;
+        p.temporalWeight = c.temporalWeight;
+        p.weightPerSigma = 1.0;
+        const double sigma = 20;  // weight 20: a strong smoothing, so that every step changes u
+        std::vector<Mat> out;
+        TVDenoiser::create(p)->denoise(noisy, out, sigma);
+        const std::vector<Mat> expected = chambolleReference(noisy, p.weightPerSigma * sigma, c.temporalWeight, c.steps);
+        ASSERT_EQ(out.size(), expected.size());
+        double worst = 0, change = 0;
+        for (int t = 0; t < c.frames; t++) {
+            Mat o64;
+            out[t].convertTo(o64, CV_64F);
+            worst = std::max(worst, norm(o64, expected[t], NORM_INF));
+            Mat n64;
+            noisy[t].convertTo(n64, CV_64F);
+            change = std::max(change, norm(n64, expected[t], NORM_INF));
+        }
+        EXPECT_LT(worst, 1e-3) << c.size << " T=" << c.frames << " steps=" << c.steps;
+        EXPECT_GT(change, 10.0) << "the case smooths";
+    }
+}
+
 TEST(CactiDenoisers, reduce_gaussian_noise)
 {
     std::vector<Mat> clean;
