@@ -187,12 +187,12 @@ Traffic iterationTraffic(const cacti::Solver& solver, int iteration)
         return traffic(10, 3, 2);
     }
     if (name == "gaptv") {
-        // gaptv.cpp: project, TV denoising from a zero dual, progress.
+        /* gaptv.cpp, MeasurementProjection::projectAndDenoise (gap.hpp): each TV stripe projects the
+           rows of x it needs into its own array, denoises them and measures the rows it writes, so
+           an iteration reads x and writes the next estimate (2 V), reads y and 1/ΣM², and with the
+           accelerated form reads one accumulated target and writes the other (4 I). */
         const cacti::GAPTVSolver::Params p = dynamic_cast<const cacti::GAPTVSolver&>(solver).getParams();
-        Traffic t = gapProjection(p.accelerated);
-        t += tvDenoising();
-        t += gapProgress();
-        return t;
+        return traffic(2, p.accelerated ? 4 : 2, 1);
     }
     if (name == "admmtv") {
         /* admmtv.cpp: three addScaled passes (v = θ + b, f = x − b, b = θ − f: 2 reads, 1 write

@@ -10,6 +10,7 @@
 #define OPENCV_CACTI_GAP_HPP
 
 #include "kernels.hpp"
+#include "tv.hpp"
 
 namespace cv {
 namespace cacti {
@@ -36,69 +37,56 @@ public:
        x may be v. */
     void project(const Volume& v, Volume& x, bool accumulate)
     {
-        const int W = size_.width;
         if (accumulate && yAcc_.empty())
             y_.copyTo(yAcc_);
         forEachStripe(size_.height, [&](int, const Range& rows) {
-            std::vector<F> step(W);
+            std::vector<F> step(size_.width);
             for (int r = rows.start; r < rows.end; r++) {
-                codedRow<F>(m_, T_, r, W, [&](int t) { return v.row<F>(t, r); }, step.data());
-                const F* yr = y_.ptr<F>(r);
-                const F* inv = invDenominator_.ptr<F>(r);
                 F* acc = accumulate ? yAcc_.ptr<F>(r) : nullptr;
-                for (int c = 0; c < W; c++) {
-                    F target = yr[c];
-                    if (acc) {
-                        acc[c] += yr[c] - step[c];
-                        target = acc[c];
-                    }
-                    step[c] = (target - step[c]) * inv[c];
-                }
-                for (int t = 0; t < T_; t++) {
-                    const float* mt = m_.row(t, r);
-                    const F* vt = v.row<F>(t, r);
-                    F* xt = x.row<F>(t, r);
-                    for (int c = 0; c < W; c++)
-                        xt[c] = vt[c] + mt[c] * step[c];
-                }
+                projectRow(
+                    r, [&](int t) { return v.row<F>(t, r); }, [&](int t) { return x.row<F>(t, r); }, acc, acc,
+                    step.data());
             }
         });
+    }
+
+    /* One GAP-TV iteration in one pass over the volume: next = denoiseTV(project(x)), returning
+       progress() of next against x. Each TV stripe projects the rows of x it needs into its own
+       array, the rows it shares with its neighbours too, so the projection never goes through
+       memory; the accumulated target is read from one image and written to another, so that a
+       shared row adds its residual once. The progress is taken from the rows as they are written,
+       against x itself, so no previous estimate is kept. @p next must not be @p x; @p work holds
+       the TV stripes' arrays, which a caller may keep between solves. */
+    Vec2d projectAndDenoise(const Volume& x, Volume& next, bool accumulate, double weight, double temporalWeight,
+                            int steps, std::vector<TVWorkspace<F>>& work)
+    {
+        CV_Assert(&x != &next);
+        next.create(T_, size_, x.depth());
+        if (accumulate && yAcc_.empty())
+            y_.copyTo(yAcc_);
+        if (accumulate)
+            yAccNext_.create(yAcc_.size(), yAcc_.type());
+        const Vec3d s = temporalWeight > 0
+                            ? projectAndDenoiseT<true>(x, next, accumulate, (F)weight, (F)temporalWeight, steps, work)
+                            : projectAndDenoiseT<false>(x, next, accumulate, (F)weight, F(0), steps, work);
+        if (accumulate)
+            std::swap(yAcc_, yAccNext_);
+        return Vec2d(yNorm_ > 0 ? std::sqrt(s[0]) / yNorm_ : 0.0, s[2] > 0 ? std::sqrt(s[1] / s[2]) : 0.0);
     }
 
     /* Progress of the estimate @p x: its misfit ||y − Φx|| / ||y|| and its change since the last
        call, ||x − prev|| / ||x||; then prev = x. The first call measures the change from 0. */
     Vec2d progress(const Volume& x)
     {
-        const int W = size_.width;
         if (previous_.empty()) {
             previous_.create(T_, size_, x.depth());
             previous_.setTo(0);
         }
         const Vec3d s = sumOverStripes<3>(size_.height, [&](const Range& rows) {
-            std::vector<F> coded(W);
+            std::vector<F> coded(size_.width);
             Vec3d acc;
-            for (int r = rows.start; r < rows.end; r++) {
-                codedRow<F>(m_, T_, r, W, [&](int t) { return x.row<F>(t, r); }, coded.data());
-                const F* yr = y_.ptr<F>(r);
-                F ee[8] = {0, 0, 0, 0, 0, 0, 0, 0}, dd[8] = {0, 0, 0, 0, 0, 0, 0, 0}, xx[8] = {0, 0, 0, 0, 0, 0, 0, 0};
-                forEachInLanes(W, [&](int c, int k) {
-                    const F e = yr[c] - coded[c];
-                    ee[k] += e * e;
-                });
-                for (int t = 0; t < T_; t++) {
-                    const F* xt = x.row<F>(t, r);
-                    F* pt = previous_.row<F>(t, r);
-                    forEachInLanes(W, [&](int c, int k) {
-                        const F d = xt[c] - pt[c];
-                        dd[k] += d * d;
-                        xx[k] += xt[c] * xt[c];
-                        pt[c] = xt[c];
-                    });
-                }
-                acc[0] += sumLanes(ee);
-                acc[1] += sumLanes(dd);
-                acc[2] += sumLanes(xx);
-            }
+            for (int r = rows.start; r < rows.end; r++)
+                acc += rowProgress<true>(r, x, previous_, coded.data());
             return acc;
         });
         return Vec2d(yNorm_ > 0 ? std::sqrt(s[0]) / yNorm_ : 0.0, s[2] > 0 ? std::sqrt(s[1] / s[2]) : 0.0);
@@ -114,13 +102,106 @@ public:
     }
 
 private:
+    /* Row r of project(): out = v + Φᵀ((target − Φv) ⊘ (ΣM² + ρ)), vRow(t) / outRow(t) row r of
+       frame t. With @p accIn the target is accIn + (y − Φv), stored to @p accOut unless that is
+       null; without, it is y. @p step is W floats of scratch. */
+    template <typename VRow, typename OutRow>
+    CACTI_ROW_KERNEL void projectRow(int r, const VRow& vRow, const OutRow& outRow, const F* accIn, F* accOut, F* step) const
+    {
+        const int W = size_.width;
+        codedRow<F>(m_, T_, r, W, vRow, step);
+        const F* yr = y_.ptr<F>(r);
+        const F* inv = invDenominator_.ptr<F>(r);
+        for (int c = 0; c < W; c++) {
+            F target = yr[c];
+            if (accIn) {
+                target = accIn[c] + (yr[c] - step[c]);
+                if (accOut)
+                    accOut[c] = target;
+            }
+            step[c] = (target - step[c]) * inv[c];
+        }
+        for (int t = 0; t < T_; t++) {
+            const float* mt = m_.row(t, r);
+            const F* vt = vRow(t);
+            F* ot = outRow(t);
+            for (int c = 0; c < W; c++)
+                ot[c] = vt[c] + mt[c] * step[c];
+        }
+    }
+
+    // ||y − Φ next||², ||next − x||² and ||next||² (see projectAndDenoise()).
+    template <bool Temporal>
+    Vec3d projectAndDenoiseT(const Volume& x, Volume& next, bool accumulate, F weight, F temporalWeight, int steps,
+                             std::vector<TVWorkspace<F>>& work)
+    {
+        const int W = size_.width, H = size_.height;
+        std::vector<Vec3d> partial(stripeCount(H, kTVStripeRows));
+        const int workers = tvWorkers(H);
+        work.resize(std::max((int)work.size(), workers));
+        forEachTVStripe(H, workers, [&](int w, const std::vector<Range>& stripes) {
+            TVStripeSteps<F, Temporal> tv(T_, size_, steps, weight, temporalWeight, work[w]);
+            std::vector<F>& projected = work[w].input;
+            std::vector<F> step(W);
+            for (const Range& rows : stripes) {
+                const Range in = tv.inputRows(rows);
+                projected.resize(std::max(projected.size(), (size_t)in.size() * T_ * W));
+                auto projectedRow = [&](int r, int t) {
+                    return projected.data() + ((size_t)(r - in.start) * T_ + t) * W;
+                };
+                for (int r = in.start; r < in.end; r++) {
+                    const bool own = r >= rows.start && r < rows.end;
+                    projectRow(
+                        r, [&](int t) { return x.row<F>(t, r); }, [&](int t) { return projectedRow(r, t); },
+                        accumulate ? yAcc_.ptr<F>(r) : nullptr, accumulate && own ? yAccNext_.ptr<F>(r) : nullptr,
+                        step.data());
+                }
+                Vec3d& acc = partial[rows.start / kTVStripeRows];
+                tv.run(
+                    rows, [&](int r, int t) { return (const F*)projectedRow(r, t); },
+                    [&](int r, int t) { return next.row<F>(t, r); },
+                    [&](int r) { acc += rowProgress<false>(r, next, x, step.data()); });
+            }
+        });
+        Vec3d total;
+        for (const Vec3d& p : partial)
+            total += p;
+        return total;
+    }
+
+    /* Row r's share of ||y − Φx||², ||x − prev||² and ||x||², then prev = x there when @p update;
+       @p coded is W floats of scratch. */
+    template <bool Update, typename Prev> CACTI_ROW_KERNEL Vec3d rowProgress(int r, const Volume& x, Prev& prev, F* coded) const
+    {
+        const int W = size_.width;
+        codedRow<F>(m_, T_, r, W, [&](int t) { return x.row<F>(t, r); }, coded);
+        const F* yr = y_.ptr<F>(r);
+        F ee[8] = {0, 0, 0, 0, 0, 0, 0, 0}, dd[8] = {0, 0, 0, 0, 0, 0, 0, 0}, xx[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+        forEachInLanes(W, [&](int c, int k) {
+            const F e = yr[c] - coded[c];
+            ee[k] += e * e;
+        });
+        for (int t = 0; t < T_; t++) {
+            const F* xt = x.row<F>(t, r);
+            auto pt = prev.template row<F>(t, r);
+            forEachInLanes(W, [&](int c, int k) {
+                const F d = xt[c] - pt[c];
+                dd[k] += d * d;
+                xx[k] += xt[c] * xt[c];
+                if constexpr (Update)
+                    pt[c] = xt[c];
+            });
+        }
+        return Vec3d(sumLanes(ee), sumLanes(dd), sumLanes(xx));
+    }
+
     const Mat y_;
     const MaskRows m_;
     const int T_;
     const Size size_;
     const double yNorm_;
     Mat invDenominator_;
-    Mat yAcc_;
+    Mat yAcc_, yAccNext_;
     Volume previous_;
 };
 

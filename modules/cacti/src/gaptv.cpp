@@ -71,22 +71,37 @@ private:
     {
         const int T = mask.frames(), depth = y.depth();
         detail::MeasurementProjection<F> gap(y, mask);
-        detail::Volume projected(T, mask.size(), depth);
+        detail::Volume& next = workspace_.next;
         x.create(T, mask.size(), depth);
         detail::stillSceneEstimate(y, detail::MaskRows(mask), x);
         const double weight = params_.tvWeight * gap.intensityScale(x);
-        gap.progress(x);  // the change of the first iteration is measured from x0
         for (;;) {
-            gap.project(x, projected, params_.accelerated);
             /* Each TV step starts its dual from zero, as in the reference GAP-TV. A few dual steps
                from zero are a milder, edge-keeping smoothing than the converged ROF a warm start
                tends to: on drop40, warm starts lost about 1 dB at any weight. */
-            detail::denoiseTV(projected, x, weight, params_.temporalWeight, params_.tvIterations);
-            const Vec2d p = gap.progress(x);
+            const Vec2d p = gap.projectAndDenoise(x, next, params_.accelerated, weight, params_.temporalWeight,
+                                                  params_.tvIterations, workspace_.tv<F>());
+            std::swap(x.data, next.data);
             if (!monitor.next(p[0], p[1], x))
                 return;
         }
     }
+
+    /* Kept between solves, so that at 1080p the second estimate (83 MB) and the TV stripes' arrays
+       are not page-faulted in again for every coded image. */
+    struct Workspace
+    {
+        detail::Volume next;
+        std::vector<detail::TVWorkspace<float>> tv32;
+        std::vector<detail::TVWorkspace<double>> tv64;
+        template <typename F> std::vector<detail::TVWorkspace<F>>& tv()
+        {
+            if constexpr (std::is_same<F, float>::value)
+                return tv32;
+            else
+                return tv64;
+        }
+    } workspace_;
 };
 
 }  // namespace

@@ -152,6 +152,7 @@ protected:
         Mask used;
         monitor.setHotPixels(excludeHotPixels(input, mask, y, used));
         Volume x;
+        double outputScale = 1.0;
         if (codesNoTime(used)) {
             x.create(used.frames(), used.size(), y.depth());
             stillSceneEstimate(y, MaskRows(used), x);
@@ -164,11 +165,11 @@ protected:
                 body(double(), unit, used, monitor, x);
             else
                 body(float(), unit, used, monitor, x);
-            if (scale > 0 && scale != 1.0)
-                x.data *= scale;
+            if (scale > 0)
+                outputScale = scale;
         }
         this->report_ = monitor.report();
-        fromVolume(x, frames);
+        fromVolume(x, frames, outputScale);
     }
 
     Params params_;

@@ -51,14 +51,26 @@ void toVolume(InputArrayOfArrays frames, const Mask& mask, int depth, Volume& v)
     }
 }
 
-void fromVolume(const Volume& v, OutputArrayOfArrays frames)
+void fromVolume(const Volume& v, OutputArrayOfArrays frames, double scale)
 {
     // Copied out, so that callers get ordinary continuous frames rather than interleaved views.
     frames.create(v.frames, 1, v.data.type());
+    std::vector<Mat> out(v.frames);
     for (int t = 0; t < v.frames; t++) {
         frames.create(v.size, v.data.type(), t);
-        v.frame(t).copyTo(frames.getMatRef(t));
+        out[t] = frames.getMat(t);
     }
+    // In row stripes: at 1080p the copy is a whole volume's traffic, too much for one thread.
+    forEachStripe(v.size.height, [&](int, const Range& rows) {
+        for (int t = 0; t < v.frames; t++) {
+            const Mat from = v.frame(t).rowRange(rows);
+            Mat to = out[t].rowRange(rows);
+            if (scale == 1.0)
+                from.copyTo(to);
+            else
+                from.convertTo(to, -1, scale);
+        }
+    });
 }
 
 namespace {

@@ -86,8 +86,9 @@ void checkCoded(const Mat& coded, const Mask& mask);
 //! Copies T frames into a Volume after checking them against the mask; converts them to @p depth,
 //! or with depth < 0 keeps theirs (which must be CV_32F or CV_64F).
 void toVolume(InputArrayOfArrays frames, const Mask& mask, int depth, Volume& v);
-//! Hands the frames out as T continuous Mats (reusing the output's buffers when they fit).
-void fromVolume(const Volume& v, OutputArrayOfArrays frames);
+//! Hands the frames out as T continuous Mats times @p scale (reusing the output's buffers when they
+//! fit).
+void fromVolume(const Volume& v, OutputArrayOfArrays frames, double scale = 1.0);
 
 // y = Φx, x = Φᵀy and the normalised adjoint, templated on float / double.
 void forward(const Volume& x, const MaskRows& m, Mat& y);
