@@ -243,36 +243,49 @@ private:
                     const F* pr = P(r);
                     detail::codedRow<F>(
                         m_, T, r, W, [&](int t) { return pr + (size_t)t * W; }, coded.data());
-                    std::fill(still.begin(), still.end(), F(0));
                     for (int t = 0; t < T; t++) {
                         F* lt = lap.data() + (size_t)t * W;
                         if (lapSq)
                             stencil(L, r, t, lt);
                         else
                             stencil(P, r, t, lt);
-                        for (int c = 0; c < W; c++)
-                            still[c] += lt[c];
                     }
-                    // The still part (temporal mean) of the regulariser's output, down-weighted.
-                    for (int c = 0; c < W; c++)
-                        still[c] *= stillDiscount_;
-                    for (int t = 0; t < T; t++) {
-                        const F* lt = lap.data() + (size_t)t * W;
-                        const float* mt = m_.row(t, r);
-                        F* ot = out.row<F>(t, r);
-                        for (int c = 0; c < W; c++)
-                            ot[c] = mt[c] * coded[c] + mu_ * (lt[c] - still[c]);
-                        dot += detail::dotRow(pr + (size_t)t * W, ot, W);
-                    }
+                    dot += outputRow(r, pr, coded.data(), lap.data(), still.data(), out);
                 }
                 return Vec<double, 1>(dot);
             },
             kFusedStripeRows)[0];
     }
 
+    /* Row r of out = Φᵀ(coded) + μ (lap − its down-weighted temporal mean), from the row's T frames
+       of the direction (@p p), of Φ applied to it (@p coded) and of the regulariser's stencil
+       (@p lap); returns <p, out> over the row. @p still is W floats of scratch. */
+    CACTI_ROW_KERNEL double outputRow(int r, const F* p, const F* coded, const F* lap, F* still, Volume& out) const
+    {
+        const int W = size_.width;
+        std::fill(still, still + W, F(0));
+        for (int t = 0; t < T_; t++) {
+            const F* lt = lap + (size_t)t * W;
+            for (int c = 0; c < W; c++)
+                still[c] += lt[c];
+        }
+        for (int c = 0; c < W; c++)
+            still[c] *= stillDiscount_;
+        double dot = 0;
+        for (int t = 0; t < T_; t++) {
+            const F* lt = lap + (size_t)t * W;
+            const float* mt = m_.row(t, r);
+            F* ot = out.row<F>(t, r);
+            for (int c = 0; c < W; c++)
+                ot[c] = mt[c] * coded[c] + mu_ * (lt[c] - still[c]);
+            dot += detail::dotRow(p + (size_t)t * W, ot, W);
+        }
+        return dot;
+    }
+
     // Row r of z = P⁻¹ v, with vRow(t) / zRow(t) giving row r of frame t; returns <v, z> over the row.
     template <typename VRow, typename ZRow>
-    double preconditionRow(int r, const VRow& vRow, const ZRow& zRow, F* scratch) const
+    CACTI_ROW_KERNEL double preconditionRow(int r, const VRow& vRow, const ZRow& zRow, F* scratch) const
     {
         const int W = size_.width;
         const F* g = invDenominator_.ptr<F>(r);
@@ -320,53 +333,79 @@ private:
        which saves a volume write (and its write-allocate read) per iteration. */
     Vec4d update(F alpha)
     {
-        const int W = size_.width;
-        const F invDelta = (F)(1.0 / delta_);
         return detail::sumOverStripes<4>(size_.height, [&](const Range& rows) {
-            std::vector<F> coded(W), mr(W);
+            std::vector<F> coded(size_.width), mr(size_.width);
             Vec4d s;
-            for (int r = rows.start; r < rows.end; r++) {
-                std::fill(coded.begin(), coded.end(), F(0));
-                std::fill(mr.begin(), mr.end(), F(0));
-                F pp[8] = {0, 0, 0, 0, 0, 0, 0, 0}, xx[8] = {0, 0, 0, 0, 0, 0, 0, 0};
-                for (int t = 0; t < T_; t++) {
-                    F* xt = x_.row<F>(t, r);
-                    F* rt = r_.row<F>(t, r);
-                    const F* pt = p_.row<F>(t, r);
-                    const F* at = Ap_.row<F>(t, r);
-                    const float* mt = m_.row(t, r);
-                    detail::forEachInLanes(W, [&](int c, int k) {
-                        const F x = xt[c] + alpha * pt[c];
-                        const F res = rt[c] - alpha * at[c];
-                        xt[c] = x;
-                        rt[c] = res;
-                        coded[c] += mt[c] * x;
-                        mr[c] += mt[c] * res;
-                        pp[k] += pt[c] * pt[c];
-                        xx[k] += x * x;
-                    });
-                }
-                const F* yr = y_.ptr<F>(r);
-                const F* g = invDenominator_.ptr<F>(r);
-                F ee[8] = {0, 0, 0, 0, 0, 0, 0, 0}, rz[8] = {0, 0, 0, 0, 0, 0, 0, 0};
-                detail::forEachInLanes(W, [&](int c, int k) {
-                    const F e = yr[c] - coded[c];
-                    ee[k] += e * e;
-                    mr[c] *= g[c];
-                });
-                for (int t = 0; t < T_; t++) {
-                    const F* rt = r_.row<F>(t, r);
-                    const float* mt = m_.row(t, r);
-                    detail::forEachInLanes(
-                        W, [&](int c, int k) { rz[k] += rt[c] * (rt[c] - mt[c] * mr[c]) * invDelta; });
-                }
-                s[0] += detail::sumLanes(rz);
-                s[1] += (double)alpha * alpha * detail::sumLanes(pp);
-                s[2] += detail::sumLanes(xx);
-                s[3] += detail::sumLanes(ee);
-            }
+            for (int r = rows.start; r < rows.end; r++)
+                s += updateRow(r, alpha, coded.data(), mr.data());
             return s;
         });
+    }
+
+    /* One frame's share of a row of update(): x += αp, r −= α·Ap, and the sums over t that the
+       row needs. Pointers that GCC is told do not alias (through the solver's members it must
+       assume they might, and then it does not vectorise). */
+    static void updateFrameRow(int W, F alpha, F* __restrict x, F* __restrict r, const F* __restrict p,
+                               const F* __restrict ap, const float* __restrict m, F* __restrict coded,
+                               F* __restrict mr, F* __restrict pp, F* __restrict xx)
+    {
+        // forEachInLanes() written out, with lanes of its own: through a lambda's captures, or
+        // through the caller's arrays, GCC 12 leaves this loop scalar.
+        F ppLane[8] = {0, 0, 0, 0, 0, 0, 0, 0}, xxLane[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+        int c = 0;
+        for (; c + 8 <= W; c += 8)
+            for (int k = 0; k < 8; k++) {
+                const F xc = x[c + k] + alpha * p[c + k];
+                const F rc = r[c + k] - alpha * ap[c + k];
+                x[c + k] = xc;
+                r[c + k] = rc;
+                coded[c + k] += m[c + k] * xc;
+                mr[c + k] += m[c + k] * rc;
+                ppLane[k] += p[c + k] * p[c + k];
+                xxLane[k] += xc * xc;
+            }
+        for (; c < W; c++) {
+            const F xc = x[c] + alpha * p[c];
+            const F rc = r[c] - alpha * ap[c];
+            x[c] = xc;
+            r[c] = rc;
+            coded[c] += m[c] * xc;
+            mr[c] += m[c] * rc;
+            ppLane[0] += p[c] * p[c];
+            xxLane[0] += xc * xc;
+        }
+        for (int k = 0; k < 8; k++) {
+            pp[k] += ppLane[k];
+            xx[k] += xxLane[k];
+        }
+    }
+
+    // Row r of update(); @p coded and @p mr are W floats of scratch.
+    CACTI_ROW_KERNEL Vec4d updateRow(int r, F alpha, F* coded, F* mr)
+    {
+        const int W = size_.width;
+        const F invDelta = (F)(1.0 / delta_);
+        std::fill(coded, coded + W, F(0));
+        std::fill(mr, mr + W, F(0));
+        F pp[8] = {0, 0, 0, 0, 0, 0, 0, 0}, xx[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+        for (int t = 0; t < T_; t++)
+            updateFrameRow(W, alpha, x_.row<F>(t, r), r_.row<F>(t, r), p_.row<F>(t, r), Ap_.row<F>(t, r), m_.row(t, r),
+                           coded, mr, pp, xx);
+        const F* yr = y_.ptr<F>(r);
+        const F* g = invDenominator_.ptr<F>(r);
+        F ee[8] = {0, 0, 0, 0, 0, 0, 0, 0}, rz[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+        detail::forEachInLanes(W, [&](int c, int k) {
+            const F e = yr[c] - coded[c];
+            ee[k] += e * e;
+            mr[c] *= g[c];
+        });
+        for (int t = 0; t < T_; t++) {
+            const F* rt = r_.row<F>(t, r);
+            const float* mt = m_.row(t, r);
+            detail::forEachInLanes(W, [&](int c, int k) { rz[k] += rt[c] * (rt[c] - mt[c] * mr[c]) * invDelta; });
+        }
+        return Vec4d(detail::sumLanes(rz), (double)alpha * alpha * detail::sumLanes(pp), detail::sumLanes(xx),
+                     detail::sumLanes(ee));
     }
 
     const Mat y_;

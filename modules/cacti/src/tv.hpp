@@ -8,7 +8,7 @@
 #ifndef OPENCV_CACTI_TV_HPP
 #define OPENCV_CACTI_TV_HPP
 
-#include "volume.hpp"
+#include "kernels.hpp"
 
 namespace cv {
 namespace cacti {
@@ -62,16 +62,6 @@ inline int tvWorkers(int rows)
 {
     return std::max(1, std::min(stripeCount(rows, kTVStripeRows), getNumThreads()));
 }
-
-/* The row kernels below are compiled twice on x86-64 GCC, for the baseline and for x86-64-v3
-   (AVX2, FMA), and the loader picks one per machine: once the duals stay in cache the steps are
-   bound by arithmetic, where the 8-wide vectors pay (measured: a GAP-TV iteration at 1080p about
-   20 % faster). */
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__)
-#define CACTI_ROW_KERNEL __attribute__((target_clones("arch=x86-64-v3", "default")))
-#else
-#define CACTI_ROW_KERNEL
-#endif
 
 /* One row of one frame of the dual step p ← (p − τ∇u) / (1 + (τ/w)|∇u|): u and the rows below
    (down) and in the next frame (next), which are u itself at the last row or frame, where the
