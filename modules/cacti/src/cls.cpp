@@ -211,16 +211,9 @@ private:
                             [&](int t) { return pj + (size_t)t * W; }, scratch.data());
                     else
                         std::copy(src.row<F>(0, j), src.row<F>(0, j) + block, pj);
-                    for (int t = 0; t < T; t++) {
-                        F* d = pj + (size_t)t * W;
-                        if (beta != 0) {
-                            const F* o = old->row<F>(t, j);
-                            for (int c = 0; c < W; c++)
-                                d[c] += beta * o[c];
-                        }
-                        if (own)
-                            std::copy(d, d + W, dst.row<F>(t, j));
-                    }
+                    for (int t = 0; t < T; t++)
+                        directionRow(W, beta, beta != 0 ? old->row<F>(t, j) : nullptr, pj + (size_t)t * W,
+                                     own ? dst.row<F>(t, j) : nullptr);
                 };
                 int pNext = std::max(rows.start - (lapSq ? 2 : 1), 0), lNext = std::max(rows.start - 1, 0);
                 auto ensureP = [&](int j) {
@@ -250,17 +243,30 @@ private:
                         else
                             stencil(P, r, t, lt);
                     }
-                    dot += outputRow(r, pr, coded.data(), lap.data(), still.data(), out);
+                    dot += outputRow(r, pr, coded.data(), lap.data(), still.data(), scratch.data(), out);
                 }
+                detail::streamFence();
                 return Vec<double, 1>(dot);
             },
             kFusedStripeRows)[0];
     }
 
+    // d += β·old (old null: β = 0), then d is streamed to @p dst unless that is null.
+    static CACTI_ROW_KERNEL void directionRow(int W, F beta, const F* __restrict old, F* __restrict d,
+                                              F* __restrict dst)
+    {
+        if (old)
+            for (int c = 0; c < W; c++)
+                d[c] += beta * old[c];
+        if (dst)
+            detail::streamRow(d, dst, W);
+    }
+
     /* Row r of out = Φᵀ(coded) + μ (lap − its down-weighted temporal mean), from the row's T frames
        of the direction (@p p), of Φ applied to it (@p coded) and of the regulariser's stencil
-       (@p lap); returns <p, out> over the row. @p still is W floats of scratch. */
-    CACTI_ROW_KERNEL double outputRow(int r, const F* p, const F* coded, const F* lap, F* still, Volume& out) const
+       (@p lap); returns <p, out> over the row. @p still and @p row are W floats of scratch. */
+    CACTI_ROW_KERNEL double outputRow(int r, const F* p, const F* coded, const F* lap, F* still, F* row,
+                                      Volume& out) const
     {
         const int W = size_.width;
         std::fill(still, still + W, F(0));
@@ -275,10 +281,10 @@ private:
         for (int t = 0; t < T_; t++) {
             const F* lt = lap + (size_t)t * W;
             const float* mt = m_.row(t, r);
-            F* ot = out.row<F>(t, r);
             for (int c = 0; c < W; c++)
-                ot[c] = mt[c] * coded[c] + mu_ * (lt[c] - still[c]);
-            dot += detail::dotRow(p + (size_t)t * W, ot, W);
+                row[c] = mt[c] * coded[c] + mu_ * (lt[c] - still[c]);
+            dot += detail::dotRow(p + (size_t)t * W, row, W);
+            detail::streamRow(row, out.row<F>(t, r), W);
         }
         return dot;
     }

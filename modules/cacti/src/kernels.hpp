@@ -9,6 +9,10 @@
 
 #include "volume.hpp"
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace cv {
 namespace cacti {
 namespace detail {
@@ -23,6 +27,33 @@ namespace detail {
 #else
 #define CACTI_ROW_KERNEL
 #endif
+
+/* dst[0, n) = src[0, n) with stores that bypass the cache where the target allows (SSE, dst 16-byte
+   aligned), else a plain copy. For a row of a volume that is written whole and not read again
+   before it has left the cache anyway: a normal store first reads the line it writes (write
+   allocate), which at 1080p is a volume of traffic per volume written. Call streamFence() before
+   another thread reads what was written. */
+template <typename F> inline void streamRow(const F* src, F* dst, int n)
+{
+#if defined(__SSE2__)
+    if (std::is_same<F, float>::value && ((uintptr_t)dst & 15) == 0) {
+        int i = 0;
+        for (; i + 4 <= n; i += 4)
+            _mm_stream_ps((float*)dst + i, _mm_loadu_ps((const float*)src + i));
+        for (; i < n; i++)
+            dst[i] = src[i];
+        return;
+    }
+#endif
+    std::copy(src, src + n, dst);
+}
+
+inline void streamFence()
+{
+#if defined(__SSE2__)
+    _mm_sfence();
+#endif
+}
 
 /* Calls body(i, k) for i in [0, n): k = i mod 8 over whole blocks of eight, 0 in the tail. Bodies
    that accumulate into lane[k] then vectorise without -ffast-math, which would also fold away the
