@@ -111,11 +111,12 @@ double relativeLambda(const CLSSolver::Params& params, int T, const Mat& gram)
 template <typename F> class ConjugateGradients
 {
 public:
-    /* @p params has λ already in the mask's units (see relativeLambda()); @p gram is Σ_t M_t². */
+    /* @p params has λ already in the mask's units (see relativeLambda()); @p gram is Σ_t M_t². The
+       estimate goes to @p x. */
     ConjugateGradients(const Mat& coded, const Mask& mask, const CLSSolver::Params& params, const Mat& gram,
-                       Workspace& work)
+                       Workspace& work, Volume& x)
         : y_(coded), m_(mask), T_(mask.frames()), size_(mask.size()), w_((F)params.temporalWeight),
-          laplacianSquared_(params.regularizer == CLSSolver::REGULARIZER_LAPLACIAN), r_(work.r), p_(work.p),
+          laplacianSquared_(params.regularizer == CLSSolver::REGULARIZER_LAPLACIAN), x_(x), r_(work.r), p_(work.p),
           pOld_(work.pOld), Ap_(work.Ap)
     {
         const int depth = coded.depth();
@@ -170,8 +171,6 @@ public:
             rz = rzNext;
         }
     }
-
-    const Volume& estimate() const { return x_; }
 
 private:
     /* dst = S(src) + β·old, out = A·dst; returns <dst, out>. S is P⁻¹ when @p preconditioned, else
@@ -425,7 +424,7 @@ private:
     double delta_;
     double yNorm_;
     Mat invDenominator_;
-    Volume x_;  // returned to the caller, so never reused
+    Volume& x_;  // the caller's estimate
     Volume &r_, &p_, &pOld_, &Ap_;
 };
 
@@ -470,9 +469,8 @@ private:
     void solve(const Mat& y, const Mask& mask, const CLSSolver::Params& params, const Mat& gram,
                detail::IterationMonitor& monitor, Volume& x)
     {
-        ConjugateGradients<F> cg(y, mask, params, gram, workspace_);
+        ConjugateGradients<F> cg(y, mask, params, gram, workspace_, x);
         cg.solve(monitor);
-        x = cg.estimate();
     }
 
     Workspace workspace_;

@@ -151,7 +151,7 @@ protected:
         Mat y;
         Mask used;
         monitor.setHotPixels(excludeHotPixels(input, mask, y, used));
-        Volume x;
+        Volume& x = estimate_;
         double outputScale = 1.0;
         if (codesNoTime(used)) {
             x.create(used.frames(), used.size(), y.depth());
@@ -173,6 +173,9 @@ protected:
     }
 
     Params params_;
+    /* The estimate, kept between solves: at 1080p a fresh one is 83 MB to page-fault in for every
+       coded image. Nothing outside a solve sees it; the frames handed out are copies. */
+    Volume estimate_;
 };
 
 }  // namespace detail
