@@ -124,18 +124,34 @@ public:
     {
         base_ = std::max(0, rows.start - K_);
         const size_t size = (size_t)(std::min(H_, rows.end + K_) - base_) * T_ * W_;
-        for (std::vector<F>* v : {&px_, &py_, &u_})
+        for (std::vector<F>* v : {&px_, &py_})
             v->resize(std::max(v->size(), size));
         if (Temporal)
             pt_.resize(std::max(pt_.size(), size));
-        auto localU = [&](int r, int t) { return (const F*)local(u_, r, t); };
+        u_.resize(std::max(u_.size(), (size_t)2 * T_ * W_));
+        auto ring = [&](int r, int t) { return u_.data() + ((size_t)(r % 2) * T_ + t) * W_; };
+        auto ringRow = [&](int r, int t) { return (const F*)ring(r, t); };
 
-        dualStep<true>(P(rows, 1), fRow);  // u after no step is f itself
+        for (int r = P(rows, 1).start; r < P(rows, 1).end; r++)
+            dualRow<true>(r, fRow);  // u after no step is f itself
+        /* Each later step in one sweep down the rows: u of row r, then the dual of row r − 1, which
+           needs u of rows r − 1 and r. The divergence of row r reads the dual of rows r and r − 1
+           before the sweep overwrites them, so the dual is updated in place, and u needs only the
+           two rows in the ring. The dual's rows are then read once per step, while in cache. */
         for (int k = 2; k <= K_; k++) {
-            divergence(U(rows, k - 1), fRow, [&](int r, int t) { return local(u_, r, t); }, [](int) {});
-            dualStep<false>(P(rows, k), localU);
+            const Range u = U(rows, k - 1), p = P(rows, k);
+            for (int r = u.start; r < u.end; r++) {
+                divergenceRow(r, fRow, ring);
+                if (r - 1 >= p.start)
+                    dualRow<false>(r - 1, ringRow);
+            }
+            if (p.end == u.end)  // the last row of the volume: its own "row below"
+                dualRow<false>(p.end - 1, ringRow);
         }
-        divergence(rows, fRow, outRow, rowDone);
+        for (int r = rows.start; r < rows.end; r++) {
+            divergenceRow(r, fRow, outRow);
+            rowDone(r);
+        }
     }
 
 private:
@@ -149,30 +165,24 @@ private:
     }
     F* local(std::vector<F>& v, int r, int t) { return v.data() + ((size_t)(r - base_) * T_ + t) * W_; }
 
-    template <bool FromZero, typename URow> void dualStep(const Range& rows, const URow& uRow)
+    template <bool FromZero, typename URow> void dualRow(int r, const URow& uRow)
     {
-        for (int r = rows.start; r < rows.end; r++)
-            for (int t = 0; t < T_; t++) {
-                const F* u = uRow(r, t);
-                const F* down = r + 1 < H_ ? uRow(r + 1, t) : u;
-                const F* next = Temporal && t + 1 < T_ ? uRow(r, t + 1) : u;
-                tvDualRow<F, Temporal, FromZero>(W_, u, down, next, wt_, tau_, shrink_, gx_.data(), local(px_, r, t),
-                                                 local(py_, r, t), Temporal ? local(pt_, r, t) : nullptr);
-            }
+        for (int t = 0; t < T_; t++) {
+            const F* u = uRow(r, t);
+            const F* down = r + 1 < H_ ? uRow(r + 1, t) : u;
+            const F* next = Temporal && t + 1 < T_ ? uRow(r, t + 1) : u;
+            tvDualRow<F, Temporal, FromZero>(W_, u, down, next, wt_, tau_, shrink_, gx_.data(), local(px_, r, t),
+                                             local(py_, r, t), Temporal ? local(pt_, r, t) : nullptr);
+        }
     }
 
-    template <typename FRow, typename OutRow, typename RowDone>
-    void divergence(const Range& rows, const FRow& fRow, const OutRow& outRow, const RowDone& rowDone)
+    template <typename FRow, typename OutRow> void divergenceRow(int r, const FRow& fRow, const OutRow& outRow)
     {
-        for (int r = rows.start; r < rows.end; r++) {
-            for (int t = 0; t < T_; t++) {
-                const F* z = Temporal ? local(pt_, r, t) : nullptr;
-                const F* zPrev = Temporal ? (t > 0 ? local(pt_, r, t - 1) : zeros_.data()) : nullptr;
-                tvDivergenceRow<F, Temporal>(W_, fRow(r, t), local(px_, r, t), local(py_, r, t),
-                                             r > 0 ? local(py_, r - 1, t) : zeros_.data(), z, zPrev, wt_,
-                                             outRow(r, t));
-            }
-            rowDone(r);
+        for (int t = 0; t < T_; t++) {
+            const F* z = Temporal ? local(pt_, r, t) : nullptr;
+            const F* zPrev = Temporal ? (t > 0 ? local(pt_, r, t - 1) : zeros_.data()) : nullptr;
+            tvDivergenceRow<F, Temporal>(W_, fRow(r, t), local(px_, r, t), local(py_, r, t),
+                                         r > 0 ? local(py_, r - 1, t) : zeros_.data(), z, zPrev, wt_, outRow(r, t));
         }
     }
 
@@ -180,7 +190,7 @@ private:
     const F wt_, tau_, shrink_;
     const std::vector<F> zeros_;
     std::vector<F> gx_;
-    std::vector<F>&px_, &py_, &pt_, &u_;
+    std::vector<F>&px_, &py_, &pt_, &u_;  // u_: two rows, a ring
     int base_ = 0;
 };
 
