@@ -136,32 +136,26 @@ private:
                              std::vector<TVWorkspace<F>>& work)
     {
         const int W = size_.width, H = size_.height;
-        std::vector<Vec3d> partial(stripeCount(H, kTVStripeRows));
-        const int workers = tvWorkers(H);
-        work.resize(std::max((int)work.size(), workers));
-        forEachTVStripe(H, workers, [&](int w, const std::vector<Range>& stripes) {
+        std::vector<Vec3d> partial(H);  // one per row, added in row order: the same for any split
+        work.resize(std::max((int)work.size(), tvWorkers(H)));
+        forEachTVStripe(H, [&](int w, const Range& rows) {
             TVStripeSteps<F, Temporal> tv(T_, size_, steps, weight, temporalWeight, work[w]);
             std::vector<F>& projected = work[w].input;
             std::vector<F> step(W);
-            for (const Range& rows : stripes) {
-                const Range in = tv.inputRows(rows);
-                projected.resize(std::max(projected.size(), (size_t)in.size() * T_ * W));
-                auto projectedRow = [&](int r, int t) {
-                    return projected.data() + ((size_t)(r - in.start) * T_ + t) * W;
-                };
-                for (int r = in.start; r < in.end; r++) {
-                    const bool own = r >= rows.start && r < rows.end;
-                    projectRow(
-                        r, [&](int t) { return x.row<F>(t, r); }, [&](int t) { return projectedRow(r, t); },
-                        accumulate ? yAcc_.ptr<F>(r) : nullptr, accumulate && own ? yAccNext_.ptr<F>(r) : nullptr,
-                        step.data());
-                }
-                Vec3d& acc = partial[rows.start / kTVStripeRows];
-                tv.run(
-                    rows, [&](int r, int t) { return (const F*)projectedRow(r, t); },
-                    [&](int r, int t) { return next.row<F>(t, r); },
-                    [&](int r) { acc += rowProgress<false>(r, next, x, step.data()); });
-            }
+            const size_t block = (size_t)T_ * W;
+            projected.resize(std::max(projected.size(), (size_t)tv.inputWindow() * block));
+            auto projectInto = [&](int r) {
+                F* out = projected.data() + (size_t)(r % tv.inputWindow()) * block;
+                const bool own = r >= rows.start && r < rows.end;
+                projectRow(
+                    r, [&](int t) { return x.row<F>(t, r); }, [&](int t) { return out + (size_t)t * W; },
+                    accumulate ? yAcc_.ptr<F>(r) : nullptr, accumulate && own ? yAccNext_.ptr<F>(r) : nullptr,
+                    step.data());
+                return (const F*)out;
+            };
+            tv.run(
+                rows, projectInto, [&](int r, int t) { return next.row<F>(t, r); },
+                [&](int r) { partial[r] = rowProgress<false>(r, next, x, step.data()); });
         });
         Vec3d total;
         for (const Vec3d& p : partial)

@@ -13,14 +13,11 @@ namespace {
 template <typename F, bool Temporal>
 void denoiseStripes(const Volume& f, Volume& u, F weight, F temporalWeight, int iterations)
 {
-    const int workers = tvWorkers(f.size.height);
-    std::vector<TVWorkspace<F>> work(workers);
-    forEachTVStripe(f.size.height, workers, [&](int w, const std::vector<Range>& stripes) {
-        TVStripeSteps<F, Temporal> steps(f.frames, f.size, iterations, weight, temporalWeight, work[w]);
-        for (const Range& rows : stripes)
-            steps.run(
-                rows, [&](int r, int t) { return f.row<F>(t, r); }, [&](int r, int t) { return u.row<F>(t, r); },
-                [](int) {});
+    std::vector<TVWorkspace<F>> work(tvWorkers(f.size.height));
+    forEachTVStripe(f.size.height, [&](int w, const Range& rows) {
+        TVStripeSteps<F, Temporal>(f.frames, f.size, iterations, weight, temporalWeight, work[w])
+            .run(
+                rows, [&](int r) { return f.row<F>(0, r); }, [&](int r, int t) { return u.row<F>(t, r); }, [](int) {});
     });
 }
 

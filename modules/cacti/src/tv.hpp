@@ -27,40 +27,36 @@ namespace detail {
    and must not be @p f. */
 void denoiseTV(const Volume& f, Volume& u, double weight, double temporalWeight, int iterations);
 
-/* Output rows per stripe. Each stripe also steps the rows its steps reach into (one more per step
-   on either side), so taller stripes recompute less and hold more: at 32 rows, 3 steps and 1080p,
-   the 4 local arrays of a stripe are about 12 MB and the recomputed rows add 12 %. */
-const int kTVStripeRows = 32;
+/* The fewest output rows a stripe is given. A stripe steps the 2K rows it shares with its
+   neighbours as well as its own, and its working set does not grow with its height, so the rows
+   are split into one stripe per worker, unless that would make stripes this short. */
+const int kTVMinStripeRows = 16;
 
-//! The local arrays of one worker's TV stripes, kept by a caller that denoises many times.
+//! The rings of one worker's TV stripe, kept by a caller that denoises many times.
 template <typename F> struct TVWorkspace
 {
-    std::vector<F> px, py, pt, u, input;
+    std::vector<F> px, py, pt, u, input;  // input: for a caller that makes the input rows itself
 };
 
-/* Calls body(worker, stripes) in parallel, once for each of @p workers workers, with that worker's
-   share of the kTVStripeRows-row stripes of @p rows rows: one set of local arrays per worker, not
-   per stripe, since a fresh one would be page-faulted in. */
-template <typename Body> void forEachTVStripe(int rows, int workers, const Body& body)
+//! How many workers forEachTVStripe() splits @p rows rows between.
+inline int tvWorkers(int rows)
 {
-    const int n = stripeCount(rows, kTVStripeRows);
+    return std::max(1, std::min(getNumThreads(), rows / kTVMinStripeRows));
+}
+
+/* Calls body(worker, rows) in parallel for each of tvWorkers(@p rows) workers, with that worker's
+   contiguous share of the rows. Results that sum over rows should keep one partial per row and
+   add them in row order: the split depends on the number of threads. */
+template <typename Body> void forEachTVStripe(int rows, const Body& body)
+{
+    const int workers = tvWorkers(rows);
     parallel_for_(
         Range(0, workers),
         [&](const Range& range) {
-            for (int w = range.start; w < range.end; w++) {
-                std::vector<Range> stripes;
-                for (int s = w * n / workers; s < (w + 1) * n / workers; s++)
-                    stripes.emplace_back(s * kTVStripeRows, std::min(rows, (s + 1) * kTVStripeRows));
-                body(w, stripes);
-            }
+            for (int w = range.start; w < range.end; w++)
+                body(w, Range((int)((int64)w * rows / workers), (int)((int64)(w + 1) * rows / workers)));
         },
         workers);
-}
-
-//! How many workers forEachTVStripe() should use for @p rows rows.
-inline int tvWorkers(int rows)
-{
-    return std::max(1, std::min(stripeCount(rows, kTVStripeRows), getNumThreads()));
 }
 
 /* One row of one frame of the dual step p ← (p − τ∇u) / (1 + (τ/w)|∇u|): u and the rows below
@@ -99,58 +95,75 @@ CACTI_ROW_KERNEL void tvDivergenceRow(int W, const F* __restrict f, const F* __r
         u[c] = f[c] + x[c - 1] - x[c] - y[c] + yUp[c] + (Temporal ? wt * (zPrev[c] - z[c]) : F(0));
 }
 
-/* The steps of denoiseTV for the output rows [a, b) of one stripe, in arrays of the stripe's own.
-   With K steps, u after step k is needed on the rows U(k) = [a − (K − k), b + (K − k)) and p after
-   step k on P(k) = [U(k).start − 1, U(k).end): the divergence reads the row above, the gradient the
-   row below. Every value is then computed from values that are themselves exact, with borders only
-   where the volume has them. f comes from fRow(r, t) (row r of frame t, for r in inputRows()); the
-   result goes to outRow(r, t) for r in [a, b), and rowDone(r) is called once all T frames of row
-   r are written, while they are still in cache. */
+/* The steps of denoiseTV for the output rows [a, b) of one stripe, in one sweep down the rows.
+   With K steps, u after step k is needed on the rows U(k) = [a − (K − k), b + (K − k)) and the
+   dual after step k on P(k) = [U(k).start − 1, U(k).end): the divergence reads the row above, the
+   gradient the row below. At sweep position s, for k = 1..K, the sweep updates the dual of row
+   s − (k − 1) to step k (it needs u after step k − 1 of that row and the one below, just computed)
+   and then u of that row (it needs the dual of that row and the one above). Each value is then
+   computed from values that are themselves exact, with borders only where the volume has them, and
+   every row is read and written at all K steps within K + 2 sweep positions: the dual lives in a
+   ring of K + 2 rows, each step's u in a ring of 2 and the input in a ring of K + 3, which stay in
+   cache however tall the stripe.
+
+   inputRow(r) gives the T frames of row r of f as one block (frame t at + t·W); it is called once
+   per row, in order, for r in inputRows(), and its block must stay valid until K + 3 more rows have
+   been asked for. The result goes to outRow(r, t) for r in [a, b), and rowDone(r) is called once
+   all T frames of row r are written, while they are still in cache. */
 template <typename F, bool Temporal> class TVStripeSteps
 {
 public:
     TVStripeSteps(int frames, Size size, int iterations, F weight, F temporalWeight, TVWorkspace<F>& work)
         : T_(frames), H_(size.height), W_(size.width), K_(iterations), wt_(temporalWeight),
           tau_((F)(1.0 / (2.0 * (Temporal ? 3 : 2)))), shrink_(weight > 0 ? tau_ / weight : F(0)), zeros_(W_, F(0)),
-          gx_(W_), px_(work.px), py_(work.py), pt_(work.pt), u_(work.u)
+          gx_(W_), px_(work.px), py_(work.py), pt_(work.pt), u_(work.u), input_(K_ + 3)
     {
+        const size_t block = (size_t)T_ * W_, dualRows = (size_t)K_ + 2;
+        for (std::vector<F>* v : {&px_, &py_})
+            v->resize(std::max(v->size(), dualRows * block));
+        if (Temporal)
+            pt_.resize(std::max(pt_.size(), dualRows * block));
+        u_.resize(std::max(u_.size(), (size_t)std::max(K_ - 1, 1) * 2 * block));
     }
 
     //! The rows of f that the output rows @p rows depend on.
     Range inputRows(const Range& rows) const { return U(rows, 0); }
 
-    template <typename FRow, typename OutRow, typename RowDone>
-    void run(const Range& rows, const FRow& fRow, const OutRow& outRow, const RowDone& rowDone)
-    {
-        base_ = std::max(0, rows.start - K_);
-        const size_t size = (size_t)(std::min(H_, rows.end + K_) - base_) * T_ * W_;
-        for (std::vector<F>* v : {&px_, &py_})
-            v->resize(std::max(v->size(), size));
-        if (Temporal)
-            pt_.resize(std::max(pt_.size(), size));
-        u_.resize(std::max(u_.size(), (size_t)2 * T_ * W_));
-        auto ring = [&](int r, int t) { return u_.data() + ((size_t)(r % 2) * T_ + t) * W_; };
-        auto ringRow = [&](int r, int t) { return (const F*)ring(r, t); };
+    //! How many of the latest input rows the steps still read (see the class comment).
+    int inputWindow() const { return K_ + 3; }
 
-        for (int r = P(rows, 1).start; r < P(rows, 1).end; r++)
-            dualRow<true>(r, fRow);  // u after no step is f itself
-        /* Each later step in one sweep down the rows: u of row r, then the dual of row r − 1, which
-           needs u of rows r − 1 and r. The divergence of row r reads the dual of rows r and r − 1
-           before the sweep overwrites them, so the dual is updated in place, and u needs only the
-           two rows in the ring. The dual's rows are then read once per step, while in cache. */
-        for (int k = 2; k <= K_; k++) {
-            const Range u = U(rows, k - 1), p = P(rows, k);
-            for (int r = u.start; r < u.end; r++) {
-                divergenceRow(r, fRow, ring);
-                if (r - 1 >= p.start)
-                    dualRow<false>(r - 1, ringRow);
+    template <typename InputRow, typename OutRow, typename RowDone>
+    void run(const Range& rows, const InputRow& inputRow, const OutRow& outRow, const RowDone& rowDone)
+    {
+        const Range in = inputRows(rows);
+        int nextInput = in.start;
+        auto fRow = [&](int r, int t) { return input_[r % input_.size()] + (size_t)t * W_; };
+        auto uRow = [&](int k, int r, int t) {  // u after step k ≥ 1 (k < K), row r, frame t
+            return u_.data() + (((size_t)(k - 1) * 2 + r % 2) * T_ + t) * W_;
+        };
+        const Range first = P(rows, 1);
+        for (int s = first.start; s < rows.end + K_ - 1; s++) {
+            // The input up to row s + 1, which the first dual step of row s reads.
+            for (; nextInput <= std::min(s + 1, in.end - 1); nextInput++)
+                input_[nextInput % input_.size()] = inputRow(nextInput);
+            for (int k = 1; k <= K_; k++) {
+                const int r = s - (k - 1);
+                const Range p = P(rows, k), u = U(rows, k);
+                if (r >= p.start && r < p.end) {
+                    if (k == 1)
+                        dualRow<true>(r, fRow);
+                    else
+                        dualRow<false>(r, [&](int rr, int t) { return (const F*)uRow(k - 1, rr, t); });
+                }
+                if (r >= u.start && r < u.end) {
+                    if (k == K_) {
+                        divergenceRow(r, fRow, outRow);
+                        rowDone(r);
+                    } else {
+                        divergenceRow(r, fRow, [&](int rr, int t) { return uRow(k, rr, t); });
+                    }
+                }
             }
-            if (p.end == u.end)  // the last row of the volume: its own "row below"
-                dualRow<false>(p.end - 1, ringRow);
-        }
-        for (int r = rows.start; r < rows.end; r++) {
-            divergenceRow(r, fRow, outRow);
-            rowDone(r);
         }
     }
 
@@ -163,7 +176,10 @@ private:
     {
         return Range(std::max(0, rows.start - (K_ - k) - 1), std::min(H_, rows.end + (K_ - k)));
     }
-    F* local(std::vector<F>& v, int r, int t) { return v.data() + ((size_t)(r - base_) * T_ + t) * W_; }
+    F* dual(std::vector<F>& v, int r, int t)
+    {
+        return v.data() + ((size_t)(r % (K_ + 2)) * T_ + t) * W_;
+    }
 
     template <bool FromZero, typename URow> void dualRow(int r, const URow& uRow)
     {
@@ -171,18 +187,18 @@ private:
             const F* u = uRow(r, t);
             const F* down = r + 1 < H_ ? uRow(r + 1, t) : u;
             const F* next = Temporal && t + 1 < T_ ? uRow(r, t + 1) : u;
-            tvDualRow<F, Temporal, FromZero>(W_, u, down, next, wt_, tau_, shrink_, gx_.data(), local(px_, r, t),
-                                             local(py_, r, t), Temporal ? local(pt_, r, t) : nullptr);
+            tvDualRow<F, Temporal, FromZero>(W_, u, down, next, wt_, tau_, shrink_, gx_.data(), dual(px_, r, t),
+                                             dual(py_, r, t), Temporal ? dual(pt_, r, t) : nullptr);
         }
     }
 
     template <typename FRow, typename OutRow> void divergenceRow(int r, const FRow& fRow, const OutRow& outRow)
     {
         for (int t = 0; t < T_; t++) {
-            const F* z = Temporal ? local(pt_, r, t) : nullptr;
-            const F* zPrev = Temporal ? (t > 0 ? local(pt_, r, t - 1) : zeros_.data()) : nullptr;
-            tvDivergenceRow<F, Temporal>(W_, fRow(r, t), local(px_, r, t), local(py_, r, t),
-                                         r > 0 ? local(py_, r - 1, t) : zeros_.data(), z, zPrev, wt_, outRow(r, t));
+            const F* z = Temporal ? dual(pt_, r, t) : nullptr;
+            const F* zPrev = Temporal ? (t > 0 ? dual(pt_, r, t - 1) : zeros_.data()) : nullptr;
+            tvDivergenceRow<F, Temporal>(W_, fRow(r, t), dual(px_, r, t), dual(py_, r, t),
+                                         r > 0 ? dual(py_, r - 1, t) : zeros_.data(), z, zPrev, wt_, outRow(r, t));
         }
     }
 
@@ -190,8 +206,8 @@ private:
     const F wt_, tau_, shrink_;
     const std::vector<F> zeros_;
     std::vector<F> gx_;
-    std::vector<F>&px_, &py_, &pt_, &u_;  // u_: two rows, a ring
-    int base_ = 0;
+    std::vector<F>&px_, &py_, &pt_, &u_;  // rings: K + 2 rows of the dual, 2 rows of u per step
+    std::vector<const F*> input_;          // a ring of the latest input rows
 };
 
 }  // namespace detail

@@ -178,12 +178,13 @@ std::vector<Mat> chambolleReference(const std::vector<Mat>& f, double w, double 
     return u;
 }
 
-/* TVDenoiser works in row stripes, each stepping the rows it needs from its neighbours' too. On
-   heights that cut the volume into several stripes, uneven last ones and a single row, and with
-   enough steps that each reaches far past its stripe, it gives what the steps give done over the
-   whole volume. */
+/* TVDenoiser works in row stripes, one per thread, each stepping the rows it needs from its
+   neighbours' too, in one sweep. With 6, 3 and 1 threads, on heights that give uneven stripes and
+   a single row, and with enough steps that each reaches far past its stripe, it gives what the
+   steps give done over the whole volume, and the same bits whatever the number of threads. */
 TEST(CactiDenoisers, tv_in_stripes_equals_the_steps_over_the_whole_volume)
 {
+    const int threads = getNumThreads();
     RNG rng(5);
     const struct
     {
@@ -203,8 +204,20 @@ TEST(CactiDenoisers, tv_in_stripes_equals_the_steps_over_the_whole_volume)
         p.temporalWeight = c.temporalWeight;
         p.weightPerSigma = 1.0;
         const double sigma = 20;  // weight 20: a strong smoothing, so that every step changes u
-        std::vector<Mat> out;
-        TVDenoiser::create(p)->denoise(noisy, out, sigma);
+        // Fewer threads each time: a TBB build of OpenCV refuses more than it was last allowed.
+        std::vector<Mat> out, sixThreads;
+        for (int n : {6, 3, 1}) {
+            setNumThreads(n);
+            TVDenoiser::create(p)->denoise(noisy, out, sigma);
+            if (n == 6) {
+                for (const Mat& f : out)
+                    sixThreads.push_back(f.clone());
+                continue;
+            }
+            for (int t = 0; t < c.frames; t++)
+                EXPECT_EQ(norm(out[t], sixThreads[t], NORM_INF), 0.0) << c.size << ", " << n << " threads";
+        }
+        setNumThreads(threads);
         const std::vector<Mat> expected = chambolleReference(noisy, p.weightPerSigma * sigma, c.temporalWeight, c.steps);
         ASSERT_EQ(out.size(), expected.size());
         double worst = 0, change = 0;
