@@ -169,24 +169,17 @@ private:
     {
         const int W = size_.width;
         codedRow<F>(m_, T_, r, W, [&](int t) { return x.row<F>(t, r); }, coded);
-        const F* yr = y_.ptr<F>(r);
-        F ee[8] = {0, 0, 0, 0, 0, 0, 0, 0}, dd[8] = {0, 0, 0, 0, 0, 0, 0, 0}, xx[8] = {0, 0, 0, 0, 0, 0, 0, 0};
-        forEachInLanes(W, [&](int c, int k) {
-            const F e = yr[c] - coded[c];
-            ee[k] += e * e;
-        });
+        Vec3d s(distanceAndNormRow(y_.ptr<F>(r), (const F*)coded, W)[0], 0, 0);
         for (int t = 0; t < T_; t++) {
             const F* xt = x.row<F>(t, r);
             auto pt = prev.template row<F>(t, r);
-            forEachInLanes(W, [&](int c, int k) {
-                const F d = xt[c] - pt[c];
-                dd[k] += d * d;
-                xx[k] += xt[c] * xt[c];
-                if constexpr (Update)
-                    pt[c] = xt[c];
-            });
+            const Vec2d d = distanceAndNormRow(xt, (const F*)pt, W);
+            s[1] += d[0];
+            s[2] += d[1];
+            if constexpr (Update)
+                std::copy(xt, xt + W, pt);
         }
-        return Vec3d(sumLanes(ee), sumLanes(dd), sumLanes(xx));
+        return s;
     }
 
     const Mat y_;

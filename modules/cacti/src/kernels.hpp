@@ -76,12 +76,39 @@ template <typename F> inline double sumLanes(const F (&lane)[8])
     return s;
 }
 
+/* The lane loops below are written out with __restrict pointers and lanes of their own: through
+   a lambda's captures, or with lanes the caller passes, GCC 12 leaves them scalar. */
+
 //! Σ a[i]·b[i], accumulated in eight float lanes.
-template <typename F> CACTI_ROW_KERNEL double dotRow(const F* a, const F* b, int n)
+template <typename F> CACTI_ROW_KERNEL double dotRow(const F* __restrict a, const F* __restrict b, int n)
 {
     F lane[8] = {0, 0, 0, 0, 0, 0, 0, 0};
-    forEachInLanes(n, [&](int i, int k) { lane[k] += a[i] * b[i]; });
+    int i = 0;
+    for (; i + 8 <= n; i += 8)
+        for (int k = 0; k < 8; k++)
+            lane[k] += a[i + k] * b[i + k];
+    for (; i < n; i++)
+        lane[0] += a[i] * b[i];
     return sumLanes(lane);
+}
+
+//! Σ (a[i] − b[i])² and Σ a[i]², each accumulated in eight float lanes.
+template <typename F> CACTI_ROW_KERNEL Vec2d distanceAndNormRow(const F* __restrict a, const F* __restrict b, int n)
+{
+    F dd[8] = {0, 0, 0, 0, 0, 0, 0, 0}, aa[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+    int i = 0;
+    for (; i + 8 <= n; i += 8)
+        for (int k = 0; k < 8; k++) {
+            const F d = a[i + k] - b[i + k];
+            dd[k] += d * d;
+            aa[k] += a[i + k] * a[i + k];
+        }
+    for (; i < n; i++) {
+        const F d = a[i] - b[i];
+        dd[0] += d * d;
+        aa[0] += a[i] * a[i];
+    }
+    return Vec2d(sumLanes(dd), sumLanes(aa));
 }
 
 /* Row r of Φv: out = Σ_t M_t ⊙ v_t, where rowOf(t) gives row r of frame t of v. */
