@@ -6,8 +6,11 @@
 // solver and whole solves, each against the memory bandwidth measured in the same run. See
 // perf/README.md for how to run it and what the counters mean.
 
+#include <malloc.h>
+
 #include <algorithm>
 #include <cstdio>
+#include <fstream>
 #include <map>
 #include <memory>
 #include <string>
@@ -362,6 +365,47 @@ void solveCase(benchmark::State& state, const Shape& shape, const String& name)
     state.counters["psnr_dB"] = cacti::videoPSNR(s.video, frames);
 }
 
+//! A "Vm...:" line of /proc/self/status in bytes; -1 where there is none (not Linux).
+double procStatusBytes(const std::string& key)
+{
+    std::ifstream status("/proc/self/status");
+    std::string line;
+    while (std::getline(status, line))
+        if (line.compare(0, key.size() + 1, key + ":") == 0)
+            return 1024.0 * std::stod(line.substr(key.size() + 1));  // "VmHWM:   123456 kB"
+    return -1;
+}
+
+/* The peak resident memory one solve adds: a fresh solver, the output frames allocated beforehand
+   (the caller's), the heap trimmed and the kernel's high-water mark reset (writing 5 to
+   /proc/self/clear_refs) just before it, so the peak is the solve's own. Counted in bytes and in
+   volumes of T float frames; run once, its time is the solve's. */
+void memoryCase(benchmark::State& state, const Shape& shape, const String& name)
+{
+    const Scene& s = scene(shape);
+    for (auto _ : state) {
+        Ptr<cacti::Solver> solver = cacti::Solver::create(name);
+        std::vector<Mat> frames(shape.T);
+        for (Mat& f : frames)
+            f = Mat::zeros(shape.size, CV_32F);
+        malloc_trim(0);
+        std::ofstream clear("/proc/self/clear_refs");
+        clear << "5";
+        clear.close();
+        const double before = procStatusBytes("VmRSS");
+        if (!clear || before < 0) {
+            state.SkipWithError("needs Linux's /proc/self/clear_refs and VmHWM");
+            return;
+        }
+        const int64 t0 = getTickCount();
+        solver->reconstruct(s.coded, s.mask, frames);
+        state.SetIterationTime(secondsSince(t0));
+        const double peak = procStatusBytes("VmHWM") - before;
+        state.counters["peak_MB"] = peak / 1e6;
+        state.counters["volumes"] = peak / (shape.voxels() * sizeof(float));
+    }
+}
+
 /* The solvers whose cost is not traffic (patch pursuits, NLM) take minutes per solve at 1080p:
    they run at the two smaller shapes only, and their solves once per run. */
 bool patchBound(const String& name)
@@ -401,6 +445,11 @@ void registerCases()
                 b->Iterations(1);
         }
     }
+    for (const String& name : cacti::Solver::names())
+        if (!patchBound(name))
+            addCase("memory/" + name + "/" + kLarge.label(),
+                    [name](benchmark::State& state) { memoryCase(state, kLarge, name); })
+                ->Iterations(1);
 }
 
 }  // namespace
