@@ -55,15 +55,22 @@ namespace {
 using detail::MaskRows;
 using detail::Volume;
 
-/* CG's work vectors, kept by the solver between calls: at 1080p they are four 83 MB volumes, and
-   fresh ones would be page-faulted in on every coded image. */
+/* CG's work vectors, kept by the solver between calls: at 1080p they are three 83 MB volumes, and
+   fresh ones would be page-faulted in on every coded image. halo: the old direction's rows that
+   the operator's shares read from each other (see applyNormal()). */
 struct Workspace
 {
-    Volume r, p, pOld, Ap;
+    Volume r, p, Ap;
+    std::vector<float> halo32;
+    std::vector<double> halo64;
 };
 
-// Taller stripes for the fused operator, whose two halo rows per side are recomputed per stripe.
-const int kFusedStripeRows = 32;
+/* The fused operator's shortest share of rows. Its working set is a few rows of rings whatever the
+   share's height, and each share recomputes two rows on either side, so the rows are split into
+   one share per thread. */
+const int kFusedShareRows = 16;
+// Rows on either side of a share that its stencil reaches into (two for L²).
+const int kHaloRows = 2;
 
 void checkParams(const CLSSolver::Params& p)
 {
@@ -99,6 +106,16 @@ double relativeLambda(const CLSSolver::Params& params, int T, const Mat& gram)
     return meanGram > 0 ? params.lambda * thetaDiagonal(params, T) / meanGram : 0.0;
 }
 
+template <typename F> std::vector<F>& haloOf(Workspace& w);
+template <> std::vector<float>& haloOf<float>(Workspace& w)
+{
+    return w.halo32;
+}
+template <> std::vector<double>& haloOf<double>(Workspace& w)
+{
+    return w.halo64;
+}
+
 /* Preconditioned conjugate gradients on the normal equations (ΦᵀΦ + λ ΘᵀΘ) x = Φᵀy.
 
    ΘᵀΘ is Q²L² for the Laplacian regulariser and −Q²L for the gradient one, where Q² keeps each
@@ -117,7 +134,7 @@ public:
                        Workspace& work, Volume& x)
         : y_(coded), m_(mask), T_(mask.frames()), size_(mask.size()), w_((F)params.temporalWeight),
           laplacianSquared_(params.regularizer == CLSSolver::REGULARIZER_LAPLACIAN), x_(x), r_(work.r), p_(work.p),
-          pOld_(work.pOld), Ap_(work.Ap)
+          Ap_(work.Ap), halo_(haloOf<F>(work))
     {
         const int depth = coded.depth();
         const double lambda = params.lambda;
@@ -131,7 +148,7 @@ public:
         delta_ = lambda > 0 ? lambda * diagonal : 1e-3 * std::max(mean(gram)[0], 1e-12);
         gram.convertTo(invDenominator_, CV_MAKETYPE(depth, 1));
         invDenominator_ = 1.0 / (invDenominator_ + delta_);
-        for (Volume* v : {&x_, &r_, &p_, &pOld_, &Ap_})
+        for (Volume* v : {&x_, &r_, &p_, &Ap_})
             v->create(T_, size_, depth);
         yNorm_ = norm(y_);
     }
@@ -143,7 +160,7 @@ public:
            wherever the mask is shut. r0 = Φᵀy − A x0. */
         detail::stillSceneEstimate(y_, m_, x_);
         detail::adjoint(y_, m_, r_);
-        applyNormal(x_, false, 0, nullptr, p_, Ap_);
+        applyNormal(x_, false, 0, false, p_, Ap_);
         double rz = initialResidual();
         if (!(rz > 0)) {  // y = 0, or x0 is already exact
             monitor.converged();
@@ -151,8 +168,7 @@ public:
         }
         F beta = 0;  // the first direction is P⁻¹r itself
         for (;;) {
-            std::swap(p_, pOld_);
-            const double pAp = applyNormal(r_, true, beta, &pOld_, p_, Ap_);
+            const double pAp = applyNormal(r_, true, beta, true, p_, Ap_);
             if (!(pAp > 0) || !std::isfinite(pAp)) {  // p in the null space: nothing left to gain
                 monitor.converged();
                 return;
@@ -173,81 +189,107 @@ public:
     }
 
 private:
-    /* dst = S(src) + β·old, out = A·dst; returns <dst, out>. S is P⁻¹ when @p preconditioned, else
-       the identity; old is not read when β = 0.
+    /* dst = S(src) + β·dst (the old direction, updated in place when @p update, else overwritten),
+       out = A·dst; returns <dst, out>. S is P⁻¹ when @p preconditioned, else the identity.
 
-       One pass over the volume: each stripe keeps its last rows of dst, and of L·dst, in small
-       rings, recomputing the two halo rows it shares with each neighbour. Neither L·dst nor a
-       separate direction update then makes its own trip through memory, which at 1080p is what
-       bounds the solve. */
-    double applyNormal(const Volume& src, bool preconditioned, F beta, const Volume* old, Volume& dst,
-                       Volume& out)
+       One pass over the volume, in one share of rows per thread: each share keeps its last rows of
+       dst, and of L·dst, in small rings, recomputing the two halo rows it shares with each
+       neighbour. Neither L·dst nor a separate direction update then makes its own trip through
+       memory, which at 1080p is what bounds the solve. The old direction's rows next to each share
+       boundary are copied aside first, since the neighbour overwrites them in place while this share
+       still needs them; the dot products are kept per row and added in row order, the same
+       whatever the split. */
+    double applyNormal(const Volume& src, bool preconditioned, F beta, bool update, Volume& dst, Volume& out)
     {
         const int W = size_.width, H = size_.height, T = T_;
         const size_t block = (size_t)T * W;  // one row of all T frames
         const bool lapSq = laplacianSquared_;
-        return detail::sumOverStripes<1>(
-            H,
-            [&](const Range& rows) {
-                std::vector<F> pRing(4 * block), lRing(lapSq ? 3 * block : 0), coded(W), lap(block), still(W),
-                    scratch(W);
-                auto P = [&](int j) { return pRing.data() + (size_t)(j % 4) * block; };
-                auto L = [&](int j) { return lRing.data() + (size_t)(j % 3) * block; };
-                auto clampRow = [&](int j) { return std::min(std::max(j, 0), H - 1); };
-                auto stencil = [&](const auto& ring, int j, int t, F* o) {
-                    const F* row = ring(j);
-                    detail::laplacianRow<F>(row + (size_t)t * W, ring(clampRow(j - 1)) + (size_t)t * W,
-                                            ring(clampRow(j + 1)) + (size_t)t * W,
-                                            row + (size_t)std::max(t - 1, 0) * W,
-                                            row + (size_t)std::min(t + 1, T - 1) * W, W, w_, o);
-                };
-                auto computeP = [&](int j) {
-                    F* pj = P(j);
-                    const bool own = j >= rows.start && j < rows.end;
-                    if (preconditioned)
-                        preconditionRow(
-                            j, [&](int t) { return src.row<F>(t, j); },
-                            [&](int t) { return pj + (size_t)t * W; }, scratch.data());
-                    else
-                        std::copy(src.row<F>(0, j), src.row<F>(0, j) + block, pj);
+        const int shares = detail::shareCount(H, kFusedShareRows);
+        auto shareStart = [&](int w) { return (int)((int64)w * H / shares); };
+        // The old direction's rows [b − 2, b + 2) around each boundary b, 4 rows per boundary.
+        const bool readOld = update && beta != 0;
+        if (readOld) {
+            halo_.resize(std::max(halo_.size(), (size_t)std::max(shares - 1, 1) * 2 * kHaloRows * block));
+            for (int w = 1; w < shares; w++)
+                for (int j = shareStart(w) - kHaloRows; j < shareStart(w) + kHaloRows; j++)
+                    if (j >= 0 && j < H)
+                        std::copy(dst.row<F>(0, j), dst.row<F>(0, j) + block, haloRow(w, j, shareStart(w), block));
+        }
+        std::vector<double> dots(H);
+        detail::forEachShare(H, kFusedShareRows, [&](int share, const Range& rows) {
+            std::vector<F> pRing(4 * block), lRing(lapSq ? 3 * block : 0), coded(W), lap(block), still(W), scratch(W);
+            auto P = [&](int j) { return pRing.data() + (size_t)(j % 4) * block; };
+            auto L = [&](int j) { return lRing.data() + (size_t)(j % 3) * block; };
+            auto clampRow = [&](int j) { return std::min(std::max(j, 0), H - 1); };
+            auto stencil = [&](const auto& ring, int j, int t, F* o) {
+                const F* row = ring(j);
+                detail::laplacianRow<F>(row + (size_t)t * W, ring(clampRow(j - 1)) + (size_t)t * W,
+                                        ring(clampRow(j + 1)) + (size_t)t * W, row + (size_t)std::max(t - 1, 0) * W,
+                                        row + (size_t)std::min(t + 1, T - 1) * W, W, w_, o);
+            };
+            // Row j of the old direction: this share's own, or a neighbour's as it was before the pass.
+            auto oldRow = [&](int j) -> const F* {
+                if (j < rows.start)
+                    return haloRow(share, j, rows.start, block);
+                if (j >= rows.end)
+                    return haloRow(share + 1, j, rows.end, block);
+                return dst.row<F>(0, j);
+            };
+            auto computeP = [&](int j) {
+                F* pj = P(j);
+                const bool own = j >= rows.start && j < rows.end;
+                if (preconditioned)
+                    preconditionRow(
+                        j, [&](int t) { return src.row<F>(t, j); }, [&](int t) { return pj + (size_t)t * W; },
+                        scratch.data());
+                else
+                    std::copy(src.row<F>(0, j), src.row<F>(0, j) + block, pj);
+                const F* old = readOld ? oldRow(j) : nullptr;
+                for (int t = 0; t < T; t++)
+                    directionRow(W, beta, old ? old + (size_t)t * W : nullptr, pj + (size_t)t * W,
+                                 own ? dst.row<F>(t, j) : nullptr);
+            };
+            int pNext = std::max(rows.start - (lapSq ? 2 : 1), 0), lNext = std::max(rows.start - 1, 0);
+            auto ensureP = [&](int j) {
+                for (j = std::min(j, H - 1); pNext <= j; pNext++)
+                    computeP(pNext);
+            };
+            auto ensureL = [&](int j) {
+                for (j = std::min(j, H - 1); lNext <= j; lNext++) {
+                    ensureP(lNext + 1);
                     for (int t = 0; t < T; t++)
-                        directionRow(W, beta, beta != 0 ? old->row<F>(t, j) : nullptr, pj + (size_t)t * W,
-                                     own ? dst.row<F>(t, j) : nullptr);
-                };
-                int pNext = std::max(rows.start - (lapSq ? 2 : 1), 0), lNext = std::max(rows.start - 1, 0);
-                auto ensureP = [&](int j) {
-                    for (j = std::min(j, H - 1); pNext <= j; pNext++)
-                        computeP(pNext);
-                };
-                auto ensureL = [&](int j) {
-                    for (j = std::min(j, H - 1); lNext <= j; lNext++) {
-                        ensureP(lNext + 1);
-                        for (int t = 0; t < T; t++)
-                            stencil(P, lNext, t, L(lNext) + (size_t)t * W);
-                    }
-                };
-                double dot = 0;
-                for (int r = rows.start; r < rows.end; r++) {
-                    if (lapSq)
-                        ensureL(r + 1);
-                    else
-                        ensureP(r + 1);
-                    const F* pr = P(r);
-                    detail::codedRow<F>(
-                        m_, T, r, W, [&](int t) { return pr + (size_t)t * W; }, coded.data());
-                    for (int t = 0; t < T; t++) {
-                        F* lt = lap.data() + (size_t)t * W;
-                        if (lapSq)
-                            stencil(L, r, t, lt);
-                        else
-                            stencil(P, r, t, lt);
-                    }
-                    dot += outputRow(r, pr, coded.data(), lap.data(), still.data(), scratch.data(), out);
+                        stencil(P, lNext, t, L(lNext) + (size_t)t * W);
                 }
-                detail::streamFence();
-                return Vec<double, 1>(dot);
-            },
-            kFusedStripeRows)[0];
+            };
+            for (int r = rows.start; r < rows.end; r++) {
+                if (lapSq)
+                    ensureL(r + 1);
+                else
+                    ensureP(r + 1);
+                const F* pr = P(r);
+                detail::codedRow<F>(
+                    m_, T, r, W, [&](int t) { return pr + (size_t)t * W; }, coded.data());
+                for (int t = 0; t < T; t++) {
+                    F* lt = lap.data() + (size_t)t * W;
+                    if (lapSq)
+                        stencil(L, r, t, lt);
+                    else
+                        stencil(P, r, t, lt);
+                }
+                dots[r] = outputRow(r, pr, coded.data(), lap.data(), still.data(), scratch.data(), out);
+            }
+            detail::streamFence();
+        });
+        double dot = 0;
+        for (double d : dots)
+            dot += d;
+        return dot;
+    }
+
+    // The saved copy of old-direction row j next to the boundary of share @p w, which starts at @p b.
+    F* haloRow(int w, int j, int b, size_t block)
+    {
+        return halo_.data() + ((size_t)(w - 1) * 2 * kHaloRows + (j - (b - kHaloRows))) * block;
     }
 
     // d += β·old (old null: β = 0), then d is streamed to @p dst unless that is null.
@@ -425,7 +467,8 @@ private:
     double yNorm_;
     Mat invDenominator_;
     Volume& x_;  // the caller's estimate
-    Volume &r_, &p_, &pOld_, &Ap_;
+    Volume &r_, &p_, &Ap_;
+    std::vector<F>& halo_;
 };
 
 class CLSSolverImpl CV_FINAL : public detail::ParametrizedSolver<CLSSolver, checkParams>

@@ -41,22 +41,13 @@ template <typename F> struct TVWorkspace
 //! How many workers forEachTVStripe() splits @p rows rows between.
 inline int tvWorkers(int rows)
 {
-    return std::max(1, std::min(getNumThreads(), rows / kTVMinStripeRows));
+    return shareCount(rows, kTVMinStripeRows);
 }
 
-/* Calls body(worker, rows) in parallel for each of tvWorkers(@p rows) workers, with that worker's
-   contiguous share of the rows. Results that sum over rows should keep one partial per row and
-   add them in row order: the split depends on the number of threads. */
+//! forEachShare() with the TV stripes' shortest share.
 template <typename Body> void forEachTVStripe(int rows, const Body& body)
 {
-    const int workers = tvWorkers(rows);
-    parallel_for_(
-        Range(0, workers),
-        [&](const Range& range) {
-            for (int w = range.start; w < range.end; w++)
-                body(w, Range((int)((int64)w * rows / workers), (int)((int64)(w + 1) * rows / workers)));
-        },
-        workers);
+    forEachShare(rows, kTVMinStripeRows, body);
 }
 
 /* One row of one frame of the dual step p ← (p − τ∇u) / (1 + (τ/w)|∇u|): u and the rows below

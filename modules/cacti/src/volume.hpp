@@ -72,6 +72,29 @@ Vec<double, K> sumOverStripes(int rows, const Body& body, int stripeRows = kStri
     return total;
 }
 
+/* How many contiguous shares forEachShare() splits @p rows rows into: one per thread, none shorter
+   than @p minRows. */
+inline int shareCount(int rows, int minRows)
+{
+    return std::max(1, std::min(getNumThreads(), rows / std::max(minRows, 1)));
+}
+
+/* Calls body(share, rows) in parallel for each of shareCount(@p rows, @p minRows) contiguous shares
+   of the rows. For passes whose per-row working set is a few rows of rings, so that a share costs
+   only the rows it shares with its neighbours. The split depends on the number of threads: results
+   that sum over rows should keep one partial per row and add them in row order. */
+template <typename Body> void forEachShare(int rows, int minRows, const Body& body)
+{
+    const int shares = shareCount(rows, minRows);
+    parallel_for_(
+        Range(0, shares),
+        [&](const Range& range) {
+            for (int w = range.start; w < range.end; w++)
+                body(w, Range((int)((int64)w * rows / shares), (int)((int64)(w + 1) * rows / shares)));
+        },
+        shares);
+}
+
 /* Row pointers to the T mask patterns, fetched once per call instead of per pixel. */
 struct MaskRows
 {
