@@ -184,9 +184,10 @@ Traffic iterationTraffic(const cacti::Solver& solver, int iteration)
     const String name = solver.getName();
     if (name == "cls") {
         /* cls.cpp, one CG iteration: applyNormal reads r and the old direction and writes the new
-           direction and A·p (4), reading the preconditioner's 1/(δ + ΣM²) (1 image); update()
-           reads x, p, r, A·p and writes x and r (6), reading y and 1/(δ + ΣM²) (2 images). The
-           fused pass recomputes 2 halo rows per side of each 32-row stripe, not counted. */
+           direction over it and A·p (4; both writes are non-temporal, so no write-allocate read),
+           reading the preconditioner's 1/(δ + ΣM²) (1 image); update() reads x, p, r, A·p and
+           writes x and r (6), reading y and 1/(δ + ΣM²) (2 images). The 2 halo rows per side of
+           each thread's share, recomputed and copied aside, are not counted. */
         return traffic(10, 3, 2);
     }
     if (name == "gaptv") {
