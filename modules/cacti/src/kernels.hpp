@@ -9,6 +9,8 @@
 
 #include "volume.hpp"
 
+#include <cstring>
+
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
@@ -76,39 +78,64 @@ template <typename F> inline double sumLanes(const F (&lane)[8])
     return s;
 }
 
-/* The lane loops below are written out with __restrict pointers and lanes of their own: through
-   a lambda's captures, or with lanes the caller passes, GCC 12 leaves them scalar. */
-
-//! Σ a[i]·b[i], accumulated in eight float lanes.
-template <typename F> CACTI_ROW_KERNEL double dotRow(const F* __restrict a, const F* __restrict b, int n)
+/* 32 bytes of F as one vector (GCC's vector extension): 8 floats or 4 doubles, which GCC keeps in
+   one AVX register in the x86-64-v3 clones and in two SSE registers in the baseline. Sums over a
+   row accumulate in such a vector: written as eight scalar lanes, GCC 12 vectorises them across
+   iterations, with a permute per load. */
+template <typename F> struct Lanes
 {
-    F lane[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+    typedef F Vector __attribute__((vector_size(32)));
+    static constexpr int count = 32 / sizeof(F);
+    // By reference: a 32-byte vector passed or returned by value has no fixed ABI without AVX.
+    static void load(const F* p, Vector& v) { std::memcpy(&v, p, sizeof v); }
+    static double sum(const Vector& v)
+    {
+        double s = 0;
+        for (int k = 0; k < count; k++)
+            s += v[k];
+        return s;
+    }
+};
+
+//! Σ a[i]·b[i], accumulated in one vector of lanes.
+template <typename F> CACTI_ROW_KERNEL double dotRow(const F* a, const F* b, int n)
+{
+    using L = Lanes<F>;
+    typename L::Vector acc = {};
     int i = 0;
-    for (; i + 8 <= n; i += 8)
-        for (int k = 0; k < 8; k++)
-            lane[k] += a[i + k] * b[i + k];
+    for (; i + L::count <= n; i += L::count) {
+        typename L::Vector va, vb;
+        L::load(a + i, va);
+        L::load(b + i, vb);
+        acc += va * vb;
+    }
+    double s = L::sum(acc);
     for (; i < n; i++)
-        lane[0] += a[i] * b[i];
-    return sumLanes(lane);
+        s += (double)a[i] * b[i];
+    return s;
 }
 
-//! Σ (a[i] − b[i])² and Σ a[i]², each accumulated in eight float lanes.
-template <typename F> CACTI_ROW_KERNEL Vec2d distanceAndNormRow(const F* __restrict a, const F* __restrict b, int n)
+//! Σ (a[i] − b[i])² and Σ a[i]², each accumulated in one vector of lanes.
+template <typename F> CACTI_ROW_KERNEL Vec2d distanceAndNormRow(const F* a, const F* b, int n)
 {
-    F dd[8] = {0, 0, 0, 0, 0, 0, 0, 0}, aa[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+    using L = Lanes<F>;
+    typename L::Vector dd = {}, aa = {};
     int i = 0;
-    for (; i + 8 <= n; i += 8)
-        for (int k = 0; k < 8; k++) {
-            const F d = a[i + k] - b[i + k];
-            dd[k] += d * d;
-            aa[k] += a[i + k] * a[i + k];
-        }
-    for (; i < n; i++) {
-        const F d = a[i] - b[i];
-        dd[0] += d * d;
-        aa[0] += a[i] * a[i];
+    for (; i + L::count <= n; i += L::count) {
+        typename L::Vector va, vb;
+        L::load(a + i, va);
+        L::load(b + i, vb);
+        const typename L::Vector d = va - vb;
+        dd += d * d;
+        aa += va * va;
     }
-    return Vec2d(sumLanes(dd), sumLanes(aa));
+    Vec2d s(L::sum(dd), L::sum(aa));
+    for (; i < n; i++) {
+        const double d = (double)a[i] - b[i];
+        s[0] += d * d;
+        s[1] += (double)a[i] * a[i];
+    }
+    return s;
 }
 
 /* Row r of Φv: out = Σ_t M_t ⊙ v_t, where rowOf(t) gives row r of frame t of v. */
