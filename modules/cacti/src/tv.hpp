@@ -140,20 +140,28 @@ public:
             for (int k = 1; k <= K_; k++) {
                 const int r = s - (k - 1);
                 const Range p = P(rows, k), u = U(rows, k);
-                if (r >= p.start && r < p.end) {
-                    if (k == 1)
-                        dualRow<true>(r, fRow);
-                    else
-                        dualRow<false>(r, [&](int rr, int t) { return (const F*)uRow(k - 1, rr, t); });
-                }
-                if (r >= u.start && r < u.end) {
-                    if (k == K_) {
-                        divergenceRow(r, fRow, outRow);
-                        rowDone(r);
-                    } else {
-                        divergenceRow(r, fRow, [&](int rr, int t) { return uRow(k, rr, t); });
+                const bool dual = r >= p.start && r < p.end, divergence = r >= u.start && r < u.end;
+                auto previous = [&](int rr, int t) { return (const F*)uRow(k - 1, rr, t); };
+                auto own = [&](int rr, int t) { return uRow(k, rr, t); };
+                /* Frame by frame, the dual of frame t and then u of frame t, which reads that dual
+                   while it is still in L1. (The dual of frame t reads u of frame t + 1 one step
+                   back, which is complete.) */
+                for (int t = 0; t < T_; t++) {
+                    if (dual) {
+                        if (k == 1)
+                            dualFrame<true>(r, t, fRow);
+                        else
+                            dualFrame<false>(r, t, previous);
+                    }
+                    if (divergence) {
+                        if (k == K_)
+                            divergenceFrame(r, t, fRow, outRow);
+                        else
+                            divergenceFrame(r, t, fRow, own);
                     }
                 }
+                if (divergence && k == K_)
+                    rowDone(r);
             }
         }
     }
@@ -172,25 +180,22 @@ private:
         return v.data() + ((size_t)(r % (K_ + 2)) * T_ + t) * W_;
     }
 
-    template <bool FromZero, typename URow> void dualRow(int r, const URow& uRow)
+    template <bool FromZero, typename URow> void dualFrame(int r, int t, const URow& uRow)
     {
-        for (int t = 0; t < T_; t++) {
-            const F* u = uRow(r, t);
-            const F* down = r + 1 < H_ ? uRow(r + 1, t) : u;
-            const F* next = Temporal && t + 1 < T_ ? uRow(r, t + 1) : u;
-            tvDualRow<F, Temporal, FromZero>(W_, u, down, next, wt_, tau_, shrink_, gx_.data(), dual(px_, r, t),
-                                             dual(py_, r, t), Temporal ? dual(pt_, r, t) : nullptr);
-        }
+        const F* u = uRow(r, t);
+        const F* down = r + 1 < H_ ? uRow(r + 1, t) : u;
+        const F* next = Temporal && t + 1 < T_ ? uRow(r, t + 1) : u;
+        tvDualRow<F, Temporal, FromZero>(W_, u, down, next, wt_, tau_, shrink_, gx_.data(), dual(px_, r, t),
+                                         dual(py_, r, t), Temporal ? dual(pt_, r, t) : nullptr);
     }
 
-    template <typename FRow, typename OutRow> void divergenceRow(int r, const FRow& fRow, const OutRow& outRow)
+    template <typename FRow, typename OutRow>
+    void divergenceFrame(int r, int t, const FRow& fRow, const OutRow& outRow)
     {
-        for (int t = 0; t < T_; t++) {
-            const F* z = Temporal ? dual(pt_, r, t) : nullptr;
-            const F* zPrev = Temporal ? (t > 0 ? dual(pt_, r, t - 1) : zeros_.data()) : nullptr;
-            tvDivergenceRow<F, Temporal>(W_, fRow(r, t), dual(px_, r, t), dual(py_, r, t),
-                                         r > 0 ? dual(py_, r - 1, t) : zeros_.data(), z, zPrev, wt_, outRow(r, t));
-        }
+        const F* z = Temporal ? dual(pt_, r, t) : nullptr;
+        const F* zPrev = Temporal ? (t > 0 ? dual(pt_, r, t - 1) : zeros_.data()) : nullptr;
+        tvDivergenceRow<F, Temporal>(W_, fRow(r, t), dual(px_, r, t), dual(py_, r, t),
+                                     r > 0 ? dual(py_, r - 1, t) : zeros_.data(), z, zPrev, wt_, outRow(r, t));
     }
 
     const int T_, H_, W_, K_;
