@@ -24,12 +24,18 @@ public:
         : y_(y), m_(mask), T_(mask.frames()), size_(mask.size()), yNorm_(norm(y))
     {
         // 1 / (Σ_t M_t² + ρ), with 0 where that is 0 (a pixel never open, ρ = 0): no update there.
-        Mat denominator = gramDiagonal(m_, size_) + rho;
-        Mat open = denominator > 0;
-        denominator.setTo(1, ~open);
-        Mat inv = 1.0 / denominator;
-        inv.setTo(0, ~open);
-        inv.convertTo(invDenominator_, y.type());
+        const Mat gram = gramDiagonal(m_, size_);
+        invDenominator_.create(size_, y.type());
+        forEachStripe(size_.height, [&](int, const Range& rows) {
+            for (int r = rows.start; r < rows.end; r++) {
+                const float* g = gram.ptr<float>(r);
+                F* inv = invDenominator_.ptr<F>(r);
+                for (int c = 0; c < size_.width; c++) {
+                    const double d = (double)g[c] + rho;
+                    inv[c] = d > 0 ? (F)(1.0 / d) : F(0);
+                }
+            }
+        });
     }
 
     /* x ← v + Φᵀ((target − Φv) ⊘ (Σ_t M_t² + ρ)). With @p accumulate (accelerated GAP) the target

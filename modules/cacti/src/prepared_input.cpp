@@ -35,15 +35,34 @@ int excludeHotPixels(const Mat& coded, const Mask& mask, Mat& codedOut, Mask& ma
             }
         }
     });
-    // The largest of the 8 neighbours (the border counts as never open), by a ring-shaped dilation.
-    Mat ring = Mat::ones(3, 3, CV_8U);
-    ring.at<uchar>(1, 1) = 0;
-    Mat neighbours;
-    dilate(still, neighbours, ring, Point(-1, -1), 1, BORDER_CONSTANT, Scalar(-1));
-    // Candidates: far above every sampled neighbour. Most frames have none, and then no percentile.
-    Mat candidate = (still > neighbours * kHotPixelFactor) & (neighbours >= 0);
+    /* Candidates: far above the largest of the 8 neighbours, of which at least one is open (the
+       border counts as never open). One pass; most frames have none, and then no percentile. */
+    std::vector<std::vector<Point>> found(stripeCount(rows, kStripeRows));
+    forEachStripe(rows, [&](int stripe, const Range& rr) {
+        for (int r = rr.start; r < rr.end; r++) {
+            const float* s = still.ptr<float>(r);
+            for (int c = 0; c < cols; c++) {
+                if (!(s[c] > 0))
+                    continue;
+                float neighbours = -1.f;
+                if (r > 0 && r + 1 < rows && c > 0 && c + 1 < cols) {
+                    const float *up = s - still.step1(), *down = s + still.step1();
+                    neighbours = std::max({up[c - 1], up[c], up[c + 1], s[c - 1], s[c + 1], down[c - 1], down[c],
+                                           down[c + 1]});
+                } else {
+                    for (int rn = std::max(r - 1, 0); rn <= std::min(r + 1, rows - 1); rn++)
+                        for (int cn = std::max(c - 1, 0); cn <= std::min(c + 1, cols - 1); cn++)
+                            if (rn != r || cn != c)
+                                neighbours = std::max(neighbours, still.ptr<float>(rn)[cn]);
+                }
+                if (neighbours >= 0 && s[c] > neighbours * kHotPixelFactor)
+                    found[stripe].push_back(Point(c, r));
+            }
+        }
+    });
     std::vector<Point> candidates;
-    findNonZero(candidate, candidates);
+    for (const std::vector<Point>& f : found)
+        candidates.insert(candidates.end(), f.begin(), f.end());
     if (candidates.empty())
         return 0;
     std::vector<float> values;

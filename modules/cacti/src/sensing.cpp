@@ -186,9 +186,19 @@ void normalizedAdjoint(const Mat& y, const MaskRows& m, Volume& x)
 
 Mat gramDiagonal(const MaskRows& m, Size size)
 {
-    Mat d = Mat::zeros(size, CV_32F);
-    for (const Mat& p : m.patterns)
-        accumulateSquare(p, d);
+    Mat d(size, CV_32F);
+    const int T = (int)m.patterns.size();
+    forEachStripe(size.height, [&](int, const Range& rows) {
+        for (int r = rows.start; r < rows.end; r++) {
+            float* dr = d.ptr<float>(r);
+            std::fill(dr, dr + size.width, 0.f);
+            for (int t = 0; t < T; t++) {
+                const float* mt = m.row(t, r);
+                for (int c = 0; c < size.width; c++)
+                    dr[c] += mt[c] * mt[c];
+            }
+        }
+    });
     return d;
 }
 
