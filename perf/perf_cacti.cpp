@@ -199,13 +199,11 @@ Traffic iterationTraffic(const cacti::Solver& solver, int iteration)
         return traffic(2, p.accelerated ? 4 : 2, 1);
     }
     if (name == "admmtv") {
-        /* admmtv.cpp: three addScaled passes (v = θ + b, f = x − b, b = θ − f: 2 reads, 1 write
-           each), the in-place ρ-projection, TV denoising, progress. */
-        Traffic t = traffic(9, 0, 0);
-        t += gapProjection(false);
-        t += tvDenoising();
-        t += gapProgress();
-        return t;
+        /* admmtv.cpp, two passes: the last iteration's dual update with v = θ + b and the
+           ρ-projection (reads θ, b and x, writes b and x: 5 V; reads y and 1/(ΣM² + ρ)), then the
+           TV sweep of x − b, made in its input ring, whose rows are measured against θ and then
+           overwrite it (reads x, b and θ, writes θ: 4 V; reads y). */
+        return traffic(9, 3, 2);
     }
     if (name == "fista") {
         const cacti::FISTASolver::Params p = dynamic_cast<const cacti::FISTASolver&>(solver).getParams();

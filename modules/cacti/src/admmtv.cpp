@@ -53,21 +53,6 @@ void checkParams(const ADMMTVSolver::Params& p)
 }
 
 // out = a + s·b, elementwise over two volumes.
-template <typename F>
-void addScaled(const detail::Volume& a, F s, const detail::Volume& b, detail::Volume& out)
-{
-    const int n = a.frames * a.size.width;
-    detail::forEachStripe(a.size.height, [&](int, const Range& rows) {
-        for (int r = rows.start; r < rows.end; r++) {
-            const F* pa = a.data.ptr<F>(r);
-            const F* pb = b.data.ptr<F>(r);
-            F* po = out.data.ptr<F>(r);
-            for (int i = 0; i < n; i++)
-                po[i] = pa[i] + s * pb[i];
-        }
-    });
-}
-
 class ADMMTVSolverImpl CV_FINAL : public detail::ParametrizedSolver<ADMMTVSolver, checkParams>
 {
 public:
@@ -92,24 +77,106 @@ private:
         // ρ in units of the mask's gain squared, like diag(ΦΦᵀ): a mask in any unit acts alike.
         const double gain = detail::maskGain(mask);
         detail::MeasurementProjection<F> admm(y, mask, params_.rho * gain * gain);
-        detail::Volume x(T, size, depth), dual(T, size, depth), f(T, size, depth);
+        detail::Volume x(T, size, depth), dual(T, size, depth);
         theta.create(T, size, depth);
         detail::stillSceneEstimate(y, detail::MaskRows(mask), theta);
         dual.setTo(0);
         const double weight = params_.tvWeight * admm.intensityScale(theta);
-        admm.progress(theta);
-        for (;;) {
-            addScaled<F>(theta, 1, dual, x);  // v = θ + b
-            admm.project(x, x, false);        // x = v + Φᵀ((y − Φv) ⊘ (ΣM² + ρ))
-            addScaled<F>(x, -1, dual, f);     // f = x − b
-            // As in GAP-TV: a few dual steps from zero smooth less than a converged ROF.
-            detail::denoiseTV(f, theta, weight, params_.temporalWeight, params_.tvIterations);
-            addScaled<F>(theta, -1, f, dual);  // b ← b − (x − θ) = θ − f
-            const Vec2d p = admm.progress(theta);
+        for (int iteration = 0;; iteration++) {
+            project<F>(admm, theta, dual, x, iteration > 0);
+            const Vec2d p = denoise<F>(admm, x, dual, theta, weight);
             if (!monitor.next(p[0], p[1], theta))
                 return;
         }
     }
+
+    /* b ← b − (x − θ), the last iteration's dual update (none before the first), then
+       x = v + Φᵀ((y − Φv) ⊘ (ΣM² + ρ)) with v = θ + b: one pass over θ, b and x. */
+    template <typename F>
+    void project(const detail::MeasurementProjection<F>& admm, const detail::Volume& theta, detail::Volume& dual,
+                 detail::Volume& x, bool updateDual)
+    {
+        const int T = theta.frames, W = theta.size.width;
+        detail::forEachStripe(theta.size.height, [&](int, const Range& rows) {
+            std::vector<F> v((size_t)T * W), step(W);
+            for (int r = rows.start; r < rows.end; r++) {
+                for (int t = 0; t < T; t++) {
+                    const F* th = theta.row<F>(t, r);
+                    const F* xr = x.row<F>(t, r);
+                    F* b = dual.row<F>(t, r);
+                    F* vr = v.data() + (size_t)t * W;
+                    for (int c = 0; c < W; c++) {
+                        if (updateDual)
+                            b[c] += th[c] - xr[c];
+                        vr[c] = th[c] + b[c];
+                    }
+                }
+                admm.projectRow(
+                    r, [&](int t) { return (const F*)v.data() + (size_t)t * W; },
+                    [&](int t) { return x.row<F>(t, r); }, nullptr, nullptr, step.data());
+            }
+        });
+    }
+
+    /* θ = denoiseTV(x − b) in place, x − b made row by row in the TV sweep's input ring, and the
+       progress of θ against its last value taken from each row before it is overwritten. */
+    template <typename F>
+    Vec2d denoise(const detail::MeasurementProjection<F>& admm, const detail::Volume& x, const detail::Volume& dual,
+                  detail::Volume& theta, double weight)
+    {
+        return params_.temporalWeight > 0 ? denoiseT<F, true>(admm, x, dual, theta, weight)
+                                          : denoiseT<F, false>(admm, x, dual, theta, weight);
+    }
+
+    template <typename F, bool Temporal>
+    Vec2d denoiseT(const detail::MeasurementProjection<F>& admm, const detail::Volume& x, const detail::Volume& dual,
+                   detail::Volume& theta, double weight)
+    {
+        const int T = theta.frames, W = theta.size.width, H = theta.size.height;
+        const size_t block = (size_t)T * W;
+        std::vector<detail::TVWorkspace<F>>& work = workspace<F>();
+        work.resize(std::max((int)work.size(), detail::tvWorkers(H)));
+        std::vector<Vec3d> partial(H);  // one per row, added in row order: the same for any split
+        detail::forEachTVStripe(H, [&](int w, const Range& rows) {
+            detail::TVStripeSteps<F, Temporal> tv(T, theta.size, params_.tvIterations, (F)weight,
+                                                  (F)params_.temporalWeight, work[w]);
+            std::vector<F>& input = work[w].input;
+            std::vector<F>& output = work[w].output;
+            input.resize(std::max(input.size(), (size_t)tv.inputWindow() * block));
+            output.resize(std::max(output.size(), block));
+            std::vector<F> coded(W);
+            auto difference = [&](int r) {
+                F* out = input.data() + (size_t)(r % tv.inputWindow()) * block;
+                const F* xr = x.row<F>(0, r);
+                const F* b = dual.row<F>(0, r);
+                for (size_t i = 0; i < block; i++)
+                    out[i] = xr[i] - b[i];
+                return (const F*)out;
+            };
+            tv.run(
+                rows, difference, [&](int, int t) { return output.data() + (size_t)t * W; },
+                [&](int r) {
+                    partial[r] = admm.rowProgress(r, output.data(), theta, coded.data());
+                    std::copy(output.begin(), output.begin() + block, theta.row<F>(0, r));
+                });
+        });
+        Vec3d total;
+        for (const Vec3d& p : partial)
+            total += p;
+        return admm.progressOf(total);
+    }
+
+    template <typename F> std::vector<detail::TVWorkspace<F>>& workspace()
+    {
+        if constexpr (std::is_same<F, float>::value)
+            return tv32_;
+        else
+            return tv64_;
+    }
+
+    // The TV sweep's rings, kept between solves.
+    std::vector<detail::TVWorkspace<float>> tv32_;
+    std::vector<detail::TVWorkspace<double>> tv64_;
 };
 
 }  // namespace

@@ -107,7 +107,6 @@ public:
         return hi > 0 ? hi : 1.0;
     }
 
-private:
     /* Row r of project(): out = v + Φᵀ((target − Φv) ⊘ (ΣM² + ρ)), vRow(t) / outRow(t) row r of
        frame t. With @p accIn the target is accIn + (y − Φv), stored to @p accOut unless that is
        null; without, it is y. @p step is W floats of scratch. */
@@ -136,6 +135,28 @@ private:
         }
     }
 
+    /* Row r's share of ||y − Φu||², ||u − prev||² and ||u||², with u's T frames of the row in one
+       block @p u (frame t at + t·W) and prev a Volume; @p coded is W floats of scratch. */
+    Vec3d rowProgress(int r, const F* u, const Volume& prev, F* coded) const
+    {
+        const int W = size_.width;
+        codedRow<F>(m_, T_, r, W, [&](int t) { return u + (size_t)t * W; }, coded);
+        Vec3d s(distanceAndNormRow(y_.ptr<F>(r), (const F*)coded, W)[0], 0, 0);
+        for (int t = 0; t < T_; t++) {
+            const Vec2d d = distanceAndNormRow(u + (size_t)t * W, prev.row<F>(t, r), W);
+            s[1] += d[0];
+            s[2] += d[1];
+        }
+        return s;
+    }
+
+    //! progress() from the three sums of rowProgress().
+    Vec2d progressOf(const Vec3d& s) const
+    {
+        return Vec2d(yNorm_ > 0 ? std::sqrt(s[0]) / yNorm_ : 0.0, s[2] > 0 ? std::sqrt(s[1] / s[2]) : 0.0);
+    }
+
+private:
     // ||y − Φ next||², ||next − x||² and ||next||² (see projectAndDenoise()).
     template <bool Temporal>
     Vec3d projectAndDenoiseT(const Volume& x, Volume& next, bool accumulate, F weight, F temporalWeight, int steps,

@@ -35,7 +35,8 @@ const int kTVMinStripeRows = 16;
 //! The rings of one worker's TV stripe, kept by a caller that denoises many times.
 template <typename F> struct TVWorkspace
 {
-    std::vector<F> px, py, pt, u, input;  // input: for a caller that makes the input rows itself
+    // input, output: for a caller that makes the input rows itself, or takes the output rows
+    std::vector<F> px, py, pt, u, input, output;
 };
 
 //! How many workers forEachTVStripe() splits @p rows rows between.
