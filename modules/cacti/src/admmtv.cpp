@@ -132,51 +132,32 @@ private:
     Vec2d denoiseT(const detail::MeasurementProjection<F>& admm, const detail::Volume& x, const detail::Volume& dual,
                    detail::Volume& theta, double weight)
     {
-        const int T = theta.frames, W = theta.size.width, H = theta.size.height;
-        const size_t block = (size_t)T * W;
-        std::vector<detail::TVWorkspace<F>>& work = workspace<F>();
-        work.resize(std::max((int)work.size(), detail::tvWorkers(H)));
+        const int T = theta.frames, H = theta.size.height;
+        const size_t block = (size_t)T * theta.size.width;
+        detail::TVWorkspaces<F>& work = workspace_.get<F>();
         std::vector<Vec3d> partial(H);  // one per row, added in row order: the same for any split
-        detail::forEachTVStripe(H, [&](int w, const Range& rows) {
-            detail::TVStripeSteps<F, Temporal> tv(T, theta.size, params_.tvIterations, (F)weight,
-                                                  (F)params_.temporalWeight, work[w]);
-            std::vector<F>& input = work[w].input;
-            std::vector<F>& output = work[w].output;
-            input.resize(std::max(input.size(), (size_t)tv.inputWindow() * block));
-            output.resize(std::max(output.size(), block));
-            std::vector<F> coded(W);
-            auto difference = [&](int r) {
-                F* out = input.data() + (size_t)(r % tv.inputWindow()) * block;
+        detail::sweepTV<F, Temporal>(
+            T, theta.size, params_.tvIterations, (F)weight, (F)params_.temporalWeight, work,
+            [&](int, const Range&, int r, F* out) {
                 const F* xr = x.row<F>(0, r);
                 const F* b = dual.row<F>(0, r);
                 for (size_t i = 0; i < block; i++)
                     out[i] = xr[i] - b[i];
-                return (const F*)out;
-            };
-            tv.run(
-                rows, difference, [&](int, int t) { return output.data() + (size_t)t * W; },
-                [&](int r) {
-                    partial[r] = admm.rowProgress(r, output.data(), theta, coded.data());
-                    std::copy(output.begin(), output.begin() + block, theta.row<F>(0, r));
-                });
-        });
+            },
+            [&](int w, int, int t) { return work[w].output.data() + (size_t)t * theta.size.width; },
+            [&](int w, int r) {
+                const F* row = work[w].output.data();
+                partial[r] = admm.rowProgress(r, row, theta, work[w].scratch.data());
+                std::copy(row, row + block, theta.row<F>(0, r));
+            });
         Vec3d total;
         for (const Vec3d& p : partial)
             total += p;
         return admm.progressOf(total);
     }
 
-    template <typename F> std::vector<detail::TVWorkspace<F>>& workspace()
-    {
-        if constexpr (std::is_same<F, float>::value)
-            return tv32_;
-        else
-            return tv64_;
-    }
-
     // The TV sweep's rings, kept between solves.
-    std::vector<detail::TVWorkspace<float>> tv32_;
-    std::vector<detail::TVWorkspace<double>> tv64_;
+    detail::PerPrecision<detail::TVWorkspaces> workspace_;
 };
 
 }  // namespace

@@ -55,14 +55,15 @@ namespace {
 using detail::MaskRows;
 using detail::Volume;
 
+template <typename F> using Buffer = std::vector<F>;
+
 /* CG's work vectors, kept by the solver between calls: at 1080p they are three 83 MB volumes, and
    fresh ones would be page-faulted in on every coded image. halo: the old direction's rows that
    the operator's shares read from each other (see applyNormal()). */
 struct Workspace
 {
     Volume r, p, Ap;
-    std::vector<float> halo32;
-    std::vector<double> halo64;
+    detail::PerPrecision<Buffer> halo;
 };
 
 /* The fused operator's shortest share of rows. Its working set is a few rows of rings whatever the
@@ -106,16 +107,6 @@ double relativeLambda(const CLSSolver::Params& params, int T, const Mat& gram)
     return meanGram > 0 ? params.lambda * thetaDiagonal(params, T) / meanGram : 0.0;
 }
 
-template <typename F> std::vector<F>& haloOf(Workspace& w);
-template <> std::vector<float>& haloOf<float>(Workspace& w)
-{
-    return w.halo32;
-}
-template <> std::vector<double>& haloOf<double>(Workspace& w)
-{
-    return w.halo64;
-}
-
 /* Preconditioned conjugate gradients on the normal equations (ΦᵀΦ + λ ΘᵀΘ) x = Φᵀy.
 
    ΘᵀΘ is Q²L² for the Laplacian regulariser and −Q²L for the gradient one, where Q² keeps each
@@ -134,7 +125,7 @@ public:
                        Workspace& work, Volume& x)
         : y_(coded), m_(mask), T_(mask.frames()), size_(mask.size()), w_((F)params.temporalWeight),
           laplacianSquared_(params.regularizer == CLSSolver::REGULARIZER_LAPLACIAN), x_(x), r_(work.r), p_(work.p),
-          Ap_(work.Ap), halo_(haloOf<F>(work))
+          Ap_(work.Ap), halo_(work.halo.get<F>())
     {
         const int depth = coded.depth();
         const double lambda = params.lambda;

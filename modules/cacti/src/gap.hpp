@@ -64,7 +64,7 @@ public:
        against x itself, so no previous estimate is kept. @p next must not be @p x; @p work holds
        the TV stripes' arrays, which a caller may keep between solves. */
     Vec2d projectAndDenoise(const Volume& x, Volume& next, bool accumulate, double weight, double temporalWeight,
-                            int steps, std::vector<TVWorkspace<F>>& work)
+                            int steps, TVWorkspaces<F>& work)
     {
         CV_Assert(&x != &next);
         next.create(T_, size_, x.depth());
@@ -77,7 +77,7 @@ public:
                             : projectAndDenoiseT<false>(x, next, accumulate, (F)weight, F(0), steps, work);
         if (accumulate)
             std::swap(yAcc_, yAccNext_);
-        return Vec2d(yNorm_ > 0 ? std::sqrt(s[0]) / yNorm_ : 0.0, s[2] > 0 ? std::sqrt(s[1] / s[2]) : 0.0);
+        return progressOf(s);
     }
 
     /* Progress of the estimate @p x: its misfit ||y − Φx|| / ||y|| and its change since the last
@@ -88,14 +88,18 @@ public:
             previous_.create(T_, size_, x.depth());
             previous_.setTo(0);
         }
+        const size_t block = (size_t)T_ * size_.width;
         const Vec3d s = sumOverStripes<3>(size_.height, [&](const Range& rows) {
             std::vector<F> coded(size_.width);
             Vec3d acc;
-            for (int r = rows.start; r < rows.end; r++)
-                acc += rowProgress<true>(r, x, previous_, coded.data());
+            for (int r = rows.start; r < rows.end; r++) {
+                const F* xr = x.row<F>(0, r);
+                acc += rowProgress(r, xr, previous_, coded.data());
+                std::copy(xr, xr + block, previous_.row<F>(0, r));
+            }
             return acc;
         });
-        return Vec2d(yNorm_ > 0 ? std::sqrt(s[0]) / yNorm_ : 0.0, s[2] > 0 ? std::sqrt(s[1] / s[2]) : 0.0);
+        return progressOf(s);
     }
 
     /* The intensity scale of the data: the largest value of the still-scene estimate. Priors whose
@@ -136,8 +140,9 @@ public:
     }
 
     /* Row r's share of ||y − Φu||², ||u − prev||² and ||u||², with u's T frames of the row in one
-       block @p u (frame t at + t·W) and prev a Volume; @p coded is W floats of scratch. */
-    Vec3d rowProgress(int r, const F* u, const Volume& prev, F* coded) const
+       block @p u (frame t at + t·W, as a Volume's row r is) and prev a Volume; @p coded is W floats
+       of scratch. */
+    CACTI_ROW_KERNEL Vec3d rowProgress(int r, const F* u, const Volume& prev, F* coded) const
     {
         const int W = size_.width;
         codedRow<F>(m_, T_, r, W, [&](int t) { return u + (size_t)t * W; }, coded);
@@ -160,53 +165,25 @@ private:
     // ||y − Φ next||², ||next − x||² and ||next||² (see projectAndDenoise()).
     template <bool Temporal>
     Vec3d projectAndDenoiseT(const Volume& x, Volume& next, bool accumulate, F weight, F temporalWeight, int steps,
-                             std::vector<TVWorkspace<F>>& work)
+                             TVWorkspaces<F>& work)
     {
-        const int W = size_.width, H = size_.height;
-        std::vector<Vec3d> partial(H);  // one per row, added in row order: the same for any split
-        work.resize(std::max((int)work.size(), tvWorkers(H)));
-        forEachTVStripe(H, [&](int w, const Range& rows) {
-            TVStripeSteps<F, Temporal> tv(T_, size_, steps, weight, temporalWeight, work[w]);
-            std::vector<F>& projected = work[w].input;
-            std::vector<F> step(W);
-            const size_t block = (size_t)T_ * W;
-            projected.resize(std::max(projected.size(), (size_t)tv.inputWindow() * block));
-            auto projectInto = [&](int r) {
-                F* out = projected.data() + (size_t)(r % tv.inputWindow()) * block;
-                const bool own = r >= rows.start && r < rows.end;
+        const int W = size_.width;
+        std::vector<Vec3d> partial(size_.height);  // one per row, added in row order: the same for any split
+        sweepTV<F, Temporal>(
+            T_, size_, steps, weight, temporalWeight, work,
+            [&](int w, const Range& share, int r, F* block) {
+                const bool own = r >= share.start && r < share.end;
                 projectRow(
-                    r, [&](int t) { return x.row<F>(t, r); }, [&](int t) { return out + (size_t)t * W; },
+                    r, [&](int t) { return x.row<F>(t, r); }, [&](int t) { return block + (size_t)t * W; },
                     accumulate ? yAcc_.ptr<F>(r) : nullptr, accumulate && own ? yAccNext_.ptr<F>(r) : nullptr,
-                    step.data());
-                return (const F*)out;
-            };
-            tv.run(
-                rows, projectInto, [&](int r, int t) { return next.row<F>(t, r); },
-                [&](int r) { partial[r] = rowProgress<false>(r, next, x, step.data()); });
-        });
+                    work[w].scratch.data());
+            },
+            [&](int, int r, int t) { return next.row<F>(t, r); },
+            [&](int w, int r) { partial[r] = rowProgress(r, next.row<F>(0, r), x, work[w].scratch.data()); });
         Vec3d total;
         for (const Vec3d& p : partial)
             total += p;
         return total;
-    }
-
-    /* Row r's share of ||y − Φx||², ||x − prev||² and ||x||², then prev = x there when @p update;
-       @p coded is W floats of scratch. */
-    template <bool Update, typename Prev> CACTI_ROW_KERNEL Vec3d rowProgress(int r, const Volume& x, Prev& prev, F* coded) const
-    {
-        const int W = size_.width;
-        codedRow<F>(m_, T_, r, W, [&](int t) { return x.row<F>(t, r); }, coded);
-        Vec3d s(distanceAndNormRow(y_.ptr<F>(r), (const F*)coded, W)[0], 0, 0);
-        for (int t = 0; t < T_; t++) {
-            const F* xt = x.row<F>(t, r);
-            auto pt = prev.template row<F>(t, r);
-            const Vec2d d = distanceAndNormRow(xt, (const F*)pt, W);
-            s[1] += d[0];
-            s[2] += d[1];
-            if constexpr (Update)
-                std::copy(xt, xt + W, pt);
-        }
-        return s;
     }
 
     const Mat y_;

@@ -80,7 +80,7 @@ private:
                from zero are a milder, edge-keeping smoothing than the converged ROF a warm start
                tends to: on drop40, warm starts lost about 1 dB at any weight. */
             const Vec2d p = gap.projectAndDenoise(x, next, params_.accelerated, weight, params_.temporalWeight,
-                                                  params_.tvIterations, workspace_.tv<F>());
+                                                  params_.tvIterations, workspace_.tv.get<F>());
             std::swap(x.data, next.data);
             if (!monitor.next(p[0], p[1], x))
                 return;
@@ -92,15 +92,7 @@ private:
     struct Workspace
     {
         detail::Volume next;
-        std::vector<detail::TVWorkspace<float>> tv32;
-        std::vector<detail::TVWorkspace<double>> tv64;
-        template <typename F> std::vector<detail::TVWorkspace<F>>& tv()
-        {
-            if constexpr (std::is_same<F, float>::value)
-                return tv32;
-            else
-                return tv64;
-        }
+        detail::PerPrecision<detail::TVWorkspaces> tv;
     } workspace_;
 };
 

@@ -35,9 +35,13 @@ const int kTVMinStripeRows = 16;
 //! The rings of one worker's TV stripe, kept by a caller that denoises many times.
 template <typename F> struct TVWorkspace
 {
-    // input, output: for a caller that makes the input rows itself, or takes the output rows
-    std::vector<F> px, py, pt, u, input, output;
+    std::vector<F> px, py, pt, u;
+    // For sweepTV(): the ring of input rows; one row's block and a row of scratch for its callers.
+    std::vector<F> input, output, scratch;
 };
+
+//! One TVWorkspace per worker.
+template <typename F> using TVWorkspaces = std::vector<TVWorkspace<F>>;
 
 //! How many workers forEachTVStripe() splits @p rows rows between.
 inline int tvWorkers(int rows)
@@ -206,6 +210,34 @@ private:
     std::vector<F>&px_, &py_, &pt_, &u_;  // rings: K + 2 rows of the dual, 2 rows of u per step
     std::vector<const F*> input_;          // a ring of the latest input rows
 };
+
+/* denoiseTV for a caller that makes each input row itself, in one sweep per worker.
+   makeInput(worker, share, r, block) writes the T frames of input row r (frame t at + t·W) into
+   @p block, for the worker whose own rows are @p share; outRow(worker, r, t) and
+   rowDone(worker, r) are as in TVStripeSteps::run(). Each worker's ring of input rows is
+   work[worker].input, and its .output (T·W values) and .scratch (W values) are the callbacks' own. */
+template <typename F, bool Temporal, typename MakeInput, typename OutRow, typename RowDone>
+void sweepTV(int frames, Size size, int steps, F weight, F temporalWeight, TVWorkspaces<F>& work,
+             const MakeInput& makeInput, const OutRow& outRow, const RowDone& rowDone)
+{
+    const size_t block = (size_t)frames * size.width;
+    work.resize(std::max((int)work.size(), tvWorkers(size.height)));
+    forEachTVStripe(size.height, [&](int w, const Range& share) {
+        TVStripeSteps<F, Temporal> tv(frames, size, steps, weight, temporalWeight, work[w]);
+        std::vector<F>& ring = work[w].input;
+        ring.resize(std::max(ring.size(), (size_t)tv.inputWindow() * block));
+        work[w].output.resize(std::max(work[w].output.size(), block));
+        work[w].scratch.resize(std::max(work[w].scratch.size(), (size_t)size.width));
+        tv.run(
+            share,
+            [&](int r) {
+                F* b = ring.data() + (size_t)(r % tv.inputWindow()) * block;
+                makeInput(w, share, r, b);
+                return (const F*)b;
+            },
+            [&](int r, int t) { return outRow(w, r, t); }, [&](int r) { rowDone(w, r); });
+    });
+}
 
 }  // namespace detail
 }  // namespace cacti

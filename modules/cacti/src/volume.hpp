@@ -95,6 +95,21 @@ template <typename Body> void forEachShare(int rows, int minRows, const Body& bo
         shares);
 }
 
+/* State a solver keeps between solves, in each precision it may run in: C<float> for the default
+   solves, C<double> for a float64 reference. */
+template <template <typename> class C> struct PerPrecision
+{
+    C<float> f32;
+    C<double> f64;
+    template <typename F> C<F>& get()
+    {
+        if constexpr (std::is_same<F, float>::value)
+            return f32;
+        else
+            return f64;
+    }
+};
+
 /* Row pointers to the T mask patterns, fetched once per call instead of per pixel. */
 struct MaskRows
 {
