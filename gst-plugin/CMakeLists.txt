@@ -32,7 +32,7 @@ add_library(gstcacti MODULE gstcacti.cpp gstcactidec.cpp gstcactidec.h gstcactie
                             gstcactisrc.cpp gstcactisrc.h gstcacticamera.cpp gstcacticamera.h)
 target_link_libraries(gstcacti PRIVATE PkgConfig::GST gstcacti_camera opencv_cacti)
 target_compile_definitions(gstcacti PRIVATE PACKAGE="cacti" VERSION="${PROJECT_VERSION}"
-                                            GST_PACKAGE_NAME="cacti" GST_PACKAGE_ORIGIN="https://github.com/")
+                                            GST_PACKAGE_NAME="cacti" GST_PACKAGE_ORIGIN="Unknown package origin")
 target_compile_options(gstcacti PRIVATE ${CACTI_WARNINGS})
 # Load from the build tree with GST_PLUGIN_PATH=<build>/gst-plugin.
 set_target_properties(gstcacti PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
