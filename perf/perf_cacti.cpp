@@ -188,6 +188,12 @@ Traffic iterationTraffic(const cacti::Solver& solver, int iteration)
            reading the preconditioner's 1/(δ + ΣM²) (1 image); update() reads x, p, r, A·p and
            writes x and r (6), reading y and 1/(δ + ΣM²) (2 images). The 2 halo rows per side of
            each thread's share, recomputed and copied aside, are not counted. */
+        if (dynamic_cast<const cacti::CLSSolver&>(solver).getParams().workDepth == CV_16F) {
+            /* The same streams with r, p and A·p in float16: x is read and written in float32 (2),
+               the 8 other volume passes move half as many bytes (4); the row scales are not
+               counted. */
+            return traffic(6, 3, 2);
+        }
         return traffic(10, 3, 2);
     }
     if (name == "gaptv") {
@@ -248,6 +254,24 @@ Traffic iterationTraffic(const cacti::Solver& solver, int iteration)
 
 // ---- Cases. ----
 
+/* The solvers the cases cover: each of Solver::names() at its defaults, and the settings that
+   change what an iteration moves, as "name:key=value" (setSolverParameters()). */
+std::vector<String> solverCases()
+{
+    std::vector<String> cases = cacti::Solver::names();
+    cases.push_back("cls:work_depth=float16");
+    return cases;
+}
+
+Ptr<cacti::Solver> createSolver(const String& label)
+{
+    const size_t colon = label.find(':');
+    Ptr<cacti::Solver> solver = cacti::Solver::create(label.substr(0, colon));
+    if (colon != String::npos)
+        cacti::setSolverParameters(*solver, label.substr(colon + 1));
+    return solver;
+}
+
 /* The counters every case reports, for one unit of it (an operator call, a solver iteration, a
    whole solve) that took @p seconds and moved @p bytes, @p iterations solver iterations of it. */
 void setCounters(benchmark::State& state, const Shape& shape, double seconds, const Traffic& t, double bytes,
@@ -294,7 +318,7 @@ const int kTimedIterations = 4;
 void iterationCase(benchmark::State& state, const Shape& shape, const String& name)
 {
     const Scene& s = scene(shape);
-    Ptr<cacti::Solver> solver = cacti::Solver::create(name);
+    Ptr<cacti::Solver> solver = createSolver(name);
     if (auto* pnp = dynamic_cast<cacti::PnPGAPSolver*>(solver.get())) {
         cacti::PnPGAPSolver::Params p = pnp->getParams();
         p.tvIterations = 0;
@@ -339,7 +363,7 @@ void solveCase(benchmark::State& state, const Shape& shape, const String& name)
     Ptr<cacti::Solver>& solver = solvers[name + "/" + shape.label()];
     std::vector<Mat> frames;
     if (!solver) {
-        solver = cacti::Solver::create(name);
+        solver = createSolver(name);
         solver->reconstruct(s.coded, s.mask, frames);
     }
     double total = 0;
@@ -383,7 +407,7 @@ void memoryCase(benchmark::State& state, const Shape& shape, const String& name)
 {
     const Scene& s = scene(shape);
     for (auto _ : state) {
-        Ptr<cacti::Solver> solver = cacti::Solver::create(name);
+        Ptr<cacti::Solver> solver = createSolver(name);
         std::vector<Mat> frames(shape.T);
         for (Mat& f : frames)
             f = Mat::zeros(shape.size, CV_32F);
@@ -409,7 +433,7 @@ void memoryCase(benchmark::State& state, const Shape& shape, const String& name)
    they run at the two smaller shapes only, and their solves once per run. */
 bool patchBound(const String& name)
 {
-    Ptr<cacti::Solver> solver = cacti::Solver::create(name);
+    Ptr<cacti::Solver> solver = createSolver(name);
     if (auto* pnp = dynamic_cast<cacti::PnPGAPSolver*>(solver.get()))
         return !iterationTraffic(*solver, pnp->getParams().tvIterations + 1).modelled;
     return !iterationTraffic(*solver, 1).modelled;
@@ -427,12 +451,12 @@ void registerCases()
         for (bool adjoint : {false, true})
             addCase((adjoint ? "senseAdjoint/" : "sense/") + shape.label(),
                     [shape, adjoint](benchmark::State& state) { operatorCase(state, shape, adjoint); });
-    for (const String& name : cacti::Solver::names())
+    for (const String& name : solverCases())
         for (const Shape& shape : shapes)
             if (!(patchBound(name) && shape.size == kLarge.size))
                 addCase("iteration/" + name + "/" + shape.label(),
                         [shape, name](benchmark::State& state) { iterationCase(state, shape, name); });
-    for (const String& name : cacti::Solver::names()) {
+    for (const String& name : solverCases()) {
         const bool slow = patchBound(name);
         for (const Shape& shape : shapes) {
             if (slow && shape.size == kLarge.size)
@@ -444,7 +468,7 @@ void registerCases()
                 b->Iterations(1);
         }
     }
-    for (const String& name : cacti::Solver::names())
+    for (const String& name : solverCases())
         if (!patchBound(name))
             addCase("memory/" + name + "/" + kLarge.label(),
                     [name](benchmark::State& state) { memoryCase(state, kLarge, name); })

@@ -9,11 +9,19 @@
 #include "parameters.hpp"
 #include "prepared_input.hpp"
 
+#include <opencv2/core/hal/hal.hpp>
+
+#include <cstdint>
+#include <cstring>
+#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+#include <immintrin.h>
+#endif
+
 namespace cv {
 namespace cacti {
 
 CLSSolver::Params::Params()
-    : lambda(0.05), temporalWeight(0.5), stillWeight(0.5), regularizer(REGULARIZER_LAPLACIAN),
+    : lambda(0.05), temporalWeight(0.5), stillWeight(0.5), regularizer(REGULARIZER_LAPLACIAN), workDepth(CV_32F),
       stop(20, 1e-4, 0.0)
 {
 }
@@ -38,6 +46,17 @@ void CLSSolver::Params::read(const FileNode& node)
             CV_Error_(Error::StsParseError,
                       ("CLS 'regularizer' is '%s'; expected 'laplacian' or 'gradient'", r.c_str()));
     }
+    if (!node["work_depth"].empty()) {
+        String d;
+        node["work_depth"] >> d;
+        if (d == "float32")
+            workDepth = CV_32F;
+        else if (d == "float16")
+            workDepth = CV_16F;
+        else
+            CV_Error_(Error::StsParseError,
+                      ("CLS 'work_depth' is '%s'; expected 'float32' or 'float16'", d.c_str()));
+    }
     cacti::read(node["stop"], stop, stop);
 }
 
@@ -47,6 +66,7 @@ void CLSSolver::Params::write(FileStorage& fs) const
     fs << "temporal_weight" << temporalWeight;
     fs << "still_weight" << stillWeight;
     fs << "regularizer" << (regularizer == REGULARIZER_GRADIENT ? "gradient" : "laplacian");
+    fs << "work_depth" << (workDepth == CV_16F ? "float16" : "float32");
     fs << "stop" << stop;
 }
 
@@ -57,12 +77,193 @@ using detail::Volume;
 
 template <typename F> using Buffer = std::vector<F>;
 
+/* The largest magnitude's exponent e (|v| < 2^e, as frexp() gives it) from the bitwise maximum of
+   |v|: for magnitudes the integer order is the float order, and an integer maximum vectorises where
+   a float one, with its NaN rules, does not. Not finite: 0, so the values are stored as they are,
+   for the solver's checks to see. Below 2^-100 a row is noise, and its scale has to stay a float. */
+int exponentOfLargest(uint32_t largestBits)
+{
+    const uint32_t biased = largestBits >> 23;
+    return biased == 0xff || largestBits == 0 ? 0 : std::max((int)biased - 126, -100);
+}
+
+// The largest magnitude lands in [2^13, 2^14), well inside float16's 65504.
+const int kHalfTopExponent = 14;
+
+#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+#define CACTI_HAVE_F16C_PATH 1
+/* F16C converts eight values an instruction, with the scaling in the same pass; through OpenCV's
+   row conversion and a separate scaling pass, the float16 solve's extra arithmetic cost more than
+   the memory traffic it saves on a 2-core machine. */
+__attribute__((target("avx2,f16c"))) void halfRowToFloatF16C(const float16_t* src, float scale, float* dst, int n)
+{
+    const __m256 s = _mm256_set1_ps(scale);
+    int c = 0;
+    for (; c + 8 <= n; c += 8)
+        _mm256_storeu_ps(dst + c, _mm256_mul_ps(_mm256_cvtph_ps(_mm_loadu_si128((const __m128i*)(src + c))), s));
+    for (; c < n; c++)
+        dst[c] = (float)src[c] * scale;
+}
+
+__attribute__((target("avx2,f16c"))) float floatRowToHalfF16C(const float* src, float16_t* dst, int n)
+{
+    const __m256i magnitude = _mm256_set1_epi32(0x7fffffff);
+    __m256i largest8 = _mm256_setzero_si256();
+    int c = 0;
+    for (; c + 8 <= n; c += 8)
+        largest8 = _mm256_max_epu32(largest8, _mm256_and_si256(_mm256_loadu_si256((const __m256i*)(src + c)), magnitude));
+    uint32_t lanes[8];
+    _mm256_storeu_si256((__m256i*)lanes, largest8);
+    uint32_t largest = 0;
+    for (uint32_t l : lanes)
+        largest = std::max(largest, l);
+    for (; c < n; c++) {
+        uint32_t bits;
+        std::memcpy(&bits, src + c, sizeof bits);
+        largest = std::max(largest, bits & 0x7fffffffu);
+    }
+    const int e = exponentOfLargest(largest);
+    const __m256 up = _mm256_set1_ps(std::ldexp(1.f, kHalfTopExponent - e));
+    const bool aligned = ((uintptr_t)dst & 15) == 0;
+    for (c = 0; c + 8 <= n; c += 8) {
+        const __m128i h = _mm256_cvtps_ph(_mm256_mul_ps(_mm256_loadu_ps(src + c), up), _MM_FROUND_TO_NEAREST_INT);
+        if (aligned)
+            _mm_stream_si128((__m128i*)(dst + c), h);
+        else
+            _mm_storeu_si128((__m128i*)(dst + c), h);
+    }
+    for (; c < n; c++)
+        dst[c] = float16_t(src[c] * std::ldexp(1.f, kHalfTopExponent - e));
+    return std::ldexp(1.f, e - kHalfTopExponent);
+}
+
+bool haveF16C()
+{
+    static const bool have = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("f16c");
+    return have;
+}
+#endif
+
+// dst = src·scale.
+void halfRowToFloat(const float16_t* src, float scale, float* dst, int n)
+{
+#ifdef CACTI_HAVE_F16C_PATH
+    if (haveF16C())
+        return halfRowToFloatF16C(src, scale, dst, n);
+#endif
+    hal::cvt16f32f(src, dst, n);
+    for (int c = 0; c < n; c++)
+        dst[c] *= scale;
+}
+
+/* dst = src·2^k, with stores that bypass the cache, k putting the largest magnitude at
+   kHalfTopExponent; returns 2^−k, the value of a stored 1. */
+float floatRowToHalf(const float* src, float16_t* dst, int n)
+{
+#ifdef CACTI_HAVE_F16C_PATH
+    if (haveF16C())
+        return floatRowToHalfF16C(src, dst, n);
+#endif
+    uint32_t largest = 0;
+    for (int c = 0; c < n; c++) {
+        uint32_t bits;
+        std::memcpy(&bits, src + c, sizeof bits);
+        largest = std::max(largest, bits & 0x7fffffffu);
+    }
+    const int e = exponentOfLargest(largest);
+    const float up = std::ldexp(1.f, kHalfTopExponent - e);
+    const int chunk = 256;
+    float scaled[chunk];
+    float16_t halves[chunk];
+    for (int c0 = 0; c0 < n; c0 += chunk) {
+        const int m = std::min(chunk, n - c0);
+        for (int c = 0; c < m; c++)
+            scaled[c] = src[c0 + c] * up;
+        hal::cvt32f16f(scaled, halves, m);
+        detail::streamRow(halves, dst + c0, m);
+    }
+    return std::ldexp(1.f, e - kHalfTopExponent);
+}
+
+/* One of CG's work vectors, held as the solve's own type or as float16 (Params::workDepth). A
+   float16 frame row has its own power-of-two scale (floatRowToHalf()): whatever the mask's unit, and however far the residual has shrunk, nothing clips
+   at float16's 65504 and nothing falls into its subnormals; a power of two scales exactly. */
+class WorkVolume
+{
+public:
+    void create(int T, Size size, int depth, bool half)
+    {
+        half_ = half;
+        data_.create(T, size, half ? CV_16F : depth);
+        if (half)
+            scale_.assign((size_t)T * size.height, 1.f);
+    }
+    //! Shares @p v's data, held as its own type, for a source that is not a work vector.
+    static WorkVolume sharing(const Volume& v)
+    {
+        WorkVolume w;
+        w.data_ = v;
+        return w;
+    }
+    bool half() const { return half_; }
+
+    //! Row @p j of frame @p t as F: a pointer into the volume, or @p buf (W values) filled from it.
+    template <typename F> const F* load(int t, int j, F* buf) const
+    {
+        if (!half_)
+            return data_.row<F>(t, j);
+        toFloat(t, j, buf);
+        return buf;
+    }
+    //! Row @p j of all T frames (T·W values, frame after frame), into @p out.
+    template <typename F> void copyBlock(int j, F* out) const
+    {
+        const int W = data_.size.width;
+        for (int t = 0; t < data_.frames; t++) {
+            const F* row = load(t, j, out + (size_t)t * W);
+            if (row != out + (size_t)t * W)
+                std::copy(row, row + W, out + (size_t)t * W);
+        }
+    }
+    //! A writable row of a volume of the solve's type.
+    template <typename F> F* row(int t, int j)
+    {
+        CV_DbgAssert(!half_);
+        return data_.row<F>(t, j);
+    }
+    //! Row @p j of frame @p t = @p values (W of them), with stores that bypass the cache.
+    template <typename F> void store(int t, int j, const F* values)
+    {
+        if (half_)
+            fromFloat(t, j, values);
+        else
+            detail::streamRow(values, data_.row<F>(t, j), data_.size.width);
+    }
+
+private:
+    void toFloat(int t, int j, float* buf) const
+    {
+        halfRowToFloat(data_.row<float16_t>(t, j), scale_[(size_t)t * data_.size.height + j], buf,
+                       data_.size.width);
+    }
+    void toFloat(int, int, double*) const { CV_Error(Error::StsInternal, "float16 work vectors in a float64 solve"); }
+    void fromFloat(int t, int j, const float* values)
+    {
+        scale_[(size_t)t * data_.size.height + j] = floatRowToHalf(values, data_.row<float16_t>(t, j), data_.size.width);
+    }
+    void fromFloat(int, int, const double*) { CV_Error(Error::StsInternal, "float16 work vectors in a float64 solve"); }
+
+    Volume data_;
+    std::vector<float> scale_;  // per frame row: the value of a stored 1
+    bool half_ = false;
+};
+
 /* CG's work vectors, kept by the solver between calls: at 1080p they are three 83 MB volumes, and
    fresh ones would be page-faulted in on every coded image. halo: the old direction's rows that
    the operator's shares read from each other (see applyNormal()). */
 struct Workspace
 {
-    Volume r, p, Ap;
+    WorkVolume r, p, Ap;
     detail::PerPrecision<Buffer> halo;
 };
 
@@ -83,6 +284,8 @@ void checkParams(const CLSSolver::Params& p)
              p.regularizer == CLSSolver::REGULARIZER_LAPLACIAN ||
                  p.regularizer == CLSSolver::REGULARIZER_GRADIENT,
              "CLS regularizer must be REGULARIZER_LAPLACIAN or REGULARIZER_GRADIENT");
+    CV_Check(p.workDepth, p.workDepth == CV_32F || p.workDepth == CV_16F,
+             "CLS workDepth must be CV_32F or CV_16F (key work_depth)");
     detail::checkStopCriteria(p.stop);
 }
 
@@ -139,8 +342,10 @@ public:
         delta_ = lambda > 0 ? lambda * diagonal : 1e-3 * std::max(mean(gram)[0], 1e-12);
         gram.convertTo(invDenominator_, CV_MAKETYPE(depth, 1));
         invDenominator_ = 1.0 / (invDenominator_ + delta_);
-        for (Volume* v : {&x_, &r_, &p_, &Ap_})
-            v->create(T_, size_, depth);
+        x_.create(T_, size_, depth);
+        const bool half = std::is_same<F, float>::value && params.workDepth == CV_16F;
+        for (WorkVolume* v : {&r_, &p_, &Ap_})
+            v->create(T_, size_, depth, half);
         yNorm_ = norm(y_);
     }
 
@@ -150,8 +355,7 @@ public:
            this start has none where the scene is static, unlike the normalised adjoint, which is 0
            wherever the mask is shut. r0 = Φᵀy − A x0. */
         detail::stillSceneEstimate(y_, m_, x_);
-        detail::adjoint(y_, m_, r_);
-        applyNormal(x_, false, 0, false, p_, Ap_);
+        applyNormal(WorkVolume::sharing(x_), false, 0, false, nullptr, r_, true);
         double rz = initialResidual();
         if (!(rz > 0)) {  // y = 0, or x0 is already exact
             monitor.converged();
@@ -159,7 +363,7 @@ public:
         }
         F beta = 0;  // the first direction is P⁻¹r itself
         for (;;) {
-            const double pAp = applyNormal(r_, true, beta, true, p_, Ap_);
+            const double pAp = applyNormal(r_, true, beta, true, &p_, Ap_, false);
             if (!(pAp > 0) || !std::isfinite(pAp)) {  // p in the null space: nothing left to gain
                 monitor.converged();
                 return;
@@ -180,8 +384,9 @@ public:
     }
 
 private:
-    /* dst = S(src) + β·dst (the old direction, updated in place when @p update, else overwritten),
-       out = A·dst; returns <dst, out>. S is P⁻¹ when @p preconditioned, else the identity.
+    /* dst = S(src) + β·dst (the old direction, updated in place when @p update, else overwritten;
+       left alone when null), out = A·dst, or Φᵀy − A·dst when @p residual; returns <dst, out>. S is
+       P⁻¹ when @p preconditioned, else the identity.
 
        One pass over the volume, in one share of rows per thread: each share keeps its last rows of
        dst, and of L·dst, in small rings, recomputing the two halo rows it shares with each
@@ -190,7 +395,8 @@ private:
        boundary are copied aside first, since the neighbour overwrites them in place while this share
        still needs them; the dot products are kept per row and added in row order, the same
        whatever the split. */
-    double applyNormal(const Volume& src, bool preconditioned, F beta, bool update, Volume& dst, Volume& out)
+    double applyNormal(const WorkVolume& src, bool preconditioned, F beta, bool update, WorkVolume* dst,
+                       WorkVolume& out, bool residual)
     {
         const int W = size_.width, H = size_.height, T = T_;
         const size_t block = (size_t)T * W;  // one row of all T frames
@@ -198,17 +404,20 @@ private:
         const int shares = detail::shareCount(H, kFusedShareRows);
         auto shareStart = [&](int w) { return (int)((int64)w * H / shares); };
         // The old direction's rows [b − 2, b + 2) around each boundary b, 4 rows per boundary.
-        const bool readOld = update && beta != 0;
+        const bool readOld = dst && update && beta != 0;
         if (readOld) {
             halo_.resize(std::max(halo_.size(), (size_t)std::max(shares - 1, 1) * 2 * kHaloRows * block));
             for (int w = 1; w < shares; w++)
                 for (int j = shareStart(w) - kHaloRows; j < shareStart(w) + kHaloRows; j++)
                     if (j >= 0 && j < H)
-                        std::copy(dst.row<F>(0, j), dst.row<F>(0, j) + block, haloRow(w, j, shareStart(w), block));
+                        dst->copyBlock(j, haloRow(w, j, shareStart(w), block));
         }
         std::vector<double> dots(H);
         detail::forEachShare(H, kFusedShareRows, [&](int share, const Range& rows) {
             std::vector<F> pRing(4 * block), lRing(lapSq ? 3 * block : 0), coded(W), lap(block), still(W), scratch(W);
+            // Rows converted from float16 work vectors.
+            std::vector<F> srcRows(block), oldRows(block);
+            std::vector<const F*> srcRow(T);
             auto P = [&](int j) { return pRing.data() + (size_t)(j % 4) * block; };
             auto L = [&](int j) { return lRing.data() + (size_t)(j % 3) * block; };
             auto clampRow = [&](int j) { return std::min(std::max(j, 0), H - 1); };
@@ -224,21 +433,31 @@ private:
                     return haloRow(share, j, rows.start, block);
                 if (j >= rows.end)
                     return haloRow(share + 1, j, rows.end, block);
-                return dst.row<F>(0, j);
+                if (!dst->half())
+                    return dst->template row<F>(0, j);
+                dst->copyBlock(j, oldRows.data());
+                return oldRows.data();
             };
             auto computeP = [&](int j) {
                 F* pj = P(j);
-                const bool own = j >= rows.start && j < rows.end;
+                const bool own = dst && j >= rows.start && j < rows.end;
+                for (int t = 0; t < T; t++)
+                    srcRow[t] = src.load(t, j, srcRows.data() + (size_t)t * W);
                 if (preconditioned)
                     preconditionRow(
-                        j, [&](int t) { return src.row<F>(t, j); }, [&](int t) { return pj + (size_t)t * W; },
+                        j, [&](int t) { return srcRow[t]; }, [&](int t) { return pj + (size_t)t * W; },
                         scratch.data());
                 else
-                    std::copy(src.row<F>(0, j), src.row<F>(0, j) + block, pj);
+                    for (int t = 0; t < T; t++)
+                        std::copy(srcRow[t], srcRow[t] + W, pj + (size_t)t * W);
                 const F* old = readOld ? oldRow(j) : nullptr;
-                for (int t = 0; t < T; t++)
-                    directionRow(W, beta, old ? old + (size_t)t * W : nullptr, pj + (size_t)t * W,
-                                 own ? dst.row<F>(t, j) : nullptr);
+                for (int t = 0; t < T; t++) {
+                    F* d = pj + (size_t)t * W;
+                    if (old)
+                        addScaled(W, beta, old + (size_t)t * W, d);
+                    if (own)
+                        dst->store(t, j, d);
+                }
             };
             int pNext = std::max(rows.start - (lapSq ? 2 : 1), 0), lNext = std::max(rows.start - 1, 0);
             auto ensureP = [&](int j) {
@@ -267,7 +486,7 @@ private:
                     else
                         stencil(P, r, t, lt);
                 }
-                dots[r] = outputRow(r, pr, coded.data(), lap.data(), still.data(), scratch.data(), out);
+                dots[r] = outputRow(r, pr, coded.data(), lap.data(), residual, still.data(), scratch.data(), out);
             }
             detail::streamFence();
         });
@@ -283,22 +502,19 @@ private:
         return halo_.data() + ((size_t)(w - 1) * 2 * kHaloRows + (j - (b - kHaloRows))) * block;
     }
 
-    // d += β·old (old null: β = 0), then d is streamed to @p dst unless that is null.
-    static CACTI_ROW_KERNEL void directionRow(int W, F beta, const F* __restrict old, F* __restrict d,
-                                              F* __restrict dst)
+    // d += β·old
+    static CACTI_ROW_KERNEL void addScaled(int W, F beta, const F* __restrict old, F* __restrict d)
     {
-        if (old)
-            for (int c = 0; c < W; c++)
-                d[c] += beta * old[c];
-        if (dst)
-            detail::streamRow(d, dst, W);
+        for (int c = 0; c < W; c++)
+            d[c] += beta * old[c];
     }
 
-    /* Row r of out = Φᵀ(coded) + μ (lap − its down-weighted temporal mean), from the row's T frames
-       of the direction (@p p), of Φ applied to it (@p coded) and of the regulariser's stencil
-       (@p lap); returns <p, out> over the row. @p still and @p row are W floats of scratch. */
-    CACTI_ROW_KERNEL double outputRow(int r, const F* p, const F* coded, const F* lap, F* still, F* row,
-                                      Volume& out) const
+    /* Row r of out = Φᵀ(coded) + μ (lap − its down-weighted temporal mean), or Φᵀy less that when
+       @p residual, from the row's T frames of the direction (@p p), of Φ applied to it (@p coded)
+       and of the regulariser's stencil (@p lap); returns <p, out> over the row. @p still and
+       @p row are W floats of scratch. */
+    CACTI_ROW_KERNEL double outputRow(int r, const F* p, const F* coded, const F* lap, bool residual, F* still,
+                                      F* row, WorkVolume& out) const
     {
         const int W = size_.width;
         std::fill(still, still + W, F(0));
@@ -309,14 +525,19 @@ private:
         }
         for (int c = 0; c < W; c++)
             still[c] *= stillDiscount_;
+        const F* yr = y_.ptr<F>(r);
         double dot = 0;
         for (int t = 0; t < T_; t++) {
             const F* lt = lap + (size_t)t * W;
             const float* mt = m_.row(t, r);
-            for (int c = 0; c < W; c++)
-                row[c] = mt[c] * coded[c] + mu_ * (lt[c] - still[c]);
+            if (residual)
+                for (int c = 0; c < W; c++)
+                    row[c] = mt[c] * (yr[c] - coded[c]) - mu_ * (lt[c] - still[c]);
+            else
+                for (int c = 0; c < W; c++)
+                    row[c] = mt[c] * coded[c] + mu_ * (lt[c] - still[c]);
             dot += detail::dotRow(p + (size_t)t * W, row, W);
-            detail::streamRow(row, out.row<F>(t, r), W);
+            out.store(t, r, row);
         }
         return dot;
     }
@@ -343,23 +564,20 @@ private:
         return dot;
     }
 
-    // r = Φᵀy − Ap (Ap holds A x0); returns <r, P⁻¹r>.
+    // <r, P⁻¹r> of the initial residual.
     double initialResidual()
     {
         const int W = size_.width;
         return detail::sumOverStripes<1>(size_.height, [&](const Range& rows) {
-            std::vector<F> scratch(W), z((size_t)T_ * W);
+            std::vector<F> scratch(W), z((size_t)T_ * W), rows16((size_t)T_ * W);
+            std::vector<const F*> rRow(T_);
             double dot = 0;
             for (int r = rows.start; r < rows.end; r++) {
-                for (int t = 0; t < T_; t++) {
-                    F* rt = r_.row<F>(t, r);
-                    const F* at = Ap_.row<F>(t, r);
-                    for (int c = 0; c < W; c++)
-                        rt[c] -= at[c];
-                }
+                for (int t = 0; t < T_; t++)
+                    rRow[t] = r_.load(t, r, rows16.data() + (size_t)t * W);
                 dot += preconditionRow(
-                    r, [&](int t) { return (const F*)r_.row<F>(t, r); },
-                    [&](int t) { return z.data() + (size_t)t * W; }, scratch.data());
+                    r, [&](int t) { return rRow[t]; }, [&](int t) { return z.data() + (size_t)t * W; },
+                    scratch.data());
             }
             return Vec<double, 1>(dot);
         })[0];
@@ -372,10 +590,12 @@ private:
     Vec4d update(F alpha)
     {
         return detail::sumOverStripes<4>(size_.height, [&](const Range& rows) {
-            std::vector<F> coded(size_.width), mr(size_.width);
+            const size_t block = (size_t)T_ * size_.width;
+            std::vector<F> coded(size_.width), mr(size_.width), rows16(3 * block);
+            std::vector<F*> rRow(T_);
             Vec4d s;
             for (int r = rows.start; r < rows.end; r++)
-                s += updateRow(r, alpha, coded.data(), mr.data());
+                s += updateRow(r, alpha, coded.data(), mr.data(), rows16.data(), rRow.data());
             return s;
         });
     }
@@ -418,17 +638,28 @@ private:
         }
     }
 
-    // Row r of update(); @p coded and @p mr are W floats of scratch.
-    CACTI_ROW_KERNEL Vec4d updateRow(int r, F alpha, F* coded, F* mr)
+    /* Row r of update(); @p coded and @p mr are W floats of scratch, @p rows16 3·T·W for the rows of
+       float16 work vectors, @p rRow T pointers. */
+    CACTI_ROW_KERNEL Vec4d updateRow(int r, F alpha, F* coded, F* mr, F* rows16, F** rRow)
     {
         const int W = size_.width;
+        const size_t block = (size_t)T_ * W;
         const F invDelta = (F)(1.0 / delta_);
+        const bool half = r_.half();
         std::fill(coded, coded + W, F(0));
         std::fill(mr, mr + W, F(0));
         F pp[8] = {0, 0, 0, 0, 0, 0, 0, 0}, xx[8] = {0, 0, 0, 0, 0, 0, 0, 0};
-        for (int t = 0; t < T_; t++)
-            updateFrameRow(W, alpha, x_.row<F>(t, r), r_.row<F>(t, r), p_.row<F>(t, r), Ap_.row<F>(t, r), m_.row(t, r),
-                           coded, mr, pp, xx);
+        for (int t = 0; t < T_; t++) {
+            F* rt = half ? rows16 + (size_t)t * W : r_.row<F>(t, r);
+            if (half)
+                r_.load(t, r, rt);
+            const F* pt = p_.load(t, r, rows16 + block + (size_t)t * W);
+            const F* apt = Ap_.load(t, r, rows16 + 2 * block + (size_t)t * W);
+            updateFrameRow(W, alpha, x_.row<F>(t, r), rt, pt, apt, m_.row(t, r), coded, mr, pp, xx);
+            if (half)
+                r_.store(t, r, rt);
+            rRow[t] = rt;
+        }
         const F* yr = y_.ptr<F>(r);
         const F* g = invDenominator_.ptr<F>(r);
         F ee[8] = {0, 0, 0, 0, 0, 0, 0, 0}, rz[8] = {0, 0, 0, 0, 0, 0, 0, 0};
@@ -438,7 +669,7 @@ private:
             mr[c] *= g[c];
         });
         for (int t = 0; t < T_; t++) {
-            const F* rt = r_.row<F>(t, r);
+            const F* rt = rRow[t];
             const float* mt = m_.row(t, r);
             detail::forEachInLanes(W, [&](int c, int k) { rz[k] += rt[c] * (rt[c] - mt[c] * mr[c]) * invDelta; });
         }
@@ -458,7 +689,7 @@ private:
     double yNorm_;
     Mat invDenominator_;
     Volume& x_;  // the caller's estimate
-    Volume &r_, &p_, &Ap_;
+    WorkVolume &r_, &p_, &Ap_;
     std::vector<F>& halo_;
 };
 

@@ -50,6 +50,22 @@ template <typename F> inline void streamRow(const F* src, F* dst, int n)
     std::copy(src, src + n, dst);
 }
 
+// The same for 16-bit values (float16 work vectors), eight to a store.
+inline void streamRow(const float16_t* src, float16_t* dst, int n)
+{
+#if defined(__SSE2__)
+    if (((uintptr_t)dst & 15) == 0) {
+        int i = 0;
+        for (; i + 8 <= n; i += 8)
+            _mm_stream_si128((__m128i*)(dst + i), _mm_loadu_si128((const __m128i*)(src + i)));
+        for (; i < n; i++)
+            dst[i] = src[i];
+        return;
+    }
+#endif
+    std::copy(src, src + n, dst);
+}
+
 inline void streamFence()
 {
 #if defined(__SSE2__)

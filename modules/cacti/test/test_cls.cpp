@@ -70,6 +70,43 @@ TEST(CactiCLS, float32_agrees_with_the_float64_reference)
     EXPECT_NEAR(videoPSNR(s.truth, x32), videoPSNR(s.truth, x64), 0.01);
 }
 
+TEST(CactiCLS, float16_work_vectors_agree_with_float32)
+{
+    // float16 keeps 11 bits of each work vector; the estimate moves by far less than a grey level,
+    // and a mask of any transmission (down to 1e-4 open, where the residual of unscaled float16
+    // would sink into its subnormals) gives the same frames.
+    const Mask mask = Mask::shiftedNormalized(Size(80, 64), 8, 3, 4);
+    const CodedScene s = cardScene(Size(80, 64), 8, 8.0, mask);
+    CLSSolver::Params half;
+    half.workDepth = CV_16F;
+    half.stop = StopCriteria(40, 0.0, 0.0);
+    CLSSolver::Params full = half;
+    full.workDepth = CV_32F;
+    const std::vector<Mat> x32 = solve(CLSSolver::create(full), s.coded, mask);
+    std::vector<Mat> patterns;
+    mask.patterns(patterns);
+    for (double unit : {1.0, 1e-2, 1e-4}) {
+        std::vector<Mat> scaled;
+        for (const Mat& m : patterns)
+            scaled.push_back(m * unit);
+        const Mask inUnit = Mask::fromPatterns(scaled);
+        // y = Φx scales with the mask's unit; the estimate is then the same x.
+        const std::vector<Mat> x16 = solve(CLSSolver::create(half), s.coded * unit, inUnit);
+        ASSERT_TRUE(allFinite(x16)) << "unit " << unit;
+        double worst = 0;
+        for (size_t t = 0; t < x32.size(); t++)
+            worst = std::max(worst, norm(x16[t], x32[t], NORM_INF));
+        EXPECT_LE(worst, 0.5) << "grey levels of 255, unit " << unit;
+        EXPECT_NEAR(videoPSNR(s.truth, x16), videoPSNR(s.truth, x32), 0.02) << "unit " << unit;
+    }
+    // The float16 vectors only exist in a float32 solve: float64 input is solved in float64.
+    Mat coded64;
+    s.coded.convertTo(coded64, CV_64F);
+    const std::vector<Mat> x64 = solve(CLSSolver::create(half), coded64, mask);
+    ASSERT_EQ(x64[0].type(), CV_64FC1);
+    EXPECT_NEAR(videoPSNR(s.truth, x64), videoPSNR(s.truth, x32), 0.02);
+}
+
 TEST(CactiCLS, output_scales_with_the_input)
 {
     // The problem is linear: reconstruct(s·y) = s·reconstruct(y), from 1e-30 to 1e30 in float32,
@@ -227,6 +264,7 @@ TEST(CactiCLS, parameters_persist_through_FileStorage)
     p.lambda = 0.125;
     p.temporalWeight = 2.5;
     p.regularizer = CLSSolver::REGULARIZER_GRADIENT;
+    p.workDepth = CV_16F;
     p.stop = StopCriteria(17, 1e-3, 0.25);
     Ptr<CLSSolver> solver = CLSSolver::create(p);
     FileStorage out(".yml", FileStorage::WRITE | FileStorage::MEMORY);
@@ -239,6 +277,7 @@ TEST(CactiCLS, parameters_persist_through_FileStorage)
     EXPECT_EQ(q.lambda, 0.125);
     EXPECT_EQ(q.temporalWeight, 2.5);
     EXPECT_EQ(q.regularizer, CLSSolver::REGULARIZER_GRADIENT);
+    EXPECT_EQ(q.workDepth, CV_16F);
     EXPECT_EQ(q.stop.maxIterations, 17);
     EXPECT_EQ(q.stop.tolerance, 1e-3);
     EXPECT_EQ(q.stop.timeBudget, 0.25);
@@ -271,6 +310,11 @@ TEST(CactiCLS, bad_parameters_and_input_name_the_problem)
     p = CLSSolver::Params();
     p.regularizer = 7;
     EXPECT_TRUE(throwsWith([&] { CLSSolver::create(p); }, "regularizer"));
+    p = CLSSolver::Params();
+    p.workDepth = CV_64F;
+    EXPECT_TRUE(throwsWith([&] { CLSSolver::create(p); }, "workDepth must be CV_32F or CV_16F"));
+    EXPECT_TRUE(throwsWith([&] { setSolverParameters(*CLSSolver::create(), "work_depth=float64"); },
+                           "expected 'float32' or 'float16'"));
     p = CLSSolver::Params();
     p.stillWeight = 1.5;
     EXPECT_TRUE(throwsWith([&] { CLSSolver::create(p); }, "stillWeight must be in [0, 1]"));

@@ -55,6 +55,13 @@ public:
         CV_PROP_RW double stillWeight;
         //! A CLSSolver::Regularizer.
         CV_PROP_RW int regularizer;
+        /** @brief Storage of the three work vectors of a float32 solve (the residual, the search
+        direction and its image under the normal operator): CV_32F, or CV_16F to halve their
+        memory traffic. The arithmetic is float32 either way, and a CV_16F row keeps its own
+        power-of-two scale, so no value clips or falls into float16's subnormals; what it costs is
+        float16's 11-bit rounding of those vectors (doc/solver_cls.md gives the measured PSNR).
+        A float64 solve keeps float64 vectors. Key `work_depth`: `float32` or `float16`. */
+        CV_PROP_RW int workDepth;
         CV_PROP_RW StopCriteria stop;
 
         void read(const FileNode& node);
