@@ -20,7 +20,7 @@ int excludeHotPixels(const Mat& coded, const Mask& mask, Mat& codedOut, Mask& ma
     // The still-scene value of each pixel (float is plenty to compare factors of 16); −1 where never open.
     Mat still(coded.size(), CV_32F);
     forEachStripe(rows, [&](int, const Range& rr) {
-        std::vector<float> open(cols);
+        std::vector<float> open(cols), y(cols);
         for (int r = rr.start; r < rr.end; r++) {
             std::fill(open.begin(), open.end(), 0.f);
             for (int t = 0; t < T; t++) {
@@ -28,36 +28,43 @@ int excludeHotPixels(const Mat& coded, const Mask& mask, Mat& codedOut, Mask& ma
                 for (int c = 0; c < cols; c++)
                     open[c] += mt[c];
             }
+            if (coded.depth() == CV_64F)
+                coded.row(r).convertTo(Mat(1, cols, CV_32F, y.data()), CV_32F);
+            else
+                std::copy(coded.ptr<float>(r), coded.ptr<float>(r) + cols, y.begin());
             float* s = still.ptr<float>(r);
-            for (int c = 0; c < cols; c++) {
-                const double y = coded.depth() == CV_64F ? coded.ptr<double>(r)[c] : coded.ptr<float>(r)[c];
-                s[c] = open[c] > 0 ? (float)(std::abs(y) / open[c]) : -1.f;
-            }
+            for (int c = 0; c < cols; c++)
+                s[c] = open[c] > 0 ? std::abs(y[c]) / open[c] : -1.f;
         }
     });
     /* Candidates: far above the largest of the 8 neighbours, of which at least one is open (the
-       border counts as never open). One pass; most frames have none, and then no percentile. */
+       border counts as never open). One pass, of row maxima that vectorise; most frames have none,
+       and then no percentile. */
     std::vector<std::vector<Point>> found(stripeCount(rows, kStripeRows));
     forEachStripe(rows, [&](int stripe, const Range& rr) {
+        std::vector<float> neighbours(cols);
+        const std::vector<float> shut(cols + 2, -1.f);
+        // Row j with a never-open column on either side, for j outside the frame a never-open row.
+        auto padded = [&](int j, std::vector<float>& out) {
+            out.assign(cols + 2, -1.f);
+            if (j >= 0 && j < rows)
+                std::copy(still.ptr<float>(j), still.ptr<float>(j) + cols, out.begin() + 1);
+        };
+        std::vector<float> up, mid, down;
+        padded(rr.start - 1, up);
+        padded(rr.start, mid);
         for (int r = rr.start; r < rr.end; r++) {
-            const float* s = still.ptr<float>(r);
-            for (int c = 0; c < cols; c++) {
-                if (!(s[c] > 0))
-                    continue;
-                float neighbours = -1.f;
-                if (r > 0 && r + 1 < rows && c > 0 && c + 1 < cols) {
-                    const float *up = s - still.step1(), *down = s + still.step1();
-                    neighbours = std::max({up[c - 1], up[c], up[c + 1], s[c - 1], s[c + 1], down[c - 1], down[c],
-                                           down[c + 1]});
-                } else {
-                    for (int rn = std::max(r - 1, 0); rn <= std::min(r + 1, rows - 1); rn++)
-                        for (int cn = std::max(c - 1, 0); cn <= std::min(c + 1, cols - 1); cn++)
-                            if (rn != r || cn != c)
-                                neighbours = std::max(neighbours, still.ptr<float>(rn)[cn]);
-                }
-                if (neighbours >= 0 && s[c] > neighbours * kHotPixelFactor)
+            padded(r + 1, down);
+            const float *u = up.data(), *m0 = mid.data(), *d = down.data();
+            for (int c = 0; c < cols; c++)
+                neighbours[c] = std::max(std::max(std::max(u[c], u[c + 1]), std::max(u[c + 2], m0[c])),
+                                         std::max(std::max(m0[c + 2], d[c]), std::max(d[c + 1], d[c + 2])));
+            const float* s = m0 + 1;
+            for (int c = 0; c < cols; c++)
+                if (s[c] > 0 && neighbours[c] >= 0 && s[c] > neighbours[c] * kHotPixelFactor)
                     found[stripe].push_back(Point(c, r));
-            }
+            std::swap(up, mid);
+            std::swap(mid, down);
         }
     });
     std::vector<Point> candidates;

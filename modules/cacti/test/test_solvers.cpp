@@ -326,5 +326,24 @@ INSTANTIATE_TEST_CASE_P(Registered, CactiAllSolvers, ::testing::ValuesIn([] {
                             return name;
                         });
 
+TEST(CactiHotPixels, the_screen_finds_each_hot_pixel_and_nothing_else)
+{
+    // Hot pixels in the interior, on an edge and in a corner: each one counted, and a clean image
+    // none. The count is what SolveReport gives after any solve.
+    const Mask mask = Mask::shiftedNormalized(Size(64, 48), 8, 3, 6);
+    const CodedScene s = cardScene(Size(64, 48), 8, 6.0, mask);
+    Ptr<Solver> solver = Solver::create("gaptv");
+    solver->setStopCriteria(StopCriteria(1));
+    std::vector<Mat> x;
+    solver->reconstruct(s.coded, mask, x);
+    EXPECT_EQ(solver->getLastReport().hotPixels, 0) << "a clean coded image";
+    Mat coded = s.coded.clone();
+    const Point hot[] = {{20, 17}, {0, 30}, {63, 0}, {41, 47}};
+    for (const Point& p : hot)
+        coded.at<float>(p) = 1e6f;
+    solver->reconstruct(coded, mask, x);
+    EXPECT_EQ(solver->getLastReport().hotPixels, 4);
+}
+
 }  // namespace
 }  // namespace opencv_test
