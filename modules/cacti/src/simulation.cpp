@@ -191,8 +191,7 @@ std::vector<String> sourceTypes()
 
 const std::vector<String>& designNames()
 {
-    // In the order of Mask::Design.
-    static const std::vector<String> names = {"slm_random", "slm_normalized", "shifted_random", "shifted_normalized"};
+    static const std::vector<String> names = MaskDesign::designNames();
     return names;
 }
 
@@ -246,9 +245,9 @@ struct Description
     double peak = 255;
 
     String design = "shifted_normalized";
-    int open = 4;
+    int open = MaskDesign::defaultOpen(10);
     double threshold = 0;
-    uint64 maskSeed = 7;
+    uint64 maskSeed = MaskDesign::DEFAULT_SEED;
     int areaSamples = 4;
 
     double pixelPitchUm = 4.5;
@@ -380,7 +379,7 @@ Description parseDescription(const FileNode& root)
     d.exposureMs = readNumber(root, "exposure_ms", "", d.exposureMs, 0, HUGE_VAL, true);
     d.peak = readNumber(root, "peak", "", d.peak, 0, HUGE_VAL, true);
 
-    d.open = std::max(1, (int)std::lround(0.4 * d.T));
+    d.open = MaskDesign::defaultOpen(d.T);
     const FileNode mask = root["mask"];
     if (!mask.empty()) {
         checkKeys(mask, "mask", {"design", "open", "threshold", "seed", "area_samples"});
@@ -540,26 +539,19 @@ struct Simulation::Impl
     {
         if (!ideal.empty())
             return;
-        const Size sensor = sizeLocked();
-        const int T = d.T;
-        const int margin = 8 + (int)std::ceil(0.04 * std::max(sensor.width, sensor.height));
-        const int kind = indexOf(designNames(), d.design);
-        const bool random = kind == Mask::SLM_RANDOM || kind == Mask::SHIFTED_RANDOM;
-        printed = Mask::design(kind, sensor + Size(2 * margin, 2 * margin), T, random ? d.threshold : d.open,
-                               d.maskSeed);
-        if (d.on[FIDUCIALS])
-            printed = printed.withFiducials(d.fiducialSpacing, d.fiducialArm);
-        if (printed.isShifted()) {
-            origin = Point(margin + T - 1, margin);
-            ideal = Mask::fromNativePattern(printed.data()(Rect(margin, margin, sensor.width + T - 1, sensor.height)),
-                                            T);
-        } else {
-            origin = Point(margin, margin);
-            std::vector<Mat> patterns;
-            for (int t = 0; t < T; t++)
-                patterns.push_back(printed.pattern(t)(Rect(origin, sensor)));
-            ideal = Mask::fromPatterns(patterns);
+        MaskDesign design(sizeLocked());
+        design.kind = indexOf(designNames(), d.design);
+        design.frames = d.T;
+        design.open = d.open;
+        design.threshold = d.threshold;
+        design.seed = d.maskSeed;
+        if (d.on[FIDUCIALS]) {
+            design.fiducialSpacing = d.fiducialSpacing;
+            design.fiducialArm = d.fiducialArm;
         }
+        printed = design.printedMask();
+        origin = design.origin();
+        ideal = design.sensorMask();
     }
 
     Mask idealMask()
@@ -705,6 +697,131 @@ Simulation::Simulation() : impl_(makePtr<Impl>(Description())) {}
 
 namespace {
 
+// Every field of @p p as @p d has it: the defaults of Params() are Description's.
+void fillParams(const Description& d, Simulation::Params& p)
+{
+    p.name = d.name;
+    p.source = d.source;
+    p.size = d.sizeGiven ? d.size : Size();
+    p.motionPx = d.motion;
+    p.sourceSeed = d.sourceSeed;
+    p.path = d.path;
+    p.firstFrame = d.firstFrame;
+    p.measurements = d.exposures;
+    p.framesPerExposure = d.T;
+    p.exposureMs = d.exposureMs;
+    p.peak = d.peak;
+    p.design = d.design;
+    p.open = d.open;
+    p.threshold = d.threshold;
+    p.maskSeed = d.maskSeed;
+    p.areaSamples = d.areaSamples;
+    p.pixelPitchUm = d.pixelPitchUm;
+    p.bitDepth = d.bitDepth;
+    p.fullWellE = d.fullWellE;
+    p.signalE = d.signalE;
+    p.seed = d.seed;
+    p.effects.clear();
+    for (int e = 0; e < EFFECT_COUNT; e++)
+        if (d.on[e])
+            p.effects.push_back(effectList()[e]);
+    p.fiducialEveryRows = d.fiducialSpacing;
+    p.fiducialArm = d.fiducialArm;
+    p.rotationDeg = d.rotationDeg;
+    p.shiftUm = d.shiftUm;
+    p.magnification = d.magnification;
+    p.fabricationSigmaUm = d.fabricationSigmaUm;
+    p.motionSamplesPerSubframe = d.motionSamples;
+    p.jitterSigmaUs = d.jitterSigmaUs;
+    p.readNoiseSigmaE = d.readSigmaE;
+}
+
+/* @p p as a description, keys at their "default" left out, for parseDescription() to check: the
+   fields then get exactly the checks, and the messages, of a description's keys. */
+void writeParams(FileStorage& fs, const Simulation::Params& p)
+{
+    if (!p.name.empty())
+        cv::write(fs, "name", p.name);
+    fs << "source" << "{";
+    cv::write(fs, "type", p.source);
+    if (!p.size.empty())
+        fs << "width" << p.size.width << "height" << p.size.height;
+    if (p.motionPx >= 0)
+        fs << "motion_px" << p.motionPx;
+    writeSeed(fs, "seed", p.sourceSeed);
+    if (!p.path.empty())
+        cv::write(fs, "path", p.path);
+    fs << "first_frame" << p.firstFrame << "}";
+    fs << "measurements" << p.measurements << "frames_per_exposure" << p.framesPerExposure << "exposure_ms"
+       << p.exposureMs << "peak" << p.peak;
+    fs << "mask" << "{";
+    cv::write(fs, "design", p.design);
+    if (p.open != 0)
+        fs << "open" << p.open;
+    fs << "threshold" << p.threshold;
+    writeSeed(fs, "seed", p.maskSeed);
+    fs << "area_samples" << p.areaSamples << "}";
+    fs << "sensor" << "{" << "pixel_pitch_um" << p.pixelPitchUm << "bit_depth" << p.bitDepth << "full_well_e"
+       << p.fullWellE;
+    if (p.signalE != 0)
+        fs << "signal_e" << p.signalE;
+    fs << "}";
+    writeSeed(fs, "seed", p.seed);
+    fs << "effects" << "[";
+    for (const String& name : p.effects) {
+        fs << "{";
+        cv::write(fs, "type", name);
+        switch (indexOf(effectList(), name)) {
+        case FIDUCIALS:
+            fs << "every_rows" << p.fiducialEveryRows;
+            if (p.fiducialArm >= 0)
+                fs << "arm" << p.fiducialArm;
+            break;
+        case MASK_MISREGISTRATION:
+            fs << "rotation_deg" << p.rotationDeg << "shift_um" << std::vector<double>{p.shiftUm.x, p.shiftUm.y}
+               << "magnification" << std::vector<double>{p.magnification.x, p.magnification.y};
+            break;
+        case MASK_FABRICATION_BLUR: fs << "sigma_um" << p.fabricationSigmaUm; break;
+        case MASK_MOTION_BLUR: fs << "samples_per_subframe" << p.motionSamplesPerSubframe; break;
+        case STAGE_JITTER: fs << "sigma_us" << p.jitterSigmaUs; break;
+        case READ_NOISE: fs << "sigma_e" << p.readNoiseSigmaE; break;
+        default: break;  // an unknown name is for parseDescription() to name
+        }
+        fs << "}";
+    }
+    fs << "]";
+}
+
+}  // namespace
+
+Simulation::Params::Params()
+{
+    fillParams(Description(), *this);
+    // Left to follow T, the source and the fiducial spacing, as when a description omits them.
+    name.clear();
+    open = 0;
+    motionPx = -1;
+    signalE = 0;
+    fiducialArm = -1;
+}
+
+Simulation::Simulation(const Params& params)
+{
+    FileStorage fs(".yml", FileStorage::WRITE | FileStorage::MEMORY);
+    writeParams(fs, params);
+    FileStorage text(fs.releaseAndGetString(), FileStorage::READ | FileStorage::MEMORY);
+    impl_ = makePtr<Impl>(parseDescription(text.root()));
+}
+
+Simulation::Params Simulation::getParams() const
+{
+    Params p;
+    fillParams(impl_->d, p);
+    return p;
+}
+
+namespace {
+
 // FileStorage tells YAML from XML and JSON by the first characters and wants YAML to start with
 // its "%YAML" header, which hand-written descriptions often leave out.
 Simulation parseText(const String& text, const String& origin)
@@ -765,6 +882,14 @@ void write(FileStorage& fs, const String& name, const Simulation& simulation)
 std::vector<String> Simulation::effectNames()
 {
     return effectList();
+}
+
+std::vector<String> Simulation::maskEffectNames()
+{
+    std::vector<String> names;
+    for (int e = FIDUCIALS; e <= STAGE_JITTER; e++)
+        names.push_back(effectList()[e]);
+    return names;
 }
 
 std::vector<String> Simulation::effects() const

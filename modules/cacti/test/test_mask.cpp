@@ -233,5 +233,94 @@ TEST(CactiMask, corrupt_or_incomplete_yaml_is_rejected_with_a_message)
     std::remove(file.c_str());
 }
 
+TEST(CactiMaskDesign, defaults_are_the_documented_ones)
+{
+    // round(0.4 T), at least 1: worked by hand.
+    const int T[] = {1, 2, 3, 5, 8, 9, 10, 16};
+    const int P[] = {1, 1, 1, 2, 3, 4, 4, 6};
+    for (int i = 0; i < 8; i++)
+        EXPECT_EQ(MaskDesign::defaultOpen(T[i]), P[i]) << "T = " << T[i];
+    // 8 + ceil(0.04 max): 8 + ceil(10.24) and 8 + ceil(76.8).
+    EXPECT_EQ(MaskDesign::defaultMargin(Size(256, 256)), 19);
+    EXPECT_EQ(MaskDesign::defaultMargin(Size(1920, 1080)), 85);
+    const MaskDesign d(Size(64, 48));
+    EXPECT_EQ(d.kind, Mask::SHIFTED_NORMALIZED);
+    EXPECT_EQ(d.frames, 10);
+    EXPECT_EQ(d.open, 4);
+    EXPECT_EQ(d.seed, 7u);
+    EXPECT_EQ(d.margin, 8 + 3);
+    EXPECT_EQ(MaskDesign::designKind("slm_normalized"), (int)Mask::SLM_NORMALIZED);
+    EXPECT_TRUE(throwsWith([] { MaskDesign::designKind("checkerboard"); }, "shifted_normalized"));
+}
+
+TEST(CactiMaskDesign, the_sensor_mask_is_the_print_under_the_sensor)
+{
+    for (int kind : {(int)Mask::SLM_NORMALIZED, (int)Mask::SHIFTED_NORMALIZED, (int)Mask::SHIFTED_RANDOM}) {
+        MaskDesign d(Size(40, 30));
+        d.kind = kind;
+        d.frames = 6;
+        d.open = 2;
+        d.fiducialSpacing = 16;
+        d.fiducialArm = 2;
+        const Mask printed = d.printedMask(), onSensor = d.sensorMask();
+        ASSERT_EQ(printed.size(), Size(40 + 2 * d.margin, 30 + 2 * d.margin));
+        ASSERT_EQ(onSensor.size(), Size(40, 30));
+        ASSERT_EQ(onSensor.isShifted(), printed.isShifted());
+        for (int t = 0; t < 6; t++)
+            EXPECT_EQ(norm(onSensor.pattern(t), printed.pattern(t)(Rect(d.margin, d.margin, 40, 30)), NORM_INF), 0)
+                << MaskDesign::designName(kind) << " t = " << t;
+    }
+}
+
+TEST(CactiMaskDesign, design_files_round_trip_and_refuse_what_they_do_not_design)
+{
+    MaskDesign d(Size(32, 24));
+    d.kind = Mask::SLM_RANDOM;
+    d.frames = 5;
+    d.threshold = 0.3;
+    d.seed = 123456789012345ull;
+    d.fiducialSpacing = 8;
+    d.fiducialArm = 1;
+    const std::string file = "cacti_test_design.yml";
+    d.save(file);
+    const MaskDesign back = MaskDesign::load(file);
+    EXPECT_EQ(back.kind, d.kind);
+    EXPECT_EQ(back.sensor, d.sensor);
+    EXPECT_EQ(back.frames, 5);
+    EXPECT_EQ(back.threshold, 0.3);
+    EXPECT_EQ(back.seed, d.seed);
+    EXPECT_EQ(back.margin, d.margin);
+    EXPECT_EQ(norm(Mask::load(file).data(), d.printedMask().data(), NORM_INF), 0) << "Mask::load reads the print";
+    // A print edited after the fact no longer matches its parameters.
+    {
+        std::vector<Mat> p;
+        d.printedMask().patterns(p);
+        for (Mat& m : p)
+            m = m.clone();
+        p[2].at<float>(3, 4) = 1 - p[2].at<float>(3, 4);
+        FileStorage fs(file, FileStorage::WRITE);
+        fs << "cacti_mask" << "{";
+        Mask::fromPatterns(p).write(fs);
+        fs << "}" << "cacti_mask_design" << "{";
+        d.write(fs);
+        fs << "}";
+    }
+    EXPECT_TRUE(throwsWith([&] { MaskDesign::load(file); }, "differs from the mask its parameters design"));
+    {
+        FileStorage fs(file, FileStorage::WRITE);
+        fs << "cacti_mask_design" << "{";
+        d.write(fs);
+        fs << "sensor_depth" << 3 << "}";
+    }
+    EXPECT_TRUE(throwsWith([&] { MaskDesign::load(file); }, "unknown key 'sensor_depth'"));
+    std::remove(file.c_str());
+    MaskDesign bad(Size(32, 24));
+    bad.margin = -1;
+    EXPECT_TRUE(throwsWith([&] { bad.printedMask(); }, "'margin' is -1 cells"));
+    bad = MaskDesign(Size(32, 24));
+    bad.open = 11;
+    EXPECT_TRUE(throwsWith([&] { bad.printedMask(); }, "'open' is 11"));
+}
+
 }  // namespace
 }  // namespace opencv_test

@@ -374,6 +374,66 @@ TEST(CactiSimulation, write_gives_a_description_that_reproduces_the_simulation)
     EXPECT_TRUE(sameMats(again.run().coded, sim.run().coded));
 }
 
+TEST(CactiSimulation, params_in_code_give_the_simulation_of_the_same_description)
+{
+    const Simulation described = small("seed: 3\neffects: [ shot_noise, { type: read_noise, sigma_e: 5 }, "
+                                       "{ type: mask_misregistration, rotation_deg: 0.1 } ]\n");
+    Simulation::Params p;
+    p.size = Size(64, 48);
+    p.measurements = 2;
+    p.framesPerExposure = 8;
+    p.open = 3;
+    p.maskSeed = 5;
+    p.seed = 3;
+    p.effects = {"read_noise", "mask_misregistration", "shot_noise"};
+    p.readNoiseSigmaE = 5;
+    p.rotationDeg = 0.1;
+    const Simulation built(p);
+    EXPECT_EQ(built.effects(), described.effects());
+    const Scene a = built.run(), b = described.run();
+    EXPECT_TRUE(sameMats(a.coded, b.coded));
+    EXPECT_TRUE(sameMats(patternsOf(built.seenMask(0)), patternsOf(described.seenMask(0))));
+    // getParams() resolves every default: the same simulation again, and P follows T as described.
+    const Simulation again(built.getParams());
+    EXPECT_TRUE(sameMats(again.run().coded, a.coded));
+    EXPECT_EQ(Simulation(Simulation::Params()).getParams().open, 4) << "round(0.4 T) of T = 10";
+    Simulation::Params six;
+    six.framesPerExposure = 6;
+    EXPECT_EQ(Simulation(six).getParams().open, 2) << "round(0.4 T) of T = 6";
+}
+
+TEST(CactiSimulation, bad_params_name_the_key)
+{
+    Simulation::Params p;
+    p.framesPerExposure = 0;
+    EXPECT_TRUE(throwsWith([&] { Simulation s(p); }, "'frames_per_exposure' must be in [1, 1024]"));
+    p = Simulation::Params();
+    p.effects = {"lens_flare"};
+    EXPECT_TRUE(throwsWith([&] { Simulation s(p); }, "unknown effect 'lens_flare'"));
+    p = Simulation::Params();
+    p.effects = {"fiducials"};
+    p.fiducialEveryRows = 8;
+    p.fiducialArm = 5;
+    EXPECT_TRUE(throwsWith([&] { Simulation s(p); }, "'effects[0].arm' must be in [0, 3]"));
+    p = Simulation::Params();
+    p.design = "checkerboard";
+    EXPECT_TRUE(throwsWith([&] { Simulation s(p); }, "mask.design"));
+}
+
+TEST(CactiSimulation, mask_effects_are_the_effects_that_change_a_mask)
+{
+    // Listed alone, an effect changes the ideal or the seen mask exactly when it is a mask effect.
+    const std::vector<String> maskEffects = Simulation::maskEffectNames();
+    const Simulation plain = small();
+    for (const String& e : Simulation::effectNames()) {
+        const Simulation one = small(effectLine(e));
+        const bool changes = !sameMats(patternsOf(one.idealMask()), patternsOf(plain.idealMask())) ||
+                             !sameMats(patternsOf(one.seenMask(1)), patternsOf(plain.seenMask(1)));
+        const bool listed = std::find(maskEffects.begin(), maskEffects.end(), e) != maskEffects.end();
+        EXPECT_EQ(changes, listed) << e;
+    }
+}
+
 TEST(CactiSimulation, a_bad_description_names_the_key)
 {
     EXPECT_TRUE(throwsWith([] { small(effectLine("lens_flare")); }, "unknown effect 'lens_flare' in 'effects[0].type'"));

@@ -14,6 +14,7 @@
 #include <opencv2/cacti/denoiser.hpp>
 #include <opencv2/cacti/fista.hpp>
 #include <opencv2/cacti/mask.hpp>
+#include <opencv2/cacti/mask_design.hpp>
 #include <opencv2/cacti/mask_projection.hpp>
 #include <opencv2/cacti/omp.hpp>
 #include <opencv2/cacti/quality.hpp>

@@ -44,8 +44,62 @@ are safe to call from several threads.
 class CV_EXPORTS_W Simulation
 {
 public:
+    /** @brief A description as fields, for building a simulation in code: each field is the key
+    of doc/simulation.md named beside it. Simulation(params) checks the fields exactly as a
+    description is checked, and its errors name the key. A field at its "default" value (given
+    beside it) means what leaving the key out of a description means; getParams() returns every
+    field resolved. Parameters of an effect apply only when the effect is in `effects`. */
+    struct CV_EXPORTS_W_SIMPLE Params
+    {
+        //! The default description: the playing-card scene, no effects.
+        CV_WRAP Params();
+
+        CV_PROP_RW String name;    //!< `name`; empty: the source type
+        CV_PROP_RW String source;  //!< `source.type`: a built-in scene, `video` or `scene_folder`
+        //! `source.width`, `source.height`; empty: a video's or scene folder's own size
+        CV_PROP_RW Size size;
+        CV_PROP_RW double motionPx;  //!< `source.motion_px`; < 0: the built-in scene's own
+        uint64 sourceSeed;           //!< `source.seed`
+        CV_PROP_RW String path;      //!< `source.path` of a video or scene folder
+        CV_PROP_RW int firstFrame;   //!< `source.first_frame`
+
+        CV_PROP_RW int measurements;       //!< `measurements`, K
+        CV_PROP_RW int framesPerExposure;  //!< `frames_per_exposure`, T
+        CV_PROP_RW double exposureMs;      //!< `exposure_ms`
+        CV_PROP_RW double peak;            //!< `peak`
+
+        CV_PROP_RW String design;     //!< `mask.design`
+        CV_PROP_RW int open;          //!< `mask.open`, P; 0: MaskDesign::defaultOpen(T)
+        CV_PROP_RW double threshold;  //!< `mask.threshold` of the random designs
+        uint64 maskSeed;              //!< `mask.seed`
+        CV_PROP_RW int areaSamples;   //!< `mask.area_samples`
+
+        CV_PROP_RW double pixelPitchUm;  //!< `sensor.pixel_pitch_um`
+        CV_PROP_RW int bitDepth;         //!< `sensor.bit_depth`
+        CV_PROP_RW double fullWellE;     //!< `sensor.full_well_e`
+        CV_PROP_RW double signalE;       //!< `sensor.signal_e`; 0: the full well
+
+        uint64 seed;  //!< `seed` of the noise and the jitter
+
+        //! `effects`: their names (Simulation::effectNames()), in any order.
+        CV_PROP_RW std::vector<String> effects;
+        CV_PROP_RW int fiducialEveryRows;         //!< `fiducials`: `every_rows`
+        CV_PROP_RW int fiducialArm;               //!< `fiducials`: `arm`; < 0: the default that fits
+        CV_PROP_RW double rotationDeg;            //!< `mask_misregistration`: `rotation_deg`
+        CV_PROP_RW Point2d shiftUm;               //!< `mask_misregistration`: `shift_um`
+        CV_PROP_RW Point2d magnification;         //!< `mask_misregistration`: `magnification`
+        CV_PROP_RW double fabricationSigmaUm;     //!< `mask_fabrication_blur`: `sigma_um`
+        CV_PROP_RW int motionSamplesPerSubframe;  //!< `mask_motion_blur`: `samples_per_subframe`
+        CV_PROP_RW double jitterSigmaUs;          //!< `stage_jitter`: `sigma_us`
+        CV_PROP_RW double readNoiseSigmaE;        //!< `read_noise`: `sigma_e`
+    };
+
     //! The default description: the playing-card scene, Shifted-Normalized(4, 10), no effects.
     CV_WRAP Simulation();
+    //! The simulation @p params describe; throws cv::Exception naming the key of a field out of range.
+    CV_WRAP explicit Simulation(const Simulation::Params& params);
+    //! The description, every default resolved: Simulation(getParams()) reproduces this simulation.
+    CV_WRAP Simulation::Params getParams() const;
 
     /** @brief Reads a description file (YAML, XML or JSON). Throws cv::Exception naming the key that
     is unknown, missing or out of range. */
@@ -59,6 +113,9 @@ public:
 
     //! Every effect a description may list.
     CV_WRAP static std::vector<String> effectNames();
+    /** @brief The effects that act on the mask (its design, where it lands, how it moves): a mask
+    given as it is, rather than one of the simulator's designs, can take only the others. */
+    CV_WRAP static std::vector<String> maskEffectNames();
     //! The effects this description lists, in the order they are applied.
     CV_WRAP std::vector<String> effects() const;
 
