@@ -12,9 +12,10 @@
  *
  * The mask is read from #GstCactiDec:location, a mask file (cv::cacti::Mask::save) or a mask
  * calibration (cv::cacti::MaskCalibration::save); T then comes from the file. Without a file the
- * built-in design is used: Shifted-Normalized of the caps' size with T =
- * #GstCactiDec:frames-per-exposure, P = round(0.4 T) open sub-frames per pixel and seed 7, the
- * same design #cactienc uses without a file.
+ * built-in design is used: cv::cacti::MaskDesign's default design on a sensor of the caps' size,
+ * Shifted-Normalized with T = #GstCactiDec:frames-per-exposure, P = MaskDesign::defaultOpen(T) open
+ * sub-frames per pixel and seed MaskDesign::DEFAULT_SEED, the same design #cactienc uses without a
+ * file.
  *
  * The full scale of a coded frame (255, 65535, or 2^#GstCactiDec:input-bit-depth - 1) stands for
  * the most open pixel's mask sum, max over pixels of sum_t M_t, times the full scale of a

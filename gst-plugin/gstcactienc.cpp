@@ -12,8 +12,9 @@
  * M_t .* x_t, at 1/T of the rate. `videotestsrc ! cactienc ! cactidec` is then a whole camera and
  * its reconstruction with no hardware.
  *
- * The mask is the built-in design that #cactidec also uses without a file (Shifted-Normalized, T =
- * #GstCactiEnc:frames-per-exposure, P = round(0.4 T), seed 7), or #GstCactiEnc:location (a mask
+ * The mask is the built-in design that #cactidec also uses without a file (cv::cacti::MaskDesign's
+ * default design on the sensor: Shifted-Normalized, T = #GstCactiEnc:frames-per-exposure, P =
+ * MaskDesign::defaultOpen(T), seed MaskDesign::DEFAULT_SEED), or #GstCactiEnc:location (a mask
  * file or a mask calibration), or the mask of a cv::cacti::Simulation description
  * (#GstCactiEnc:description), whose frame size must then be the caps'.
  *
@@ -44,6 +45,7 @@
 
 #include "gstcactienc.h"
 
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -61,10 +63,6 @@ GST_DEBUG_CATEGORY_STATIC(gst_cacti_enc_debug);
 
 enum { PROP_0, PROP_LOCATION, PROP_DESCRIPTION, PROP_FRAMES_PER_EXPOSURE, PROP_EFFECTS, PROP_SEED };
 
-
-// The effects that change the mask; the others act on the sensor.
-static const char* const kMaskEffects[] = {"fiducials", "mask_misregistration", "mask_fabrication_blur",
-                                           "mask_motion_blur", "stage_jitter"};
 
 struct _GstCactiEnc
 {
@@ -143,17 +141,23 @@ static GstCaps* gst_cacti_enc_transform_caps(GstBaseTransform* trans, GstPadDire
     return gst_cacti_scale_caps(caps, filter, enc_frames(GST_CACTI_ENC(trans)), direction == GST_PAD_SRC);
 }
 
-// The description of the built-in design (or of a file's mask: then the mask part is unused).
-static std::string built_in_description(cv::Size size, int frames, const std::string& effects, guint seed)
+/* The simulation of the built-in design (or of a file's mask: then its mask part is unused) with the
+   comma-separated @p effects at their defaults. */
+static cv::cacti::Simulation built_in_simulation(cv::Size size, int frames, const std::string& effects, guint seed)
 {
-    std::string text = cv::format("source: { type: static, width: %d, height: %d }\n"
-                                  "measurements: 1\nframes_per_exposure: %d\n"
-                                  "mask: { design: shifted_normalized, open: %d, seed: %d }\nseed: %u\n",
-                                  size.width, size.height, frames, gst_cacti_default_open(frames),
-                                  GST_CACTI_DEFAULT_SEED, seed);
-    if (!effects.empty())
-        text += "effects: [ " + effects + " ]\n";
-    return text;
+    cv::cacti::Simulation::Params p;
+    p.source = "static";
+    p.size = size;
+    p.measurements = 1;
+    p.framesPerExposure = frames;
+    p.seed = seed;
+    std::stringstream list(effects);
+    std::string item;
+    while (std::getline(list, item, ',')) {
+        const size_t a = item.find_first_not_of(" \t"), b = item.find_last_not_of(" \t");
+        p.effects.push_back(a == std::string::npos ? std::string() : item.substr(a, b - a + 1));
+    }
+    return cv::cacti::Simulation(p);
 }
 
 /* The simulation for frames of @p size, from the properties, in @p sim; NULL when there is nothing to
@@ -187,7 +191,7 @@ static gboolean make_simulation(GstCactiEnc* self, cv::Size size, cv::cacti::Sim
         return TRUE;
     cv::cacti::Simulation parsed;
     try {
-        parsed = cv::cacti::Simulation::parse(built_in_description(size, enc_frames(self), effects, seed));
+        parsed = built_in_simulation(size, enc_frames(self), effects, seed);
     } catch (const cv::Exception& e) {
         GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS, ("Cannot simulate the effects \"%s\".", effects.c_str()),
                           ("%s", e.err.c_str()));
@@ -195,9 +199,10 @@ static gboolean make_simulation(GstCactiEnc* self, cv::Size size, cv::cacti::Sim
     }
     if (self->file_mask)
         for (const cv::String& listed : parsed.effects())
-            for (const char* m : kMaskEffects)
+            for (const cv::String& m : cv::cacti::Simulation::maskEffectNames())
                 if (listed == m) {
-                    GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS, ("The effect %s needs the built-in design.", m),
+                    GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS,
+                                      ("The effect %s needs the built-in design.", m.c_str()),
                                       ("a mask file is coded as it is; only sensor effects apply to it"));
                     return FALSE;
                 }

@@ -25,14 +25,12 @@ static void ensure_debug_category()
     }
 }
 
-int gst_cacti_default_open(int frames)
-{
-    return std::min(std::max(1, (int)std::lround(0.4 * frames)), std::max(1, frames - 1));
-}
-
 cv::cacti::Mask gst_cacti_default_mask(cv::Size size, int frames)
 {
-    return cv::cacti::Mask::shiftedNormalized(size, frames, gst_cacti_default_open(frames), GST_CACTI_DEFAULT_SEED);
+    cv::cacti::MaskDesign design(size);
+    design.frames = frames;
+    design.open = cv::cacti::MaskDesign::defaultOpen(frames);
+    return design.sensorMask();
 }
 
 gboolean gst_cacti_read_mask_file(GstElement* element, const gchar* location, cv::cacti::Mask& mask)

@@ -11,14 +11,11 @@
 #include <gst/gst.h>
 
 #include <opencv2/cacti/mask.hpp>
+#include <opencv2/cacti/mask_design.hpp>
 
-//! The seed of the built-in design, so that an encoder and a decoder with no file agree.
-#define GST_CACTI_DEFAULT_SEED 7
-
-//! P of the built-in design: round(0.4 T), the open fraction the reference paper found best.
-int gst_cacti_default_open(int frames);
-
-//! The built-in design: Shifted-Normalized of @p size, T = @p frames, P = gst_cacti_default_open(T).
+/* The built-in design, for frames of @p size and T = @p frames: cv::cacti::MaskDesign's default
+   design for that sensor, as it sits on the sensor (MaskDesign::sensorMask()). The simulator
+   prints the same design, so an encoder that simulates a camera and a decoder with no file agree. */
 cv::cacti::Mask gst_cacti_default_mask(cv::Size size, int frames);
 
 /* Reads @p location, a cv::cacti::Mask file or a cv::cacti::MaskCalibration (its sensingMasks(): the

@@ -91,7 +91,8 @@ const Scene& scene(const Shape& s)
     if (!entry) {
         entry.reset(new Scene);
         cacti::renderPlayingCardScene(s.size, s.T, s.T, 15, 1, entry->video);
-        entry->mask = cacti::Mask::shiftedNormalized(s.size, s.T, std::max(1, cvRound(0.4 * s.T)), 7);
+        entry->mask = cacti::Mask::shiftedNormalized(s.size, s.T, cacti::MaskDesign::defaultOpen(s.T),
+                                                     cacti::MaskDesign::DEFAULT_SEED);
         cacti::sense(entry->video, entry->mask, entry->coded);
     }
     return *entry;

@@ -9,7 +9,7 @@
 
 #include <cmath>
 
-#include "mask_design_file.hpp"
+#include "sample_utils.hpp"
 
 using namespace cv;
 using namespace cacti_samples;
@@ -53,21 +53,21 @@ namespace {
 // that can be calibrated.
 struct PrintedDesign
 {
-    Design params;
+    cacti::MaskDesign params;
     cacti::Mask mask;
 };
 
 PrintedDesign readPrintedDesign(const std::string& path)
 {
-    const PrintedDesign d{readDesign(path), quietly([&] { return cacti::Mask::load(path); })};
-    if (d.params.spacing <= 0)
+    // MaskDesign::load checks that the stored mask is the one the parameters design.
+    const PrintedDesign d{quietly([&] { return cacti::MaskDesign::load(path); }),
+                          quietly([&] { return cacti::Mask::load(path); })};
+    if (d.params.fiducialSpacing <= 0)
         CV_Error_(Error::StsBadArg, ("'%s': the design has no fiducials (fiducial_spacing 0)", path.c_str()));
     if (!d.mask.isShifted())
         CV_Error_(
             Error::StsBadArg,
             ("'%s': an SLM design is displayed, not printed; there is nothing to calibrate", path.c_str()));
-    if (d.mask.frames() != d.params.T)
-        CV_Error_(Error::StsParseError, ("'%s': the mask's T is not cacti_mask_design.frames", path.c_str()));
     return d;
 }
 
@@ -260,28 +260,28 @@ cacti::MaskCalibration calibrate(const std::string& capturePath, const std::stri
         CV_Error_(Error::StsBadArg, ("the capture '%s' has %d channels; it must be a single-channel image",
                                      capturePath.c_str(), capture.channels()));
     const PrintedDesign printed = readPrintedDesign(designPath);
-    const Design& d = printed.params;
+    const cacti::MaskDesign& d = printed.params;
     if (capture.size() != d.sensor)
         CV_Error_(Error::StsBadSize,
                   ("the capture '%s' is %dx%d, but the design's sensor area is %dx%d", capturePath.c_str(),
                    capture.cols, capture.rows, d.sensor.width, d.sensor.height));
 
     const cacti::FiducialDetections det =
-        cacti::detectFiducials(capture, printed.mask, d.origin(), d.spacing, d.arm, o.guess);
+        cacti::detectFiducials(capture, printed.mask, d.origin(), d.fiducialSpacing, d.fiducialArm, o.guess);
     std::printf("detection: %s\n", det.report.c_str());
     cacti::GeometryFitOptions fitOptions;
     fitOptions.radialDistortion = o.radial;
     cacti::MaskCalibration c;
     c.fit = cacti::fitMaskGeometry(det, d.sensor, fitOptions);
     c.sensorSize = d.sensor;
-    c.frames = d.T;
+    c.frames = d.frames;
     c.stageStep = 1;
     c.origin = d.origin();
     c.designFile = designPath;
     if (o.embed)
         c.design = printed.mask;
-    c.fiducialSpacing = d.spacing;
-    c.fiducialArm = d.arm;
+    c.fiducialSpacing = d.fiducialSpacing;
+    c.fiducialArm = d.fiducialArm;
     c.pitchUm = d.pitchUm;
 
     std::string wrote = outDir + "/calibration.yml " + outDir + "/residuals.png";
@@ -389,23 +389,19 @@ int demo(const std::string& dir, int size, uint64 seed, const std::string& desig
         if (size < 64)
             CV_Error_(Error::StsBadArg, ("--size: %d; the demo needs at least 64 pixels", size));
         // cacti_design_mask's defaults, but T = 8 and P = 3.
-        Design& p = printed.params;
-        p.name = "shifted_normalized";
-        p.kind = cacti::Mask::SHIFTED_NORMALIZED;
-        p.sensor = Size(size, size);
-        p.T = 8;
+        cacti::MaskDesign& p = printed.params;
+        p = cacti::MaskDesign(Size(size, size));
+        p.frames = 8;
         p.open = 3;
-        p.margin = 8 + (int)std::ceil(0.04 * size);
-        p.spacing = 32;
-        p.arm = 2;
-        p.pitchUm = 4.5;
-        printed.mask = p.make();
+        p.fiducialSpacing = 32;
+        p.fiducialArm = 2;
+        printed.mask = p.printedMask();
     }
-    const Design& d = printed.params;
+    const cacti::MaskDesign& d = printed.params;
     const Size sensor = d.sensor;
     const Point origin = d.origin();
     const cacti::Mask& mask = printed.mask;
-    const int spacing = d.spacing;
+    const int spacing = d.fiducialSpacing;
     RNG rng(seed);
     cacti::MaskGeometry truth;
     truth.rotation = rng.uniform(-0.5, 0.5);
@@ -446,7 +442,7 @@ int demo(const std::string& dir, int size, uint64 seed, const std::string& desig
     makeDirectory(dir);
     const std::string designFile = designPath.empty() ? dir + "/design.yml" : designPath;
     if (designPath.empty())
-        writeDesign(designFile, d, mask, printedLayout(mask));
+        d.save(designFile);
     writeImage(dir + "/capture.png", capture);
     cacti::Mask sequenceMasks;
     const Mat dust = simulateSequence(dir, mask, sensor, origin, truth, rng, sequenceMasks);
@@ -463,7 +459,7 @@ int demo(const std::string& dir, int size, uint64 seed, const std::string& desig
     }
     std::printf("demo: %dx%d sensor, design '%s' (T = %d, fiducials every %d cells), %d marks moved 1-3 px, "
                 "%d under dust; wrote %s/capture.png %s/truth.yml\n",
-                sensor.width, sensor.height, designFile.c_str(), d.T, spacing, moved, dusty, dir.c_str(),
+                sensor.width, sensor.height, designFile.c_str(), d.frames, spacing, moved, dusty, dir.c_str(),
                 dir.c_str());
     const cacti::MaskCalibration c = calibrate(dir + "/capture.png", designFile, dir, o);
     const cacti::MaskGeometry& g = c.fit.geometry;

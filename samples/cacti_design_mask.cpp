@@ -59,20 +59,25 @@ double roundLength(double limit)
     return decade;
 }
 
-std::string describe(const Design& d)
+bool isRandom(int kind)
 {
-    std::string s =
-        format("%s, sensor area %dx%d cells, T = %d, ", d.name.c_str(), d.sensor.width, d.sensor.height, d.T);
+    return kind == cacti::Mask::SLM_RANDOM || kind == cacti::Mask::SHIFTED_RANDOM;
+}
+
+std::string describe(const cacti::MaskDesign& d)
+{
+    std::string s = format("%s, sensor area %dx%d cells, T = %d, ", cacti::MaskDesign::designName(d.kind).c_str(),
+                           d.sensor.width, d.sensor.height, d.frames);
     s += isRandom(d.kind) ? format("threshold %g", d.threshold) : format("P = %d", d.open);
-    s += format(", seed %.0f, margin %d cells, ", d.seed, d.margin);
-    s += d.spacing > 0 ? format("fiducials every %d cells (arm %d)", d.spacing, d.arm)
-                       : std::string("no fiducials");
+    s += format(", seed %llu, margin %d cells, ", (unsigned long long)d.seed, d.margin);
+    s += d.fiducialSpacing > 0 ? format("fiducials every %d cells (arm %d)", d.fiducialSpacing, d.fiducialArm)
+                               : std::string("no fiducials");
     return s;
 }
 
 /* Open cells are the filled rectangles, so the drawing is the mask's clear area; the annotation (a
    scale bar and the dimensions) lies below the pattern, in its own group, outside the printed cells. */
-void writeSvg(const std::string& path, const Design& d, const Mat& layer, const std::vector<Run>& runs)
+void writeSvg(const std::string& path, const cacti::MaskDesign& d, const Mat& layer, const std::vector<Run>& runs)
 {
     const double p = d.pitchUm;
     const double w = layer.cols * p, h = layer.rows * p;
@@ -86,7 +91,7 @@ void writeSvg(const std::string& path, const Design& d, const Mat& layer, const 
     out << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
         << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << um(w / 1000) << "mm\" height=\""
         << um((h + strip) / 1000) << "mm\" viewBox=\"0 0 " << um(w) << " " << um(h + strip) << "\">\n"
-        << "<title>cacti mask: " << d.name << "</title>\n"
+        << "<title>cacti mask: " << cacti::MaskDesign::designName(d.kind) << "</title>\n"
         << "<desc>" << describe(d) << ". " << layer.cols << "x" << layer.rows << " cells at " << um(p)
         << " um = " << um(w / 1000) << " x " << um(h / 1000)
         << " mm. Units: micrometres. Filled rectangles are "
@@ -141,14 +146,10 @@ double attribute(const std::string& element, const std::string& name)
 int verify(const std::string& dir, const std::string& idealPath)
 {
     const std::string yml = dir + "/design.yml";
+    // MaskDesign::load checks that the stored mask is the one the parameters design.
+    const cacti::MaskDesign d = quietly([&] { return cacti::MaskDesign::load(yml); });
     const cacti::Mask stored = quietly([&] { return cacti::Mask::load(yml); });
-    const Design d = readDesign(yml);
-    const bool shifted = isShiftedDesign(d.kind);
-    if (stored.isShifted() != shifted || stored.frames() != d.T || stored.size() != d.printedArea())
-        CV_Error(Error::StsError,
-                 "design.yml: the mask does not have the layout, T or size its parameters say");
-    if (norm(stored.data(), d.make().data(), NORM_INF) != 0)
-        CV_Error(Error::StsError, "design.yml: the mask differs from the one its parameters design");
+    const bool shifted = stored.isShifted();
     std::printf("design.yml: %s; the mask is reproduced by its parameters\n", describe(d).c_str());
     const std::vector<Mat> expected = layers(stored);
     size_t openCells = 0, cells = 0;
@@ -204,12 +205,12 @@ int verify(const std::string& dir, const std::string& idealPath)
     if (!idealPath.empty()) {
         const cacti::Mask ideal = quietly([&] { return cacti::Mask::load(idealPath); });
         const Point o = d.origin();
-        if (ideal.frames() != d.T || ideal.size() != d.sensor)
+        if (ideal.frames() != d.frames || ideal.size() != d.sensor)
             CV_Error_(Error::StsError,
                       ("'%s' is %dx%d with T = %d; the design's sensor area is %dx%d with T = %d",
                        idealPath.c_str(), ideal.size().width, ideal.size().height, ideal.frames(),
-                       d.sensor.width, d.sensor.height, d.T));
-        for (int t = 0; t < d.T; t++)
+                       d.sensor.width, d.sensor.height, d.frames));
+        for (int t = 0; t < d.frames; t++)
             if (norm(ideal.pattern(t), stored.pattern(t)(Rect(Point(d.margin, d.margin), d.sensor)),
                      NORM_INF) != 0)
                 CV_Error_(Error::StsError,
@@ -258,14 +259,13 @@ int main(int argc, char** argv)
         if (parser.has("ideal"))
             CV_Error(Error::StsBadArg, "--ideal goes with --verify");
 
-        Design d;
-        d.name = parser.get<String>("design");
-        d.kind = designIndex(d.name);
-        if (d.kind < 0)
-            CV_Error_(Error::StsBadArg,
-                      ("--design: unknown design '%s'; the designs are slm_random slm_normalized "
-                       "shifted_random shifted_normalized",
-                       d.name.c_str()));
+        const std::string name = parser.get<String>("design");
+        cacti::MaskDesign d;
+        try {
+            d.kind = cacti::MaskDesign::designKind(name);
+        } catch (const cv::Exception& e) {
+            CV_Error_(Error::StsBadArg, ("--design: %s", e.err.c_str()));
+        }
         if (arguments.typed("width") && arguments.typed("height"))
             arguments.forbid("size", "does not apply with both --width and --height");
         d.sensor = parseSize(parser.get<String>("size"));
@@ -277,41 +277,40 @@ int main(int argc, char** argv)
             CV_Error_(Error::StsBadArg,
                       ("--size/--width/--height: the sensor area %dx%d must be at least 1x1 cells",
                        d.sensor.width, d.sensor.height));
-        d.T = option<int>(parser, "T");
-        if (d.T < 1)
-            CV_Error_(Error::StsBadArg, ("-T: %d sub-frames; at least 1 is needed", d.T));
+        d.frames = option<int>(parser, "T");
+        if (d.frames < 1)
+            CV_Error_(Error::StsBadArg, ("-T: %d sub-frames; at least 1 is needed", d.frames));
         const bool random = isRandom(d.kind);
         if (random)
             arguments.forbid("P", format("applies to the normalized designs, not %s (use --threshold)",
-                                         d.name.c_str()));
+                                         name.c_str()));
         else
             arguments.forbid("threshold",
-                             format("applies to the random designs, not %s (use -P)", d.name.c_str()));
-        // The library's Mask::design checks P (1 <= P <= T) when d.make() designs the mask below.
-        d.open = parser.has("P") ? option<int>(parser, "P") : std::max(1, (int)std::lround(0.4 * d.T));
+                             format("applies to the random designs, not %s (use -P)", name.c_str()));
+        // The library's Mask::design checks P (1 <= P <= T) when the mask is designed below.
+        d.open = parser.has("P") ? option<int>(parser, "P") : cacti::MaskDesign::defaultOpen(d.frames);
         d.threshold = parser.has("threshold") ? option<double>(parser, "threshold") : 0.0;
         if (!std::isfinite(d.threshold))
             CV_Error(Error::StsBadArg, "--threshold must be finite");
-        d.seed = option<double>(parser, "seed");
-        if (!(d.seed >= 0 && d.seed <= 9007199254740992.0 && d.seed == std::floor(d.seed)))
+        const double seed = option<double>(parser, "seed");
+        if (!(seed >= 0 && seed <= 9007199254740992.0 && seed == std::floor(seed)))
             CV_Error_(Error::StsBadArg,
                       ("--seed: '%s' is not an integer in 0..2^53", parser.get<String>("seed").c_str()));
-        d.margin = parser.has("margin")
-                       ? option<int>(parser, "margin")
-                       : 8 + (int)std::ceil(0.04 * std::max(d.sensor.width, d.sensor.height));
+        d.seed = (uint64)seed;
+        d.margin = parser.has("margin") ? option<int>(parser, "margin") : cacti::MaskDesign::defaultMargin(d.sensor);
         if (d.margin < 0)
             CV_Error_(Error::StsBadArg, ("--margin: %d cells; it must be >= 0", d.margin));
-        d.spacing = option<int>(parser, "fiducials");
-        if (d.spacing == 0)
+        d.fiducialSpacing = option<int>(parser, "fiducials");
+        if (d.fiducialSpacing == 0)
             arguments.forbid("fiducial-arm", "does not apply with --fiducials 0: there are no fiducials");
-        d.arm = d.spacing > 0 ? option<int>(parser, "fiducial-arm") : 0;
-        if (d.spacing != 0 && d.spacing < 4)
+        d.fiducialArm = d.fiducialSpacing > 0 ? option<int>(parser, "fiducial-arm") : 0;
+        if (d.fiducialSpacing != 0 && d.fiducialSpacing < 4)
             CV_Error_(Error::StsBadArg,
-                      ("--fiducials: %d rows; the spacing must be 0 (none) or at least 4", d.spacing));
-        if (d.spacing > 0 && (d.arm < 0 || 2 * d.arm + 1 >= d.spacing))
+                      ("--fiducials: %d rows; the spacing must be 0 (none) or at least 4", d.fiducialSpacing));
+        if (d.fiducialSpacing > 0 && (d.fiducialArm < 0 || 2 * d.fiducialArm + 1 >= d.fiducialSpacing))
             CV_Error_(Error::StsBadArg,
-                      ("--fiducial-arm: %d; it must be >= 0 with 2 arm + 1 below the spacing %d", d.arm,
-                       d.spacing));
+                      ("--fiducial-arm: %d; it must be >= 0 with 2 arm + 1 below the spacing %d", d.fiducialArm,
+                       d.fiducialSpacing));
         d.pitchUm = option<double>(parser, "pitch-um");
         if (!(d.pitchUm > 0 && std::isfinite(d.pitchUm)))
             CV_Error_(Error::StsBadArg,
@@ -320,19 +319,19 @@ int main(int argc, char** argv)
         const std::string outDir = parser.get<String>("out");
 
         // Everything is designed and checked before the folder is made, so an error writes nothing.
-        const cacti::Mask mask = d.make();
+        const cacti::Mask mask = d.printedMask();
         const bool shifted = mask.isShifted();
         const PrintedLayout layout = printedLayout(mask);
         const std::vector<Mat>& planes = layout.planes;
         const size_t openCells = layout.openCells, cells = layout.cells;
         const std::vector<Run>& runs = layout.runs;
         const Size printed = planes[0].size();
-        const int markRows = (int)fiducialPositions(printed.height, d.spacing).size();
-        const int markCols = (int)fiducialPositions(printed.width, d.spacing).size();
+        const int markRows = (int)d.fiducialRows().size();
+        const int markCols = (int)d.fiducialColumns().size();
 
         makeDirectory(outDir);
         std::vector<std::string> written = {outDir + "/design.yml"};
-        writeDesign(written[0], d, mask, layout);
+        d.save(written[0]);
         for (int t = 0; t < (int)planes.size(); t++) {
             Mat png;
             planes[t].convertTo(png, CV_8U, 255.0);
@@ -350,7 +349,7 @@ int main(int argc, char** argv)
             printed.width, printed.height, shifted ? "" : " per sub-frame", d.origin().x, d.origin().y);
         std::printf("density: %.4f (%zu of %zu printed cells open); sub-frame density %.4f\n",
                     (double)openCells / cells, openCells, cells, mask.density());
-        if (d.spacing > 0)
+        if (d.fiducialSpacing > 0)
             std::printf("fiducials: %d marks (%d rows x %d columns of them)%s\n", markRows * markCols,
                         markRows, markCols, shifted ? "" : " on every pattern");
         else

@@ -85,7 +85,7 @@ Options readOptions(const CommandLineParser& parser)
     o.scene = builtInScene("scene", parser.get<String>("scene"));
     o.size = integerOption(parser, "size", 32);
     o.T = integerOption(parser, "T", 2);
-    o.P = parser.has("P") ? option<int>(parser, "P") : cvRound(0.4 * o.T);
+    o.P = parser.has("P") ? option<int>(parser, "P") : cacti::MaskDesign::defaultOpen(o.T);
     checkOpenCount(o.T, o.P);
     o.solvers = parseSolverNames("solvers", parser.get<String>("solvers"));
     o.seeds = integerOption(parser, "seeds", 1);

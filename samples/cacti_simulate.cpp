@@ -28,25 +28,27 @@ static const char* const keys =
     "{repeat          | 1        | time the coding this many times and report medians}"
     "{threads         | -1       | worker threads (cv::setNumThreads; -1 = OpenCV's default)}";
 
-static std::string quickDescription(const CommandLineParser& parser)
+static cacti::Simulation::Params quickParams(const CommandLineParser& parser)
 {
-    std::string d = format("name: %s\nsource: { type: %s, width: %d, height: %d",
-                           parser.get<String>("scene").c_str(), parser.get<String>("scene").c_str(),
-                           option<int>(parser, "size"), option<int>(parser, "size"));
+    cacti::Simulation::Params p;
+    p.name = p.source = parser.get<String>("scene");
+    p.size = Size(option<int>(parser, "size"), option<int>(parser, "size"));
     if (parser.has("motion"))
-        d += format(", motion_px: %g", option<double>(parser, "motion"));
-    d += " }\n";
-    d += format("measurements: %d\nframes_per_exposure: %d\n", option<int>(parser, "measurements"),
-                option<int>(parser, "T"));
-    d += "mask: { design: " + parser.get<String>("design");
+        p.motionPx = option<double>(parser, "motion");
+    p.measurements = option<int>(parser, "measurements");
+    p.framesPerExposure = option<int>(parser, "T");
+    p.design = parser.get<String>("design");
     if (parser.has("P"))
-        d += format(", open: %d", option<int>(parser, "P"));
-    d += " }\n";
-    d += format("seed: %d\n", option<int>(parser, "seed"));
+        p.open = option<int>(parser, "P");
+    const int seed = option<int>(parser, "seed");
+    if (seed < 0)
+        CV_Error_(Error::StsBadArg, ("--seed: %d; a seed is >= 0", seed));
+    p.seed = (uint64)seed;
     const std::string effects = parser.get<String>("effects");
     if (effects != "none" && !effects.empty())
-        d += "effects: [ " + effects + " ]\n";
-    return d;
+        for (const std::string& e : splitList(effects))
+            p.effects.push_back(e);
+    return p;
 }
 
 template <typename F> static double timed(F f)
@@ -87,7 +89,7 @@ int main(int argc, char** argv)
         if (design == "slm_random" || design == "shifted_random")
             arguments.forbid("P", "applies to the normalized designs, not " + design);
         const cacti::Simulation sim =
-            quick ? cacti::Simulation::parse(quickDescription(parser))
+            quick ? cacti::Simulation(quickParams(parser))
                   : quietly([&] { return cacti::Simulation::load(parser.get<String>("description")); });
         const String outDir = parser.get<String>("out");
         const std::vector<String> effects = sim.effects();

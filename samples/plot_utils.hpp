@@ -21,20 +21,6 @@ namespace cacti_samples {
 // ---- option lists --------------------------------------------------------------------------------
 
 //! "a, b,c" -> {"a", "b", "c"}; an empty item is an error, since it is most likely a typo.
-inline std::vector<std::string> splitList(const std::string& text)
-{
-    std::vector<std::string> items;
-    std::stringstream in(text);
-    std::string item;
-    while (std::getline(in, item, ',')) {
-        const size_t a = item.find_first_not_of(" \t"), b = item.find_last_not_of(" \t");
-        if (a == std::string::npos)
-            CV_Error_(cv::Error::StsBadArg, ("empty item in the list '%s'", text.c_str()));
-        items.push_back(item.substr(a, b - a + 1));
-    }
-    return items;
-}
-
 // A whole item must parse: strtod alone would read "5x" as 5, and "nan" as a valid value.
 inline double parseNumber(const std::string& option, const std::string& item)
 {
@@ -121,10 +107,15 @@ inline cv::cacti::Scene codeVideo(const std::vector<cv::Mat>& video, const cv::c
     cv::cacti::Scene scene = cv::cacti::Scene::fromFrames(video, mask, name);
     if (light <= 0)
         return scene;
-    const cv::cacti::Simulation sensor = cv::cacti::Simulation::parse(cv::format(
-        "frames_per_exposure: %d\nsensor: { full_well_e: 10000, bit_depth: 12, signal_e: %.17g }\nseed: %d\n"
-        "effects: [ shot_noise, saturation, { type: read_noise, sigma_e: 3 }, quantization ]\n",
-        mask.frames(), light * mask.frames(), seed));
+    cv::cacti::Simulation::Params p;
+    p.framesPerExposure = mask.frames();
+    p.fullWellE = 10000;
+    p.bitDepth = 12;
+    p.signalE = light * mask.frames();
+    p.seed = (uint64)seed;
+    p.effects = {"shot_noise", "saturation", "read_noise", "quantization"};
+    p.readNoiseSigmaE = 3;
+    const cv::cacti::Simulation sensor(p);
     for (int k = 0; k < scene.measurements(); k++)
         sensor.readOut(scene.coded[k], k, scene.coded[k]);
     return scene;

@@ -444,6 +444,21 @@ inline cv::FileStorage openParameterFile(const std::string& path)
     return fs;
 }
 
+// The items of a comma-separated list, trimmed; an empty item is an error.
+inline std::vector<std::string> splitList(const std::string& text)
+{
+    std::vector<std::string> items;
+    std::stringstream in(text);
+    std::string item;
+    while (std::getline(in, item, ',')) {
+        const size_t a = item.find_first_not_of(" \t"), b = item.find_last_not_of(" \t");
+        if (a == std::string::npos)
+            CV_Error_(cv::Error::StsBadArg, ("empty item in the list '%s'", text.c_str()));
+        items.push_back(item.substr(a, b - a + 1));
+    }
+    return items;
+}
+
 /* The parameter keys a --params value sets ("lambda", "stop.max_iterations"), so that a program can
    refuse an option of its own that sets the same parameter: one of the two would be ignored. */
 inline std::vector<std::string> solverParameterKeys(const std::string& spec)

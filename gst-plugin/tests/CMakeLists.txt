@@ -24,7 +24,7 @@ if(GST_CHECK_FOUND)
   add_executable(test_gst_cactienc test_cactienc.cpp)
   target_link_libraries(test_gst_cactienc PRIVATE PkgConfig::GST PkgConfig::GST_CHECK opencv_cacti)
   add_dependencies(test_gst_cactienc gstcacti)
-  foreach(case timestamps matches-sense effects description-size round-trip discont latency eos-warning
+  foreach(case timestamps matches-sense sensor-effects-design effects description-size round-trip discont latency eos-warning
                bad-mask-file short-buffer mask-size-once seek-phase)
     add_test(NAME gst.cactienc.${case} COMMAND test_gst_cactienc ${case})
     set_tests_properties(gst.cactienc.${case} PROPERTIES LABELS gst TIMEOUT 120

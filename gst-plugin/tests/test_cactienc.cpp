@@ -114,13 +114,14 @@ static int seek_phase()
     return 0;
 }
 
-// With no effects the coded frame is cv::cacti::sense of the frames with the built-in design,
-// scaled so that the largest mask sum is the full scale, to the rounding of the output format.
-static int matches_sense()
+/* With no effects the coded frame is cv::cacti::sense of the frames with the built-in design,
+   scaled so that the largest mask sum is the full scale, to the rounding of the output format.
+   With a sensor effect the simulator codes with the same design: only the effect is added. */
+static int coded_like_sense(const char* launch, double tolerance)
 {
     const int T = 6;
     const cv::Size size(40, 32);
-    GstHarness* h = gst_harness_new_parse("cactienc frames-per-exposure=6");
+    GstHarness* h = gst_harness_new_parse(launch);
     gst_harness_set_sink_caps_str(h, caps_text("GRAY16_LE", size, 50).c_str());
     gst_harness_set_src_caps_str(h, caps_text("GRAY8", size, 300).c_str());
     const std::vector<cv::Mat> frames = scene("falling_balls", size, T, T, 20);
@@ -130,7 +131,11 @@ static int matches_sense()
     gst_buffer_unref(out[0]);
     gst_harness_teardown(h);
 
-    const cv::cacti::Mask mask = cv::cacti::Mask::shiftedNormalized(size, T, 2, 7);  // P = round(0.4·6)
+    // The built-in design: MaskDesign's default print for this sensor, its part on the sensor, P = round(0.4·6).
+    cv::cacti::MaskDesign design(size);
+    design.frames = T;
+    design.open = 2;
+    const cv::cacti::Mask mask = design.sensorMask();
     std::vector<cv::Mat> x;
     for (const cv::Mat& f : frames) {
         cv::Mat v;
@@ -145,9 +150,24 @@ static int matches_sense()
     cv::absdiff(coded, expected, diff);
     cv::minMaxLoc(diff, nullptr, &worst);
     std::printf("largest difference from sense(): %g LSB (coded mean %.1f)\n", worst, cv::mean(coded)[0]);
-    CHECK(worst == 0);
+    CHECK(worst <= tolerance);
     CHECK(cv::mean(coded)[0] > 1000);
     return 0;
+}
+
+static int matches_sense()
+{
+    return coded_like_sense("cactienc frames-per-exposure=6", 0);
+}
+
+/* The simulator's 12-bit ADC over a 10000 e- well, whose full scale is an always-open pixel at
+   peak (6 sub-frames x 255): one ADC step is at most 1530 / 4095 frame units, and a coded LSB here
+   is 2 x 255 / 65535 frame units (the largest mask sum, P = 2, is the full scale). Rounding to the
+   step is then at most 0.5 x 1530 / 4095 x 65535 / 510 = 24.006 LSB, and the coded frame and the
+   expected one are each rounded to a whole LSB. A coding with any other mask is off by thousands. */
+static int sensor_effects_use_the_built_in_design()
+{
+    return coded_like_sense("cactienc frames-per-exposure=6 effects=quantization", 24.006 + 1);
 }
 
 static std::vector<cv::Mat> encode_with(const char* launch, cv::Size size, const std::vector<cv::Mat>& frames)
@@ -598,6 +618,7 @@ int main(int argc, char** argv)
     return run_case(argc, argv,
                     {{"timestamps", timestamps},
                      {"matches-sense", matches_sense},
+                     {"sensor-effects-design", sensor_effects_use_the_built_in_design},
                      {"effects", effects},
                      {"description-size", description_size},
                      {"round-trip", round_trip},

@@ -33,19 +33,6 @@ std::vector<int> markPositions(int extent, int spacing)
     return at;
 }
 
-// Horizontal runs of open cells in @p layer: the rectangles of cacti_design_mask's SVG.
-int openRuns(const Mat& layer)
-{
-    int runs = 0;
-    for (int r = 0; r < layer.rows; r++) {
-        const float* row = layer.ptr<float>(r);
-        for (int c = 0; c < layer.cols; c++)
-            if (row[c] >= 0.5f && (c == 0 || row[c - 1] < 0.5f))
-                runs++;
-    }
-    return runs;
-}
-
 }  // namespace
 
 MaskDesign::MaskDesign(Size sensor_)
@@ -86,7 +73,7 @@ int MaskDesign::designKind(const String& name)
     String known;
     for (const String& n : names)
         known += (known.empty() ? "" : ", ") + n;
-    CV_Error_(Error::StsBadArg, ("unknown mask design '%s'; the designs are %s", name.c_str(), known.c_str()));
+    CV_Error_(Error::StsBadArg, ("unknown design '%s'; the designs are %s", name.c_str(), known.c_str()));
 }
 
 void MaskDesign::check() const
@@ -98,9 +85,6 @@ void MaskDesign::check() const
                   ("%s: the sensor is %dx%d cells; it needs at least one", kWhat, sensor.width, sensor.height));
     if (frames < 1)
         CV_Error_(Error::StsOutOfRange, ("%s: 'frames' is %d; at least 1 sub-frame is needed", kWhat, frames));
-    if (!isRandom(kind) && (open < 1 || open > frames))
-        CV_Error_(Error::StsOutOfRange,
-                  ("%s: 'open' is %d; a pixel is open in 1 to T = %d sub-frames", kWhat, open, frames));
     if (!std::isfinite(threshold))
         CV_Error_(Error::StsOutOfRange, ("%s: 'threshold' must be finite", kWhat));
     if ((double)seed > kLargestSeed)
@@ -127,6 +111,17 @@ Point MaskDesign::origin() const
 {
     // A shifted mask's native pattern is T − 1 columns wider; sub-frame 0 sees its right end.
     return isShifted(kind) ? Point(margin + frames - 1, margin) : Point(margin, margin);
+}
+
+std::vector<int> MaskDesign::fiducialRows() const
+{
+    return markPositions(printedArea().height, fiducialSpacing);
+}
+
+std::vector<int> MaskDesign::fiducialColumns() const
+{
+    // A shifted mask's native pattern holds the T − 1 columns of its travel as well.
+    return markPositions(printedArea().width + (isShifted(kind) ? frames - 1 : 0), fiducialSpacing);
 }
 
 Mask MaskDesign::printedMask() const
@@ -161,8 +156,7 @@ void MaskDesign::write(FileStorage& fs) const
         fs << "open" << open;
     fs << "seed" << (double)seed << "margin" << margin;
     fs << "fiducial_spacing" << fiducialSpacing << "fiducial_arm" << fiducialArm;
-    fs << "fiducial_rows" << markPositions(layer.rows, fiducialSpacing);
-    fs << "fiducial_columns" << markPositions(layer.cols, fiducialSpacing);
+    fs << "fiducial_rows" << fiducialRows() << "fiducial_columns" << fiducialColumns();
     fs << "pitch_um" << pitchUm;
     fs << "printed_width" << layer.cols << "printed_height" << layer.rows;
     fs << "physical_width_mm" << layer.cols * pitchUm / 1000 << "physical_height_mm" << layer.rows * pitchUm / 1000;
@@ -170,7 +164,7 @@ void MaskDesign::write(FileStorage& fs) const
     int openCells = 0;
     for (int t = 0; t < (printed.isShifted() ? 1 : frames); t++)
         openCells += countNonZero((printed.isShifted() ? layer : printed.pattern(t)) >= 0.5f);
-    fs << "open_cells" << openCells << "open_runs" << openRuns(layer);
+    fs << "open_cells" << openCells;
 }
 
 void MaskDesign::read(const FileNode& node)
@@ -181,7 +175,7 @@ void MaskDesign::read(const FileNode& node)
                                            "fiducial_spacing", "fiducial_arm", "pitch_um"};
     static const char* const derived[] = {"open", "threshold", "fiducial_rows", "fiducial_columns", "printed_width",
                                           "printed_height", "physical_width_mm", "physical_height_mm", "origin",
-                                          "open_cells", "open_runs"};
+                                          "open_cells"};
     for (FileNodeIterator it = node.begin(); it != node.end(); ++it) {
         const String key = (*it).name();
         bool known = false;

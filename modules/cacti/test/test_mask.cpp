@@ -319,7 +319,7 @@ TEST(CactiMaskDesign, design_files_round_trip_and_refuse_what_they_do_not_design
     EXPECT_TRUE(throwsWith([&] { bad.printedMask(); }, "'margin' is -1 cells"));
     bad = MaskDesign(Size(32, 24));
     bad.open = 11;
-    EXPECT_TRUE(throwsWith([&] { bad.printedMask(); }, "'open' is 11"));
+    EXPECT_TRUE(throwsWith([&] { bad.printedMask(); }, "must not exceed T"));
 }
 
 }  // namespace

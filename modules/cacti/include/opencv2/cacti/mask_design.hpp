@@ -64,6 +64,10 @@ public:
     CV_WRAP Size printedArea() const;
     //! The printed cell under sensor pixel (0, 0) at sub-frame 0.
     CV_WRAP Point origin() const;
+    //! The rows of the print (of its native pattern, for a shifted mask) that hold fiducial marks.
+    CV_WRAP std::vector<int> fiducialRows() const;
+    //! The columns of the print (of its native pattern, for a shifted mask) that hold fiducial marks.
+    CV_WRAP std::vector<int> fiducialColumns() const;
     //! The whole printed mask, margin and marks included.
     CV_WRAP Mask printedMask() const;
     /** The sensor's part of printedMask() when the print sits exactly where it should: the mask a
