@@ -29,6 +29,7 @@ target_compile_options(gstcacti_camera PRIVATE ${CACTI_WARNINGS})
 
 add_library(gstcacti MODULE gstcacti.cpp gstcactidec.cpp gstcactidec.h gstcactienc.cpp gstcactienc.h
                             gstcactimask.cpp gstcactimask.h gstcacticaps.cpp gstcacticaps.h
+                            gstcactipool.cpp gstcactipool.h
                             gstcactisrc.cpp gstcactisrc.h gstcacticamera.cpp gstcacticamera.h)
 target_link_libraries(gstcacti PRIVATE PkgConfig::GST gstcacti_camera opencv_cacti)
 target_compile_definitions(gstcacti PRIVATE PACKAGE="cacti" VERSION="${PROJECT_VERSION}"

@@ -70,22 +70,14 @@
 #include "gstcacticapturemeta.h"
 #include "gstcacticaps.h"
 #include "gstcactimask.h"
+#include "gstcactipool.h"
 
 GST_DEBUG_CATEGORY_STATIC(gst_cacti_dec_debug);
 #define GST_CAT_DEFAULT gst_cacti_dec_debug
 
-enum CactiSolverId {
-    CACTI_SOLVER_CLS,
-    CACTI_SOLVER_GAPTV,
-    CACTI_SOLVER_ADMMTV,
-    CACTI_SOLVER_FISTA,
-    CACTI_SOLVER_OMP,
-    CACTI_SOLVER_PNP_NLM,
-    CACTI_SOLVER_PNP_TV
-};
-
 #define DEFAULT_FRAMES 10
-#define DEFAULT_SOLVER CACTI_SOLVER_GAPTV
+// The solver property's default, by the name cv::cacti::Solver::create knows it.
+#define DEFAULT_SOLVER_NAME "gaptv"
 #define DEFAULT_ITERATIONS 0
 #define DEFAULT_LAMBDA -1.0
 #define DEFAULT_TIME_BUDGET 0.0
@@ -111,26 +103,46 @@ enum {
     PROP_STATS_INTERVAL
 };
 
-// The nicks are the names cv::cacti::Solver::create knows.
+// The setSolverParameters() key of @p solver's regulariser weight; empty where it has none.
+static std::string weight_key(const std::string& solver)
+{
+    return cv::cacti::Solver::create(solver)->getWeightKey();
+}
+
+/* The solvers cv::cacti::Solver::create knows, in the order of Solver::names(): value i is the i-th
+   name, which is also its nick; the name says what lambda sets in it. Made once, when the type is
+   registered: GLib keeps the values for the life of the process. */
 static GType gst_cacti_solver_get_type(void)
 {
-    static GType type = 0;
-    static const GEnumValue values[] = {
-        {CACTI_SOLVER_CLS, "Constrained least squares with a high-pass regulariser", "cls"},
-        {CACTI_SOLVER_GAPTV, "GAP with total variation", "gaptv"},
-        {CACTI_SOLVER_ADMMTV, "ADMM with total variation", "admmtv"},
-        {CACTI_SOLVER_FISTA, "FISTA, sparse in a DCT", "fista"},
-        {CACTI_SOLVER_OMP, "Orthogonal matching pursuit on a patch dictionary", "omp"},
-        {CACTI_SOLVER_PNP_NLM, "Plug-and-play GAP with a non-local means denoiser", "pnp-nlm"},
-        {CACTI_SOLVER_PNP_TV, "Plug-and-play GAP with a TV denoiser", "pnp-tv"},
-        {0, NULL, NULL}};
+    static gsize type = 0;
     if (g_once_init_enter(&type)) {
-        GType t = g_enum_register_static("GstCactiSolver", values);
-        g_once_init_leave(&type, t);
+        const std::vector<cv::String> names = cv::cacti::Solver::names();
+        GEnumValue* values = g_new0(GEnumValue, names.size() + 1);
+        for (size_t i = 0; i < names.size(); ++i) {
+            const std::string key = weight_key(names[i]);
+            values[i].value = (gint)i;
+            values[i].value_nick = g_strdup(names[i].c_str());
+            values[i].value_name = key.empty() ? g_strdup_printf("%s, no single weight for lambda", names[i].c_str())
+                                               : g_strdup_printf("%s, lambda sets %s", names[i].c_str(), key.c_str());
+        }
+        g_once_init_leave(&type, g_enum_register_static("GstCactiSolver", values));
     }
-    return type;
+    return (GType)type;
 }
 #define GST_TYPE_CACTI_SOLVER (gst_cacti_solver_get_type())
+
+// The enum value of DEFAULT_SOLVER_NAME, or the first solver where the library has no such one.
+static gint default_solver;
+
+// When a sub-frame of the last solve is due and where it is in the stream.
+struct SubFrame
+{
+    int index;  // in the solve's frames
+    GstClockTime pts;
+    GstClockTime duration;
+    guint64 offset;  // GST_BUFFER_OFFSET_NONE where the coded buffer had none
+    gboolean discont;
+};
 
 struct _GstCactiDec
 {
@@ -164,7 +176,18 @@ struct _GstCactiDec
     cv::Ptr<cv::cacti::Solver>* solver_impl;
     GstVideoInfo in_info;
     GstVideoInfo out_info;
-    std::deque<GstBuffer*>* pending;
+    /* The coded frame in sub-frame units and the last solve's frames, kept from one coded frame to
+       the next so that their memory is reused: at 1080p a fresh set of frames is 83 MB. */
+    cv::Mat* coded;
+    std::vector<cv::Mat>* solved;
+    /* The sub-frames of the last solve still to hand out, each converted into a buffer from the
+       pool when it is its turn, so that the element holds one output buffer at a time whatever T
+       and however few buffers downstream's pool has. */
+    std::deque<SubFrame>* pending;
+    GstBuffer* pending_in;      // the coded buffer they come from: its metadata goes onto each
+    gint64 solve_began;         // g_get_monotonic_time() when the solve of pending_in began
+    gint solve_iterations;      // its report, accounted for when its first sub-frame is out
+    gdouble solve_residual;
     gboolean discont;  // the next sub-frame follows a dropped coded frame
     /* Set (atomically) by a state change to READY and by FLUSH_START, from another thread than the
        streaming one: the solver's iteration callback reads it, so that these do not wait for a
@@ -211,9 +234,8 @@ static gint dec_bit_depth(GstCactiDec* self)
 
 static void clear_pending(GstCactiDec* self)
 {
-    for (GstBuffer* b : *self->pending)
-        gst_buffer_unref(b);
     self->pending->clear();
+    gst_clear_buffer(&self->pending_in);
 }
 
 static GstCaps* gst_cacti_dec_transform_caps(GstBaseTransform* trans, GstPadDirection direction,
@@ -225,17 +247,6 @@ static GstCaps* gst_cacti_dec_transform_caps(GstBaseTransform* trans, GstPadDire
     GST_DEBUG_OBJECT(self, "%s %" GST_PTR_FORMAT " -> %" GST_PTR_FORMAT,
                      direction == GST_PAD_SINK ? "sink" : "src", caps, result);
     return result;
-}
-
-/* The regulariser weight of each solver, under the name its parameters use; NULL where there is no
-   single one (omp's sparsity, pnp-nlm's denoiser strength: set those through parameters). */
-static const char* lambda_key(const std::string& solver)
-{
-    if (solver == "cls" || solver == "fista")
-        return "lambda";
-    if (solver == "gaptv" || solver == "admmtv" || solver == "pnp-tv")
-        return "tv_weight";
-    return NULL;
 }
 
 // The solver the properties describe; posts a LIBRARY SETTINGS error and returns FALSE if they are wrong.
@@ -250,7 +261,7 @@ static gboolean build_solver(GstCactiDec* self)
 
     GEnumClass* klass = G_ENUM_CLASS(g_type_class_ref(GST_TYPE_CACTI_SOLVER));
     GEnumValue* value = g_enum_get_value(klass, id);
-    const std::string name = value ? value->value_nick : "gaptv";
+    const std::string name = value ? value->value_nick : DEFAULT_SOLVER_NAME;
     g_type_class_unref(klass);
     try {
         // -1 is the property's "keep the default"; any other negative weight is a mistake, not that.
@@ -259,11 +270,12 @@ static gboolean build_solver(GstCactiDec* self)
                       ("lambda=%g is negative; use -1 for the solver's default or a weight >= 0", lambda));
         cv::Ptr<cv::cacti::Solver> solver = cv::cacti::Solver::create(name);
         if (lambda >= 0) {
-            const char* key = lambda_key(name);
-            if (!key)
-                CV_Error_(cv::Error::StsBadArg, ("lambda does not apply to %s; set its weight through parameters",
-                                                 name.c_str()));
-            cv::cacti::setSolverParameters(*solver, cv::format("%s=%.17g", key, lambda));
+            const cv::String key = solver->getWeightKey();
+            if (key.empty())
+                CV_Error_(cv::Error::StsBadArg,
+                          ("lambda does not apply to %s, which has no single regulariser weight; leave lambda at -1",
+                           name.c_str()));
+            cv::cacti::setSolverParameters(*solver, cv::format("%s=%.17g", key.c_str(), lambda));
         }
         if (!parameters.empty())
             cv::cacti::setSolverParameters(*solver, parameters);
@@ -341,6 +353,8 @@ static gboolean gst_cacti_dec_stop(GstBaseTransform* trans)
     self->reversed = NULL;
     delete self->solver_impl;
     self->solver_impl = NULL;
+    self->solved->clear();
+    self->coded->release();
     return TRUE;
 }
 
@@ -409,6 +423,8 @@ static GstClockTime frame_time(guint64 n, gint rate_n, gint rate_d)
     return gst_util_uint64_scale(n, GST_SECOND * (guint64)rate_d, (guint64)rate_n);
 }
 
+/* Solves @p in into self->solved and queues its sub-frames with their timestamps; keeps @p in (a
+   reference) for its metadata. */
 static gboolean reconstruct(GstCactiDec* self, GstBuffer* in)
 {
     // The latency covers all the element adds between a coded frame in and its first sub-frame out:
@@ -438,15 +454,13 @@ static gboolean reconstruct(GstCactiDec* self, GstBuffer* in)
     if (!gst_cacti_map_gray_frame(GST_ELEMENT(self), &self->in_info, in, "coded", &frame))
         return FALSE;
     // In units of a sub-frame's full scale, so the frames come out in 0..1.
-    cv::Mat coded;
-    gst_cacti_frame_mat(&frame).convertTo(coded, CV_32F, self->coded_scale / input_full_scale);
+    gst_cacti_frame_mat(&frame).convertTo(*self->coded, CV_32F, self->coded_scale / input_full_scale);
     gst_video_frame_unmap(&frame);
 
-    std::vector<cv::Mat> frames;
     cv::cacti::SolveReport report;
     try {
         // A back sweep's masks reversed give its frames in time order.
-        (*self->solver_impl)->reconstruct(coded, *mask, frames);
+        (*self->solver_impl)->reconstruct(*self->coded, *mask, *self->solved);
         report = (*self->solver_impl)->getLastReport();
     } catch (const cv::Exception& e) {
         GST_ELEMENT_ERROR(self, LIBRARY, FAILED, ("Reconstruction failed."), ("%s", e.err.c_str()));
@@ -457,7 +471,6 @@ static gboolean reconstruct(GstCactiDec* self, GstBuffer* in)
         GST_DEBUG_OBJECT(self, "solve interrupted after %d iterations", report.iterations);
         return FALSE;
     }
-    const double out_peak = gst_cacti_format_full_scale(&self->out_info);
     const GstClockTime pts = GST_BUFFER_PTS(in), duration = GST_BUFFER_DURATION(in);
     const guint64 offset = GST_BUFFER_OFFSET(in);
     const gboolean discont = self->discont || GST_BUFFER_FLAG_IS_SET(in, GST_BUFFER_FLAG_DISCONT);
@@ -477,50 +490,41 @@ static gboolean reconstruct(GstCactiDec* self, GstBuffer* in)
         by_rate = !GST_CLOCK_TIME_IS_VALID(duration) || duration == span;
     }
     for (int k = 0; k < t; ++k) {
-        GstBuffer* out = gst_buffer_new_allocate(NULL, GST_VIDEO_INFO_SIZE(&self->out_info), NULL);
-        GstVideoFrame of;
-        if (!gst_video_frame_map(&of, &self->out_info, out, GST_MAP_WRITE)) {
-            gst_buffer_unref(out);
-            GST_ELEMENT_ERROR(self, STREAM, FAILED, ("Cannot map an output buffer."), (NULL));
-            return FALSE;
-        }
-        cv::Mat dst = gst_cacti_frame_mat(&of);
-        // convertTo rounds and saturates.
-        frames[k].convertTo(dst, dst.type(), out_peak);
-        gst_video_frame_unmap(&of);
-
+        SubFrame s = {k, GST_CLOCK_TIME_NONE, GST_CLOCK_TIME_NONE, GST_BUFFER_OFFSET_NONE, k == 0 && discont};
         if (by_rate) {
             const GstClockTime base = frame_time(first, rate_n, rate_d);
             const GstClockTime start = frame_time(first + k, rate_n, rate_d);
-            GST_BUFFER_PTS(out) = pts + (start - base);
-            GST_BUFFER_DURATION(out) = frame_time(first + k + 1, rate_n, rate_d) - start;
+            s.pts = pts + (start - base);
+            s.duration = frame_time(first + k + 1, rate_n, rate_d) - start;
         } else if (GST_CLOCK_TIME_IS_VALID(pts) && GST_CLOCK_TIME_IS_VALID(duration)) {
             const GstClockTime start = pts + gst_util_uint64_scale_int(duration, k, t);
             const GstClockTime end = pts + gst_util_uint64_scale_int(duration, k + 1, t);
-            GST_BUFFER_PTS(out) = start;
-            GST_BUFFER_DURATION(out) = end - start;
-        } else {
-            GST_BUFFER_PTS(out) = k == 0 ? pts : GST_CLOCK_TIME_NONE;
-            GST_BUFFER_DURATION(out) = GST_CLOCK_TIME_NONE;
+            s.pts = start;
+            s.duration = end - start;
+        } else if (k == 0) {
+            s.pts = pts;
         }
-        GST_BUFFER_DTS(out) = GST_CLOCK_TIME_NONE;
-        if (offset != GST_BUFFER_OFFSET_NONE) {
-            GST_BUFFER_OFFSET(out) = offset * t + k;
-            GST_BUFFER_OFFSET_END(out) = offset * t + k + 1;
-        }
-        if (k == 0 && discont)
-            GST_BUFFER_FLAG_SET(out, GST_BUFFER_FLAG_DISCONT);
-        gst_buffer_foreach_meta(in, copy_untagged_meta, out);
-        self->pending->push_back(out);
+        if (offset != GST_BUFFER_OFFSET_NONE)
+            s.offset = offset * t + k;
+        self->pending->push_back(s);
     }
+    gst_buffer_replace(&self->pending_in, in);
+    self->solve_began = began;
+    self->solve_iterations = report.iterations;
+    self->solve_residual = report.iterations > 0 ? report.residual : NO_RESIDUAL;
+    return TRUE;
+}
 
-    const GstClockTime took = (GstClockTime)(g_get_monotonic_time() - began) * GST_USECOND;
+// The statistics of the coded frame whose first sub-frame just went into its buffer.
+static void account_solve(GstCactiDec* self)
+{
+    const GstClockTime took = (GstClockTime)(g_get_monotonic_time() - self->solve_began) * GST_USECOND;
     GST_OBJECT_LOCK(self);
     self->processed++;
     self->last_time = took;
     self->total_time += took;
-    self->last_iterations = report.iterations;
-    self->last_residual = report.iterations > 0 ? report.residual : NO_RESIDUAL;
+    self->last_iterations = self->solve_iterations;
+    self->last_residual = self->solve_residual;
     const GstClockTime budget = self->time_budget > 0 ? (GstClockTime)(self->time_budget * GST_SECOND) : 0;
     const GstClockTime old_latency = self->latency;
     // The budget bounds the solve, not the set-up and the copies around it: the slowest so far counts.
@@ -533,7 +537,35 @@ static gboolean reconstruct(GstCactiDec* self, GstBuffer* in)
         gst_element_post_message(GST_ELEMENT(self), gst_message_new_latency(GST_OBJECT(self)));
     if (due)
         post_stats(self);
-    return TRUE;
+}
+
+// Sub-frame @p s of the last solve, in a buffer from the output pool.
+static GstFlowReturn hand_out(GstCactiDec* self, const SubFrame& s, GstBuffer** outbuf)
+{
+    GstBuffer* out = NULL;
+    const GstFlowReturn ret = gst_cacti_acquire_output(GST_BASE_TRANSFORM(self), &out);
+    if (ret != GST_FLOW_OK)
+        return ret;
+    GstVideoFrame of;
+    if (!gst_video_frame_map(&of, &self->out_info, out, GST_MAP_WRITE)) {
+        gst_buffer_unref(out);
+        GST_ELEMENT_ERROR(self, STREAM, FAILED, ("Cannot map an output buffer."), (NULL));
+        return GST_FLOW_ERROR;
+    }
+    cv::Mat dst = gst_cacti_frame_mat(&of);
+    // convertTo rounds and saturates, into the buffer's memory: dst has the size and type it asks for.
+    (*self->solved)[s.index].convertTo(dst, dst.type(), gst_cacti_format_full_scale(&self->out_info));
+    gst_video_frame_unmap(&of);
+    GST_BUFFER_PTS(out) = s.pts;
+    GST_BUFFER_DTS(out) = GST_CLOCK_TIME_NONE;
+    GST_BUFFER_DURATION(out) = s.duration;
+    GST_BUFFER_OFFSET(out) = s.offset;
+    GST_BUFFER_OFFSET_END(out) = s.offset != GST_BUFFER_OFFSET_NONE ? s.offset + 1 : GST_BUFFER_OFFSET_NONE;
+    if (s.discont)
+        GST_BUFFER_FLAG_SET(out, GST_BUFFER_FLAG_DISCONT);
+    gst_buffer_foreach_meta(self->pending_in, copy_untagged_meta, out);
+    *outbuf = out;
+    return GST_FLOW_OK;
 }
 
 /* GstBaseTransform's own submit_input_buffer does the QoS: a coded frame whose running time is
@@ -582,10 +614,17 @@ static GstFlowReturn gst_cacti_dec_generate_output(GstBaseTransform* trans, GstB
         if (!ok)
             return g_atomic_int_get(&self->cancel) ? GST_FLOW_FLUSHING : GST_FLOW_ERROR;
     }
-    if (!self->pending->empty()) {
-        *outbuf = self->pending->front();
-        self->pending->pop_front();
-    }
+    if (self->pending->empty())
+        return GST_FLOW_OK;
+    const SubFrame s = self->pending->front();
+    const GstFlowReturn ret = hand_out(self, s, outbuf);
+    if (ret != GST_FLOW_OK)
+        return ret;
+    self->pending->pop_front();
+    if (s.index == 0)
+        account_solve(self);
+    if (self->pending->empty())
+        gst_clear_buffer(&self->pending_in);
     return GST_FLOW_OK;
 }
 
@@ -739,6 +778,8 @@ static void gst_cacti_dec_finalize(GObject* object)
     GstCactiDec* self = GST_CACTI_DEC(object);
     clear_pending(self);
     delete self->pending;
+    delete self->solved;
+    delete self->coded;
     delete self->file_mask;
     delete self->mask;
     delete self->reversed;
@@ -746,6 +787,43 @@ static void gst_cacti_dec_finalize(GObject* object)
     g_free(self->location);
     g_free(self->parameters);
     G_OBJECT_CLASS(parent_class)->finalize(object);
+}
+
+// "a", "a and b", "a, b and c".
+static std::string spoken_list(const std::vector<std::string>& items)
+{
+    std::string text;
+    for (size_t i = 0; i < items.size(); ++i)
+        text += (i == 0 ? "" : i + 1 == items.size() ? " and " : ", ") + items[i];
+    return text;
+}
+
+/* The lambda property's blurb, with what the library says each solver's weight is. Made once, for a
+   param spec of static strings: it lives as long as the class. */
+static const gchar* lambda_blurb(void)
+{
+    std::vector<std::pair<std::string, std::vector<std::string>>> by_key;  // in the order of names()
+    std::vector<std::string> without;
+    for (const cv::String& name : cv::cacti::Solver::names()) {
+        const std::string key = weight_key(name);
+        if (key.empty()) {
+            without.push_back(name);
+            continue;
+        }
+        auto group = std::find_if(by_key.begin(), by_key.end(), [&](const auto& g) { return g.first == key; });
+        if (group == by_key.end())
+            by_key.push_back({key, {name}});
+        else
+            group->second.push_back(name);
+    }
+    std::vector<std::string> keys;
+    for (const auto& g : by_key)
+        keys.push_back(g.first + " of " + spoken_list(g.second));
+    std::string text = "Regulariser weight, set as the solver parameter the solver names for it (" +
+                       spoken_list(keys) + "); -1 keeps the solver's default; any other negative value is an error";
+    if (!without.empty())
+        text += ", and so is any other value for " + spoken_list(without) + ", which have no single weight";
+    return g_intern_string(text.c_str());
 }
 
 static void gst_cacti_dec_class_init(GstCactiDecClass* klass)
@@ -774,9 +852,13 @@ static void gst_cacti_dec_class_init(GstCactiDecClass* klass)
         gobject_class, PROP_FRAMES_PER_EXPOSURE,
         g_param_spec_int("frames-per-exposure", "Frames per exposure",
                          "T, sub-frames per coded frame, when no mask file gives it", 2, 1024, DEFAULT_FRAMES, ready));
+    GEnumClass* solvers = G_ENUM_CLASS(g_type_class_ref(GST_TYPE_CACTI_SOLVER));
+    const GEnumValue* preferred = g_enum_get_value_by_nick(solvers, DEFAULT_SOLVER_NAME);
+    default_solver = preferred ? preferred->value : solvers->minimum;
+    g_type_class_unref(solvers);
     g_object_class_install_property(gobject_class, PROP_SOLVER,
                                     g_param_spec_enum("solver", "Solver", "Reconstruction algorithm",
-                                                      GST_TYPE_CACTI_SOLVER, DEFAULT_SOLVER, playing));
+                                                      GST_TYPE_CACTI_SOLVER, default_solver, playing));
     g_object_class_install_property(
         gobject_class, PROP_ITERATIONS,
         g_param_spec_int("iterations", "Iterations",
@@ -784,10 +866,7 @@ static void gst_cacti_dec_class_init(GstCactiDecClass* klass)
                          DEFAULT_ITERATIONS, playing));
     g_object_class_install_property(
         gobject_class, PROP_LAMBDA,
-        g_param_spec_double("lambda", "Lambda",
-                            "Regulariser weight: cls and fista lambda, gaptv, admmtv and pnp-tv tv_weight; "
-                            "-1 keeps the solver's default; any other negative value is an error",
-                            -1.0, G_MAXDOUBLE, DEFAULT_LAMBDA, playing));
+        g_param_spec_double("lambda", "Lambda", lambda_blurb(), -1.0, G_MAXDOUBLE, DEFAULT_LAMBDA, playing));
     g_object_class_install_property(
         gobject_class, PROP_PARAMETERS,
         g_param_spec_string("parameters", "Solver parameters",
@@ -840,6 +919,7 @@ static void gst_cacti_dec_class_init(GstCactiDecClass* klass)
     trans_class->generate_output = GST_DEBUG_FUNCPTR(gst_cacti_dec_generate_output);
     trans_class->sink_event = GST_DEBUG_FUNCPTR(gst_cacti_dec_sink_event);
     trans_class->query = GST_DEBUG_FUNCPTR(gst_cacti_dec_query);
+    gst_cacti_pool_class_init(trans_class);
 
     gst_type_mark_as_plugin_api(GST_TYPE_CACTI_SOLVER, (GstPluginAPIFlags)0);
 }
@@ -848,7 +928,7 @@ static void gst_cacti_dec_init(GstCactiDec* self)
 {
     self->location = NULL;
     self->frames = DEFAULT_FRAMES;
-    self->solver = DEFAULT_SOLVER;
+    self->solver = default_solver;
     self->iterations = DEFAULT_ITERATIONS;
     self->lambda = DEFAULT_LAMBDA;
     self->parameters = NULL;
@@ -865,7 +945,13 @@ static void gst_cacti_dec_init(GstCactiDec* self)
     self->coded_scale = 1.0;
     self->input_full_scale = 255.0;
     self->solver_impl = NULL;
-    self->pending = new std::deque<GstBuffer*>();
+    self->coded = new cv::Mat();
+    self->solved = new std::vector<cv::Mat>();
+    self->pending = new std::deque<SubFrame>();
+    self->pending_in = NULL;
+    self->solve_began = 0;
+    self->solve_iterations = 0;
+    self->solve_residual = NO_RESIDUAL;
     self->discont = FALSE;
     self->cancel = 0;
     self->processed = self->dropped = 0;

@@ -52,6 +52,7 @@
 
 #include "gstcacticaps.h"
 #include "gstcactimask.h"
+#include "gstcactipool.h"
 
 GST_DEBUG_CATEGORY_STATIC(gst_cacti_enc_debug);
 #define GST_CAT_DEFAULT gst_cacti_enc_debug
@@ -314,8 +315,8 @@ static gboolean gst_cacti_enc_set_caps(GstBaseTransform* trans, GstCaps* incaps,
     return TRUE;
 }
 
-// Codes the complete group into self->coded.
-static gboolean code_group(GstCactiEnc* self)
+// Codes the complete group into self->coded, a buffer from the output pool.
+static GstFlowReturn code_group(GstCactiEnc* self)
 {
     cv::Mat coded;
     try {
@@ -331,14 +332,17 @@ static gboolean code_group(GstCactiEnc* self)
         }
     } catch (const cv::Exception& e) {
         GST_ELEMENT_ERROR(self, LIBRARY, FAILED, ("Coding the exposure failed."), ("%s", e.err.c_str()));
-        return FALSE;
+        return GST_FLOW_ERROR;
     }
-    GstBuffer* out = gst_buffer_new_allocate(NULL, GST_VIDEO_INFO_SIZE(&self->out_info), NULL);
+    GstBuffer* out = NULL;
+    const GstFlowReturn ret = gst_cacti_acquire_output(GST_BASE_TRANSFORM(self), &out);
+    if (ret != GST_FLOW_OK)
+        return ret;
     GstVideoFrame of;
     if (!gst_video_frame_map(&of, &self->out_info, out, GST_MAP_WRITE)) {
         gst_buffer_unref(out);
         GST_ELEMENT_ERROR(self, STREAM, FAILED, ("Cannot map the coded buffer."), (NULL));
-        return FALSE;
+        return GST_FLOW_ERROR;
     }
     cv::Mat dst = gst_cacti_frame_mat(&of);
     // convertTo rounds and saturates.
@@ -360,15 +364,17 @@ static gboolean code_group(GstCactiEnc* self)
     gst_clear_buffer(&self->coded);
     self->coded = out;
     self->group->clear();
-    return TRUE;
+    return GST_FLOW_OK;
 }
 
 static GstFlowReturn gst_cacti_enc_submit_input_buffer(GstBaseTransform* trans, gboolean is_discont, GstBuffer* in)
 {
     GstCactiEnc* self = GST_CACTI_ENC(trans);
-    if (!self->mask) {
+    // What BaseTransform's own submit_input_buffer does first: downstream may have asked for new caps
+    // or offered another buffer pool.
+    if (!gst_base_transform_reconfigure(trans) || !self->mask) {
         gst_buffer_unref(in);
-        return GST_FLOW_NOT_NEGOTIATED;
+        return GST_PAD_IS_FLUSHING(GST_BASE_TRANSFORM_SRC_PAD(trans)) ? GST_FLOW_FLUSHING : GST_FLOW_NOT_NEGOTIATED;
     }
     /* A jump in the high-speed stream starts a new exposure: the frames before it are not one. Only
        the buffer's flag counts: is_discont stays set once BaseTransform's own generate_output,
@@ -405,8 +411,8 @@ static GstFlowReturn gst_cacti_enc_submit_input_buffer(GstBaseTransform* trans, 
                           : GST_CLOCK_TIME_NONE;
     self->group->push_back(x);
     gst_buffer_unref(in);
-    if ((int)self->group->size() == self->mask->frames() && !code_group(self))
-        return GST_FLOW_ERROR;
+    if ((int)self->group->size() == self->mask->frames())
+        return code_group(self);
     return GST_FLOW_OK;
 }
 
@@ -586,6 +592,7 @@ static void gst_cacti_enc_class_init(GstCactiEncClass* klass)
     trans_class->generate_output = GST_DEBUG_FUNCPTR(gst_cacti_enc_generate_output);
     trans_class->sink_event = GST_DEBUG_FUNCPTR(gst_cacti_enc_sink_event);
     trans_class->query = GST_DEBUG_FUNCPTR(gst_cacti_enc_query);
+    gst_cacti_pool_class_init(trans_class);
 }
 
 static void gst_cacti_enc_init(GstCactiEnc* self)

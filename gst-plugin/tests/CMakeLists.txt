@@ -14,7 +14,8 @@ if(GST_CHECK_FOUND)
                eos-flush caps-change corrupt-file unsupported-format properties-playing metadata live
                reverse-sweep meta-bit-depth meta-frames-mismatch calibration-measured
                ready-latched timestamps-exact timestamps-no-duration short-buffer
-               lambda-negative residual-none stop-interrupts live-latency live-stop)
+               lambda-negative lambda-each-solver pool-downstream pool-own residual-none stop-interrupts
+               live-latency live-stop)
     add_test(NAME gst.cactidec.${case} COMMAND test_gst_cactidec ${case})
     # The test program ends with gst_deinit(), which frees GStreamer's global allocations, so
     # LeakSanitizer stays on (checked: no report under -DCACTI_SANITIZE=address,undefined).
@@ -25,7 +26,7 @@ if(GST_CHECK_FOUND)
   target_link_libraries(test_gst_cactienc PRIVATE PkgConfig::GST PkgConfig::GST_CHECK opencv_cacti)
   add_dependencies(test_gst_cactienc gstcacti)
   foreach(case timestamps matches-sense effects description-size round-trip discont latency eos-warning
-               bad-mask-file short-buffer mask-size-once seek-phase)
+               bad-mask-file short-buffer mask-size-once seek-phase pool)
     add_test(NAME gst.cactienc.${case} COMMAND test_gst_cactienc ${case})
     set_tests_properties(gst.cactienc.${case} PROPERTIES LABELS gst TIMEOUT 120
                          ENVIRONMENT "${gst_env};GST_REGISTRY_1_0=${CMAKE_CURRENT_BINARY_DIR}/registry-enc-${case}.bin")

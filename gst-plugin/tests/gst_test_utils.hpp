@@ -125,6 +125,40 @@ struct BusHarness
     GstBus* const bus;
 };
 
+/* What a downstream element that has a buffer pool of its own does: answers the ALLOCATION query
+   that reaches @p pad (a harness's sink pad) with @p pool, for buffers of the queried caps' size,
+   two at least and no limit. Holds a reference to the pool; counts the queries it answered. */
+struct ProposedPool
+{
+    explicit ProposedPool(GstPad* pad) : pool(gst_buffer_pool_new())
+    {
+        gst_pad_add_probe(pad, (GstPadProbeType)(GST_PAD_PROBE_TYPE_QUERY_DOWNSTREAM | GST_PAD_PROBE_TYPE_PUSH),
+                          propose, this, NULL);
+    }
+    ~ProposedPool() { gst_object_unref(pool); }
+    ProposedPool(const ProposedPool&) = delete;
+    ProposedPool& operator=(const ProposedPool&) = delete;
+
+    static GstPadProbeReturn propose(GstPad*, GstPadProbeInfo* info, gpointer data)
+    {
+        GstQuery* query = GST_PAD_PROBE_INFO_QUERY(info);
+        if (GST_QUERY_TYPE(query) != GST_QUERY_ALLOCATION)
+            return GST_PAD_PROBE_OK;
+        ProposedPool* self = static_cast<ProposedPool*>(data);
+        GstCaps* caps = NULL;
+        gst_query_parse_allocation(query, &caps, NULL);
+        GstVideoInfo vinfo;
+        if (caps && gst_video_info_from_caps(&vinfo, caps)) {
+            gst_query_add_allocation_pool(query, self->pool, (guint)GST_VIDEO_INFO_SIZE(&vinfo), 2, 0);
+            self->queries++;
+        }
+        return GST_PAD_PROBE_OK;
+    }
+
+    GstBufferPool* const pool;
+    int queries = 0;
+};
+
 typedef int (*TestCase)();
 
 //! A test program's main(): runs the case that argv[1] names; 2 for an unknown one.

@@ -42,21 +42,6 @@ static GstBuffer* coded_buffer(gsize size, GstClockTime pts, GstClockTime durati
     return b;
 }
 
-/* The documented PTS of sub-frame k of a coded buffer (PTS p, duration D, offset o) with T sub-frames at
-   the output rate rate_n/rate_d: frame o·T + k at that rate counted from p when D is that of T frames
-   there, else p + D·k/T. */
-static GstClockTime sub_frame_pts(GstClockTime p, GstClockTime D, guint64 o, int k, int T, int rate_n,
-                                  int rate_d)
-{
-    auto at = [&](guint64 n) {
-        return gst_util_uint64_scale(n, GST_SECOND * (guint64)rate_d, (guint64)rate_n);
-    };
-    const guint64 first = o * (guint64)T;
-    if (D == at(first + T) - at(first))
-        return p + at(first + k) - at(first);
-    return p + gst_util_uint64_scale_int(D, k, T);
-}
-
 // Downstream caps get T times the framerate.
 static int caps_downstream()
 {
@@ -124,13 +109,18 @@ static int caps_upstream()
 }
 
 /* Exactly T buffers per coded frame, with exact PTS, contiguous durations and offsets o·T + k. The
-   durations here are not those of T frames at 210/1 (30 ms, not 1/30 s), so the PTS is p + D·k/T. */
+   durations here are not those of T frames at 210/1 (30 ms + 1 ns, not 1/30 s), so sub-frame k
+   starts k/T of the way through the coded frame, rounded down to the nanosecond. */
 static int timestamps()
 {
     const int T = 7;
     GstHarness* h = gst_harness_new_parse("cactidec frames-per-exposure=7 solver=cls");
     gst_harness_set_src_caps_str(h, "video/x-raw,format=GRAY16_LE,width=32,height=24,framerate=30/1");
     const GstClockTime D = 30 * GST_MSECOND + 1;
+    /* k·30 000 001 / 7 ns, rounded down: a seventh is 4 285 714.43 ns, so 0, 4 285 714, 8 571 428.86,
+       12 857 143.29, 17 142 857.71, 21 428 572.14, 25 714 286.57; the last sub-frame ends at D. */
+    const GstClockTime start[T + 1] = {0,        4285714,  8571428,  12857143,
+                                       17142857, 21428572, 25714286, 30000001};
     for (guint64 o = 5; o < 8; ++o) {
         const GstClockTime p = GST_SECOND + (o - 5) * D;
         CHECK(gst_harness_push(h, coded_buffer(32 * 24 * 2, p, D, o)) == GST_FLOW_OK);
@@ -139,7 +129,8 @@ static int timestamps()
         for (int k = 0; k < T; ++k) {
             GstBuffer* b = gst_harness_pull(h);
             CHECK(b != NULL);
-            CHECK(GST_BUFFER_PTS(b) == p + gst_util_uint64_scale_int(D, k, T));
+            CHECK(GST_BUFFER_PTS(b) == p + start[k]);
+            CHECK(GST_BUFFER_DURATION(b) == start[k + 1] - start[k]);
             CHECK(GST_BUFFER_PTS(b) == expected);
             expected += GST_BUFFER_DURATION(b);
             CHECK(GST_BUFFER_OFFSET(b) == o * T + k);
@@ -198,7 +189,8 @@ static int calibration()
     gchar* path = g_build_filename(g_get_tmp_dir(), "cactidec-calibration.yml", NULL);
     c.save(path);
     GstElement* e = gst_element_factory_make("cactidec", NULL);
-    g_object_set(e, "location", path, "frames-per-exposure", 10, "solver", 0, NULL);
+    g_object_set(e, "location", path, "frames-per-exposure", 10, NULL);
+    gst_util_set_object_arg(G_OBJECT(e), "solver", "cls");
     GstHarness* h = gst_harness_new_with_element(e, "sink", "src");
     gst_object_unref(e);
     gst_harness_set_src_caps_str(h, kCaps);
@@ -300,9 +292,9 @@ static int latency()
     return 0;
 }
 
-// A QoS event that says downstream is late drops the next coded frame whole: no sub-frame, a GAP
-// event over its interval, a count in the stats and a QoS message; the next one on time comes out
-// whole with DISCONT on its first sub-frame.
+/* A QoS event that says downstream is late drops the next coded frame whole: no sub-frame, a GAP
+   event over its interval, a count in the stats and a QoS message that says which frame went and
+   how late it was; the next one on time comes out whole with DISCONT on its first sub-frame. */
 static int qos()
 {
     const int T = 4;
@@ -327,6 +319,33 @@ static int qos()
     gst_event_parse_gap(gap, &gap_start, &gap_duration);
     CHECK(gap_start == 20 * D && gap_duration == D);
     gst_event_unref(gap);
+    /* The QoS message: the coded frame at 20·D = 666 666 660 ns (running time, stream time and
+       timestamp alike in this segment) for D = 33 333 333 ns, 333 333 340 ns before the 1 s that
+       downstream wants, at the event's proportion 2; dropped 1 of the 4 buffers processed so far
+       (the first coded frame's sub-frames). */
+    // Popped first: popping the stats messages takes every other message off the bus too.
+    GstMessage* m = gst_bus_pop_filtered(bus, GST_MESSAGE_QOS);
+    CHECK(m != NULL);
+    CHECK(g_str_has_prefix(GST_MESSAGE_SRC_NAME(m), "cactidec"));
+    gboolean live = TRUE;
+    guint64 running = 0, stream = 0, timestamp = 0, duration = 0;
+    gst_message_parse_qos(m, &live, &running, &stream, &timestamp, &duration);
+    gint64 jitter = 0;
+    gdouble proportion = 0;
+    gint quality = 0;
+    gst_message_parse_qos_values(m, &jitter, &proportion, &quality);
+    GstFormat format = GST_FORMAT_UNDEFINED;
+    guint64 qos_processed = 0, qos_dropped = 0;
+    gst_message_parse_qos_stats(m, &format, &qos_processed, &qos_dropped);
+    gst_message_unref(m);
+    std::printf("QoS message: running time %" G_GUINT64_FORMAT ", jitter %" G_GINT64_FORMAT ", proportion %g, "
+                "%s processed %" G_GUINT64_FORMAT " dropped %" G_GUINT64_FORMAT "\n",
+                running, jitter, proportion, gst_format_get_name(format), qos_processed, qos_dropped);
+    CHECK(!live);
+    CHECK(running == 666666660 && stream == 666666660 && timestamp == 666666660 && duration == 33333333);
+    CHECK(jitter == 333333340);
+    CHECK(proportion == 2.0);
+    CHECK(format == GST_FORMAT_BUFFERS && qos_processed == 4 && qos_dropped == 1);
     GstStructure* stats = NULL;
     while (GstStructure* s = pop_stats(bus)) {  // the last one: the drop's
         if (stats)
@@ -340,13 +359,15 @@ static int qos()
     std::printf("processed %" G_GUINT64_FORMAT ", dropped %" G_GUINT64_FORMAT "\n", processed, dropped);
     CHECK(processed == 1 && dropped == 1);
     gst_structure_free(stats);
-    gst_bus_set_flushing(bus, FALSE);
-    // The next coded frame is on time.
+    /* The next coded frame is on time: offset 40 at 30/1 is frames 160..163 at 120/1, which start at
+       n·10⁹/120 ns, rounded down: 1 333 333 333, 1 341 666 666, 1 350 000 000 and 1 358 333 333,
+       here counted from the coded frame's 40·D = 1 333 333 320. */
+    const GstClockTime pts[T] = {1333333320, 1341666653, 1349999987, 1358333320};
     CHECK(gst_harness_push(h, coded_buffer(32 * 24, 40 * D, D, 40)) == GST_FLOW_OK);
     CHECK(gst_harness_buffers_in_queue(h) == (guint)T);
     for (int k = 0; k < T; ++k) {
         GstBuffer* b = gst_harness_pull(h);
-        CHECK(GST_BUFFER_PTS(b) == sub_frame_pts(40 * D, D, 40, k, T, 120, 1));
+        CHECK(GST_BUFFER_PTS(b) == pts[k]);
         CHECK(GST_BUFFER_OFFSET(b) == (guint64)(40 * T + k));
         CHECK(GST_BUFFER_FLAG_IS_SET(b, GST_BUFFER_FLAG_DISCONT) == (k == 0));
         gst_buffer_unref(b);
@@ -374,9 +395,12 @@ static int eos_flush()
     CHECK(gst_harness_push(h, coded_buffer(32 * 24, 5 * D, D, 5)) == GST_FLOW_OK);
     CHECK(gst_harness_push_event(h, gst_event_new_eos()));
     CHECK(gst_harness_buffers_in_queue(h) == (guint)T);
+    /* D = 33 333 333 ns is not three frames at 90/1 (200 000 000 - 166 666 666 = 33 333 334 ns), so
+       the sub-frames split it in thirds of 11 111 111 ns from 5·D = 166 666 665. */
+    const GstClockTime pts[T] = {166666665, 177777776, 188888887};
     for (int k = 0; k < T; ++k) {
         GstBuffer* b = gst_harness_pull(h);
-        CHECK(GST_BUFFER_PTS(b) == sub_frame_pts(5 * D, D, 5, k, T, 90, 1));
+        CHECK(GST_BUFFER_PTS(b) == pts[k]);
         gst_buffer_unref(b);
     }
     gboolean eos = FALSE;
@@ -410,7 +434,8 @@ static int caps_change()
     gchar* path = g_build_filename(g_get_tmp_dir(), "cactidec-caps-change-mask.yml", NULL);
     cv::cacti::Mask::shiftedNormalized(cv::Size(32, 24), 4, 2, 1).save(path);
     GstElement* e = gst_element_factory_make("cactidec", NULL);
-    g_object_set(e, "location", path, "solver", 0, NULL);
+    g_object_set(e, "location", path, NULL);
+    gst_util_set_object_arg(G_OBJECT(e), "solver", "cls");
     h = gst_harness_new_with_element(e, "sink", "src");
     gst_object_unref(e);
     GstBus* bus = gst_bus_new();
@@ -528,7 +553,8 @@ static int properties_playing()
     CHECK(text.find("tv_wieght") != std::string::npos && text.find("tv_weight") != std::string::npos);
 
     GstElement* e = gst_element_factory_make("cactidec", NULL);
-    g_object_set(e, "solver", 4 /* omp */, "lambda", 0.5, NULL);
+    gst_util_set_object_arg(G_OBJECT(e), "solver", "omp");
+    g_object_set(e, "lambda", 0.5, NULL);
     CHECK(start_error(e).find("lambda does not apply to omp") != std::string::npos);
     // A value of the wrong kind is named, with what is wrong with it.
     for (const auto& bad : {std::make_pair("tv_weight=abc", "tv_weight=abc: not a number"),
@@ -564,21 +590,31 @@ static int metadata()
     return 0;
 }
 
-/* A live source faster than the reconstruction: 640x480 coded frames at 30/s into GAP-TV (a few
-   frames/s here) and a synchronised sink. The pipeline runs to EOS, drops whole coded frames and
-   says so on the bus, and every sub-frame that comes out has the exact timestamp and offset of
-   its place in its exposure. */
+/* A live source, a synchronised sink and lateness that does not depend on the machine's speed:
+   identity sleeps 100 ms before each sub-frame, so the 10 sub-frames of a coded frame take at least
+   1 s to reach the sink while the source delivers a coded frame every 33 ms. The pipeline's latency
+   (the source's frame, the sink's 20 ms deadline, the decoder's slowest solve, which the sleeps come
+   after) covers none of that, so the sink's QoS events say it is late by most of a second before the
+   next coded frame arrives, and at least that one is dropped; how many more, depends on the machine.
+   What holds either way: the pipeline runs to EOS; every coded frame comes out whole or is dropped
+   whole, with a GAP event and a QoS message; and every sub-frame has the timestamp and offset of its
+   place in the 300/1 stream that starts where the source's first frame does. */
 struct LiveCheck
 {
-    guint64 buffers = 0, bad = 0, gaps = 0;
+    guint64 buffers = 0, bad = 0, gaps = 0, coded = 0, bad_coded = 0;
+    GstClockTime base = GST_CLOCK_TIME_NONE;  // the PTS of coded frame 0: the running time the source started at
     GstClockTime expected = GST_CLOCK_TIME_NONE;
-    std::map<guint64, std::pair<GstClockTime, GstClockTime>> coded;  // offset -> PTS, duration
 };
 
+// The live videotestsrc at 30/1 stamps coded frame o at base + o·10⁹/30 ns, rounded down.
 static GstPadProbeReturn coded_probe(GstPad*, GstPadProbeInfo* info, gpointer data)
 {
+    LiveCheck* c = static_cast<LiveCheck*>(data);
     GstBuffer* b = GST_PAD_PROBE_INFO_BUFFER(info);
-    static_cast<LiveCheck*>(data)->coded[GST_BUFFER_OFFSET(b)] = {GST_BUFFER_PTS(b), GST_BUFFER_DURATION(b)};
+    if (c->coded++ == 0 && GST_BUFFER_OFFSET(b) == 0)
+        c->base = GST_BUFFER_PTS(b);
+    if (!GST_CLOCK_TIME_IS_VALID(c->base) || GST_BUFFER_PTS(b) != c->base + GST_BUFFER_OFFSET(b) * 100000000 / 3)
+        c->bad_coded++;
     return GST_PAD_PROBE_OK;
 }
 
@@ -591,18 +627,14 @@ static GstPadProbeReturn live_probe(GstPad*, GstPadProbeInfo* info, gpointer dat
         return GST_PAD_PROBE_OK;
     }
     GstBuffer* b = GST_PAD_PROBE_INFO_BUFFER(info);
-    const guint64 o = GST_BUFFER_OFFSET(b), k = o % 10;
-    // Sub-frame k of the coded frame with offset o / 10 is where sub_frame_pts() says.
-    const auto coded = c->coded.find(o / 10);
-    const GstClockTime want =
-        coded == c->coded.end()
-            ? GST_CLOCK_TIME_NONE
-            : sub_frame_pts(coded->second.first, coded->second.second, o / 10, (int)k, 10, 300, 1);
-    const bool contiguous = k == 0 || GST_BUFFER_PTS(b) == c->expected;
-    if (GST_BUFFER_PTS(b) != want || !contiguous) {
+    // Sub-frame n is frame n of a 300/1 stream from base: at n·10⁹/300 ns, rounded down, to the next.
+    const guint64 n = GST_BUFFER_OFFSET(b);
+    const GstClockTime want = c->base + n * 10000000 / 3, next = c->base + (n + 1) * 10000000 / 3;
+    const bool contiguous = n % 10 == 0 || GST_BUFFER_PTS(b) == c->expected;
+    if (GST_BUFFER_PTS(b) != want || GST_BUFFER_DURATION(b) != next - want || !contiguous) {
         if (c->bad++ < 3)
             std::printf("sub-frame offset %" G_GUINT64_FORMAT ": PTS %" GST_TIME_FORMAT ", expected %" GST_TIME_FORMAT
-                        "\n", o, GST_TIME_ARGS(GST_BUFFER_PTS(b)), GST_TIME_ARGS(want));
+                        "\n", n, GST_TIME_ARGS(GST_BUFFER_PTS(b)), GST_TIME_ARGS(want));
     }
     c->expected = GST_BUFFER_PTS(b) + GST_BUFFER_DURATION(b);
     c->buffers++;
@@ -637,12 +669,13 @@ static bool run_live(GstElement* pipeline, const std::function<void(GstMessage*)
 
 static int live()
 {
+    const guint64 frames = 30;
     GError* err = NULL;
     GstElement* pipeline = gst_parse_launch(
-        "videotestsrc is-live=true num-buffers=60 pattern=ball ! "
-        "video/x-raw,format=GRAY8,width=640,height=480,framerate=30/1 ! "
-        "cactidec name=dec frames-per-exposure=10 solver=gaptv post-messages=true stats-interval=0 ! "
-        "fakesink name=sink sync=true qos=true",
+        "videotestsrc is-live=true num-buffers=30 pattern=ball ! "
+        "video/x-raw,format=GRAY8,width=64,height=48,framerate=30/1 ! "
+        "cactidec name=dec frames-per-exposure=10 solver=gaptv iterations=2 post-messages=true stats-interval=0 ! "
+        "identity sleep-time=100000 ! fakesink name=sink sync=true qos=true",
         &err);
     CHECK(pipeline != NULL && err == NULL);
     LiveCheck check;
@@ -657,25 +690,27 @@ static int live()
     gst_pad_add_probe(pad, GST_PAD_PROBE_TYPE_BUFFER, coded_probe, &check, NULL);
     gst_object_unref(pad);
     gst_object_unref(dec);
-    guint64 dropped = 0, processed = 0, qos_messages = 0;
+    guint64 dropped = 0, qos_messages = 0, qos_dropped = 0;
     const bool ok = run_live(pipeline, [&](GstMessage* m) {
-        if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_QOS && g_str_equal(GST_OBJECT_NAME(GST_MESSAGE_SRC(m)), "dec"))
+        if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_QOS && g_str_equal(GST_MESSAGE_SRC_NAME(m), "dec")) {
             qos_messages++;
-        else if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_ELEMENT &&
-                 gst_structure_has_name(gst_message_get_structure(m), "cactidec-stats")) {
+            gst_message_parse_qos_stats(m, NULL, NULL, &qos_dropped);
+        } else if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_ELEMENT &&
+                   gst_structure_has_name(gst_message_get_structure(m), "cactidec-stats")) {
             gst_structure_get_uint64(gst_message_get_structure(m), "dropped", &dropped);
-            gst_structure_get_uint64(gst_message_get_structure(m), "processed", &processed);
         }
     });
     gst_element_set_state(pipeline, GST_STATE_NULL);
     gst_object_unref(pipeline);
-    std::printf("ok %d; processed %" G_GUINT64_FORMAT ", dropped %" G_GUINT64_FORMAT
-                " (%" G_GUINT64_FORMAT " QoS messages); %" G_GUINT64_FORMAT " sub-frames, %" G_GUINT64_FORMAT
-                " GAP events, %" G_GUINT64_FORMAT " with wrong timestamps\n",
-                ok, processed, dropped, qos_messages, check.buffers, check.gaps, check.bad);
+    std::printf("ok %d; %" G_GUINT64_FORMAT " coded frames in, dropped %" G_GUINT64_FORMAT " (%" G_GUINT64_FORMAT
+                " QoS messages); %" G_GUINT64_FORMAT " sub-frames, %" G_GUINT64_FORMAT " GAP events, %" G_GUINT64_FORMAT
+                " with wrong timestamps\n",
+                ok, check.coded, dropped, qos_messages, check.buffers, check.gaps, check.bad);
     CHECK(ok);
-    CHECK(dropped > 0 && qos_messages == dropped && check.gaps == dropped);
-    CHECK(check.buffers >= 10 && check.buffers % 10 == 0);
+    CHECK(check.coded == frames && check.bad_coded == 0);
+    CHECK(dropped >= 1);
+    CHECK(qos_messages == dropped && qos_dropped == dropped && check.gaps == dropped);
+    CHECK(check.buffers == 10 * (frames - dropped));
     CHECK(check.bad == 0);
     return 0;
 }
@@ -972,14 +1007,15 @@ static int timestamps_no_duration()
     const int T = 4;
     GstHarness* h = gst_harness_new_parse("cactidec frames-per-exposure=4 solver=cls");
     gst_harness_set_src_caps_str(h, kCaps);
-    const GstClockTime p = gst_util_uint64_scale(7 * T, GST_SECOND, 120);
-    CHECK(gst_harness_push(h, coded_buffer(32 * 24, p, GST_CLOCK_TIME_NONE, 7)) == GST_FLOW_OK);
+    /* Offset 7 is frames 28..31 at 120/1, which start at n·10⁹/120 ns rounded down: 233 333 333,
+       241 666 666, 250 000 000 and 258 333 333; frame 32 at 266 666 666. */
+    const GstClockTime start[T + 1] = {233333333, 241666666, 250000000, 258333333, 266666666};
+    CHECK(gst_harness_push(h, coded_buffer(32 * 24, start[0], GST_CLOCK_TIME_NONE, 7)) == GST_FLOW_OK);
     CHECK(gst_harness_buffers_in_queue(h) == (guint)T);
     for (int k = 0; k < T; ++k) {
         GstBuffer* b = gst_harness_pull(h);
-        CHECK(GST_BUFFER_PTS(b) == gst_util_uint64_scale(7 * T + k, GST_SECOND, 120));
-        CHECK(GST_BUFFER_DURATION(b) ==
-              gst_util_uint64_scale(7 * T + k + 1, GST_SECOND, 120) - GST_BUFFER_PTS(b));
+        CHECK(GST_BUFFER_PTS(b) == start[k]);
+        CHECK(GST_BUFFER_DURATION(b) == start[k + 1] - start[k]);
         gst_buffer_unref(b);
     }
     gst_harness_teardown(h);
@@ -1050,6 +1086,139 @@ static int lambda_negative()
     CHECK(text.find("lambda=-0.25 is negative") != std::string::npos);
     gst_element_set_bus(h->element, NULL);
     gst_object_unref(bus);
+    gst_harness_teardown(h);
+    return 0;
+}
+
+// A cactidec of T = 4 with @p solver at 3 iterations, for the caller to set up further.
+static GstElement* small_decoder(const std::string& solver)
+{
+    GstElement* e = gst_element_factory_make("cactidec", NULL);
+    g_object_set(e, "frames-per-exposure", 4, "iterations", 3, NULL);
+    gst_util_set_object_arg(G_OBJECT(e), "solver", solver.c_str());
+    return e;
+}
+
+// The sub-frames of one coded frame (kCaps) through @p e, which it takes; none when the push fails.
+static std::vector<cv::Mat> decode_one(GstElement* e)
+{
+    GstHarness* h = gst_harness_new_with_element(e, "sink", "src");
+    gst_object_unref(e);
+    gst_harness_set_src_caps_str(h, kCaps);
+    std::vector<cv::Mat> out;
+    if (gst_harness_push(h, coded_buffer(32 * 24, 0, GST_SECOND / 30, 0)) == GST_FLOW_OK)
+        while (GstBuffer* b = gst_harness_try_pull(h)) {
+            out.push_back(buffer_image(b, 24, 32, CV_8U));
+            gst_buffer_unref(b);
+        }
+    gst_harness_teardown(h);
+    return out;
+}
+
+static bool same_frames(const std::vector<cv::Mat>& a, const std::vector<cv::Mat>& b)
+{
+    if (a.size() != b.size())
+        return false;
+    for (size_t i = 0; i < a.size(); ++i)
+        if (cv::norm(a[i], b[i], cv::NORM_INF) != 0)
+            return false;
+    return true;
+}
+
+/* lambda for every solver the library knows. Where the library names a weight key, lambda=0.1
+   decodes exactly as parameters=KEY=0.1 does, and not as the default weight does (no solver's
+   default is 0.1): the weight reached the solver. Where it names none, the element does not start,
+   with an error that names the solver and says lambda does not apply. */
+static int lambda_each_solver()
+{
+    for (const cv::String& name : cv::cacti::Solver::names()) {
+        const std::string key = cv::cacti::Solver::create(name)->getWeightKey();
+        std::printf("%s: weight key '%s'\n", name.c_str(), key.c_str());
+        GstElement* e = small_decoder(name);
+        g_object_set(e, "lambda", 0.1, NULL);
+        if (key.empty()) {
+            const std::string text = start_error(e);
+            CHECK(text.find("Cannot set up the " + name + " solver.") != std::string::npos);
+            CHECK(text.find("lambda does not apply to " + name) != std::string::npos);
+            continue;
+        }
+        const std::vector<cv::Mat> by_lambda = decode_one(e);
+        e = small_decoder(name);
+        g_object_set(e, "parameters", (key + "=0.1").c_str(), NULL);
+        const std::vector<cv::Mat> by_key = decode_one(e);
+        const std::vector<cv::Mat> by_default = decode_one(small_decoder(name));
+        CHECK(by_lambda.size() == 4 && by_key.size() == 4 && by_default.size() == 4);
+        CHECK(same_frames(by_lambda, by_key));
+        CHECK(!same_frames(by_lambda, by_default));
+    }
+    return 0;
+}
+
+/* Two coded frames through @p h: appends their sub-frames to @p frames and checks that each comes
+   from @p pool, or with @p pool NULL from a GstVideoBufferPool. */
+static int decode_two_from(GstHarness* h, GstBufferPool* pool, std::vector<cv::Mat>& frames)
+{
+    const GstClockTime D = GST_SECOND / 30;
+    gst_harness_set_src_caps_str(h, kCaps);
+    for (guint64 o = 0; o < 2; ++o) {
+        CHECK(gst_harness_push(h, coded_buffer(32 * 24, o * D, D, o)) == GST_FLOW_OK);
+        CHECK(gst_harness_buffers_in_queue(h) == 4u);
+        for (int k = 0; k < 4; ++k) {
+            GstBuffer* b = gst_harness_pull(h);
+            CHECK(pool ? b->pool == pool : b->pool != NULL && GST_IS_VIDEO_BUFFER_POOL(b->pool));
+            frames.push_back(buffer_image(b, 24, 32, CV_8U));
+            gst_buffer_unref(b);
+        }
+    }
+    return 0;
+}
+
+/* A pool that downstream proposes in the ALLOCATION query is where the sub-frames go: every output
+   buffer of two coded frames comes from it, and holds what the element's own pool gets. */
+static int pool_downstream()
+{
+    const char* launch = "cactidec frames-per-exposure=4 solver=cls iterations=2";
+    std::vector<cv::Mat> proposed_frames, own_frames;
+    GstHarness* h = gst_harness_new_parse(launch);
+    {
+        ProposedPool proposed(h->sinkpad);
+        CHECK(decode_two_from(h, proposed.pool, proposed_frames) == 0);
+        std::printf("%d allocation queries answered with the proposed pool\n", proposed.queries);
+        CHECK(proposed.queries >= 1);
+        gst_harness_teardown(h);
+    }
+    h = gst_harness_new_parse(launch);
+    CHECK(decode_two_from(h, NULL, own_frames) == 0);
+    gst_harness_teardown(h);
+    CHECK(same_frames(proposed_frames, own_frames));
+    return 0;
+}
+
+/* Without a pool from downstream, the element makes a GstVideoBufferPool of its own and its buffers
+   come back to it: the sub-frames of the second coded frame are the very buffers of the first
+   (marked with qdata, which a pool keeps and a new buffer does not have), not new ones. */
+static int pool_own()
+{
+    const GstClockTime D = GST_SECOND / 30;
+    const GQuark seen = g_quark_from_static_string("cactidec-test-seen");
+    GstHarness* h = gst_harness_new_parse("cactidec frames-per-exposure=4 solver=cls iterations=2");
+    gst_harness_set_src_caps_str(h, kCaps);
+    GstBufferPool* pool = NULL;
+    for (guint64 o = 0; o < 3; ++o) {
+        CHECK(gst_harness_push(h, coded_buffer(32 * 24, o * D, D, o)) == GST_FLOW_OK);
+        CHECK(gst_harness_buffers_in_queue(h) == 4u);
+        for (int k = 0; k < 4; ++k) {
+            GstBuffer* b = gst_harness_pull(h);
+            CHECK(b->pool != NULL && GST_IS_VIDEO_BUFFER_POOL(b->pool));
+            if (!pool)
+                pool = b->pool;
+            CHECK(b->pool == pool);
+            const bool marked = gst_mini_object_get_qdata(GST_MINI_OBJECT(b), seen) != NULL;
+            CHECK(marked == (o > 0));
+            gst_mini_object_set_qdata(GST_MINI_OBJECT(b), seen, GINT_TO_POINTER(1), NULL);
+            gst_buffer_unref(b);
+        }
+    }
     gst_harness_teardown(h);
     return 0;
 }
@@ -1352,6 +1521,9 @@ int main(int argc, char** argv)
                      {"timestamps-no-duration", timestamps_no_duration},
                      {"short-buffer", short_buffer},
                      {"lambda-negative", lambda_negative},
+                     {"lambda-each-solver", lambda_each_solver},
+                     {"pool-downstream", pool_downstream},
+                     {"pool-own", pool_own},
                      {"residual-none", residual_none},
                      {"stop-interrupts", stop_interrupts},
                      {"live-latency", live_latency},

@@ -593,6 +593,39 @@ static int bad_mask_file()
     return 0;
 }
 
+/* A pool that downstream proposes in the ALLOCATION query is where the coded frames go, and they
+   hold what the element's own pool (a GstVideoBufferPool) gets. */
+static int pool()
+{
+    const int T = 4;
+    const cv::Size size(32, 32);
+    const std::vector<cv::Mat> frames = scene("playing_card", size, 2 * T, T, 10);
+    std::vector<cv::Mat> coded[2];
+    for (int propose = 1; propose >= 0; --propose) {
+        GstHarness* h = gst_harness_new_parse("cactienc frames-per-exposure=4");
+        ProposedPool* proposed = propose ? new ProposedPool(h->sinkpad) : NULL;
+        gst_harness_set_src_caps_str(h, caps_text("GRAY8", size, 300).c_str());
+        std::vector<GstBuffer*> out = encode(h, frames);
+        bool from_pool = out.size() == 2u;
+        for (GstBuffer* b : out) {
+            from_pool = from_pool && (proposed ? b->pool == proposed->pool
+                                               : b->pool != NULL && GST_IS_VIDEO_BUFFER_POOL(b->pool));
+            coded[propose].push_back(buffer_image(b, size.height, size.width, CV_8U));
+            gst_buffer_unref(b);
+        }
+        const int queries = proposed ? proposed->queries : 0;
+        gst_harness_teardown(h);
+        delete proposed;
+        std::printf("%s pool: %zu coded frames, all from it: %d\n", propose ? "proposed" : "own", out.size(),
+                    from_pool);
+        CHECK(from_pool);
+        CHECK(!propose || queries >= 1);
+    }
+    for (int i = 0; i < 2; ++i)
+        CHECK(cv::norm(coded[0][i], coded[1][i], cv::NORM_INF) == 0);
+    return 0;
+}
+
 int main(int argc, char** argv)
 {
     return run_case(argc, argv,
@@ -607,5 +640,6 @@ int main(int argc, char** argv)
                      {"discont", discont},
                      {"latency", latency},
                      {"eos-warning", eos_warning},
-                     {"bad-mask-file", bad_mask_file}});
+                     {"bad-mask-file", bad_mask_file},
+                     {"pool", pool}});
 }

@@ -66,6 +66,7 @@ public:
     }
 
     String getName() const CV_OVERRIDE { return "admmtv"; }
+    String getWeightKey() const CV_OVERRIDE { return "tv_weight"; }
     String getDefaultName() const CV_OVERRIDE { return "cacti_ADMMTVSolver"; }
 
 private:

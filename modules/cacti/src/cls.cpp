@@ -706,6 +706,7 @@ public:
     }
 
     String getName() const CV_OVERRIDE { return "cls"; }
+    String getWeightKey() const CV_OVERRIDE { return "lambda"; }
     // Algorithm::save() uses it as a FileStorage key, which must not hold a dot.
     String getDefaultName() const CV_OVERRIDE { return "cacti_CLSSolver"; }
 

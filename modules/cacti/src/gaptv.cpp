@@ -63,6 +63,7 @@ public:
     }
 
     String getName() const CV_OVERRIDE { return "gaptv"; }
+    String getWeightKey() const CV_OVERRIDE { return "tv_weight"; }
     String getDefaultName() const CV_OVERRIDE { return "cacti_GAPTVSolver"; }
 
 private:

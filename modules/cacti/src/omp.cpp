@@ -431,6 +431,8 @@ public:
     }
 
     String getName() const CV_OVERRIDE { return "omp"; }
+    // Its prior is a count of atoms per patch (sparsity), not a weight.
+    String getWeightKey() const CV_OVERRIDE { return String(); }
     // Algorithm::save() uses it as a FileStorage key, which must not hold a dot.
     String getDefaultName() const CV_OVERRIDE { return "cacti_OMPSolver"; }
 };

@@ -68,6 +68,10 @@ public:
     }
 
     String getName() const CV_OVERRIDE { return name_; }
+    /* The prior's strength per unit of σ is the Denoiser's (TVDenoiser::Params::weightPerSigma,
+       NLMDenoiser's hPerSigma), set in code; text sets the σ schedule, three keys of which none is
+       the weight on its own. */
+    String getWeightKey() const CV_OVERRIDE { return String(); }
     String getDefaultName() const CV_OVERRIDE { return "cacti_PnPGAPSolver"; }
 
 private:

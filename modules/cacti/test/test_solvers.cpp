@@ -304,6 +304,37 @@ TEST_P(CactiAllSolvers, text_parameters_take_only_0_or_1_for_a_boolean)
     }
 }
 
+/* The weight key is what front ends (cactidec's lambda) pass to setSolverParameters: it must be a
+   real-valued key of the solver's own write(), and setting it must set that key and nothing else. */
+TEST_P(CactiAllSolvers, weight_key_sets_the_written_weight)
+{
+    // Which solvers have a single weight, from their documentation; a new solver fails until it is added.
+    const std::map<std::string, std::string> documented = {
+        {"cls", "lambda"}, {"fista", "lambda"}, {"gaptv", "tv_weight"}, {"admmtv", "tv_weight"},
+        {"omp", ""},       {"pnp-nlm", ""},     {"pnp-tv", ""},
+    };
+    Ptr<Solver> solver = Solver::create(GetParam());
+    const String key = solver->getWeightKey();
+    ASSERT_TRUE(documented.count(GetParam())) << "add the weight key of '" << GetParam() << "' here";
+    EXPECT_EQ(key, documented.at(GetParam()));
+    if (key.empty())
+        return;
+    const std::string before = solverText(*solver);
+    FileStorage old(before, FileStorage::READ | FileStorage::MEMORY);
+    ASSERT_TRUE(old.root()[key].isReal()) << key << " is not a real-valued key of write()";
+    const double weight = 0.0625;  // exact in binary, so it reads back as written
+    ASSERT_NE((double)old.root()[key], weight) << "pick a weight that is not the default";
+
+    setSolverParameters(*solver, key + "=0.0625");
+    const std::string after = solverText(*solver);
+    EXPECT_NE(after, before);
+    FileStorage now(after, FileStorage::READ | FileStorage::MEMORY);
+    EXPECT_EQ((double)now.root()[key], weight);
+    // Given its old value back, the solver writes what it wrote before: no other key moved.
+    setSolverParameters(*solver, key + "=" + cv::format("%.17g", (double)old.root()[key]));
+    EXPECT_EQ(solverText(*solver), before);
+}
+
 TEST_P(CactiAllSolvers, rejects_stop_criteria_that_never_stop)
 {
     Ptr<Solver> solver = Solver::create(GetParam());

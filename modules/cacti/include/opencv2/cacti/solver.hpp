@@ -106,6 +106,12 @@ public:
     //! The short lower-case name Solver::create knows it by ("cls", ...).
     CV_WRAP virtual String getName() const = 0;
 
+    /** @brief The setSolverParameters() key of the solver's regulariser weight ("lambda" for cls,
+    "tv_weight" for gaptv), for front ends that offer one weight for every solver; an empty string
+    when the solver has no single weight that text can set (omp counts atoms; a plug-and-play
+    solver's prior strength lives in its Denoiser). */
+    CV_WRAP virtual String getWeightKey() const = 0;
+
     //! A solver with default parameters by short name; throws cv::Exception listing the known names.
     CV_WRAP static Ptr<Solver> create(const String& name);
 
