@@ -28,6 +28,12 @@
  * way the durations make the output contiguous. With neither, only sub-frame 0 has a timestamp
  * (p). Metadata without tags is copied to every sub-frame, as GstBaseTransform does.
  *
+ * The sub-frames go into buffers from the pool downstream proposes, or else from a video buffer
+ * pool of the element's own, one at a time as they are pushed.
+ *
+ * #GstCactiDec:lambda sets the solver parameter that cv::cacti::Solver::getWeightKey() names; for
+ * a solver without a single weight any value but -1 fails with a LIBRARY SETTINGS error.
+ *
  * The READY properties (#GstCactiDec:location, #GstCactiDec:frames-per-exposure,
  * #GstCactiDec:input-bit-depth, #GstCactiDec:n-threads) are read at start and hold until the next
  * READY, also through a renegotiation.
@@ -110,8 +116,8 @@ static std::string weight_key(const std::string& solver)
 }
 
 /* The solvers cv::cacti::Solver::create knows, in the order of Solver::names(): value i is the i-th
-   name, which is also its nick; the name says what lambda sets in it. Made once, when the type is
-   registered: GLib keeps the values for the life of the process. */
+   name, which is also its nick; the value's name gives the key that lambda sets. Made once, when
+   the type is registered: GLib keeps the values for the life of the process. */
 static GType gst_cacti_solver_get_type(void)
 {
     static gsize type = 0;
@@ -122,8 +128,9 @@ static GType gst_cacti_solver_get_type(void)
             const std::string key = weight_key(names[i]);
             values[i].value = (gint)i;
             values[i].value_nick = g_strdup(names[i].c_str());
-            values[i].value_name = key.empty() ? g_strdup_printf("%s, no single weight for lambda", names[i].c_str())
-                                               : g_strdup_printf("%s, lambda sets %s", names[i].c_str(), key.c_str());
+            const char* name = names[i].c_str();
+            values[i].value_name = key.empty() ? g_strdup_printf("%s: no single regulariser weight", name)
+                                               : g_strdup_printf("%s: regulariser weight %s", name, key.c_str());
         }
         g_once_init_leave(&type, g_enum_register_static("GstCactiSolver", values));
     }
@@ -272,9 +279,9 @@ static gboolean build_solver(GstCactiDec* self)
         if (lambda >= 0) {
             const cv::String key = solver->getWeightKey();
             if (key.empty())
-                CV_Error_(cv::Error::StsBadArg,
-                          ("lambda does not apply to %s, which has no single regulariser weight; leave lambda at -1",
-                           name.c_str()));
+                CV_Error_(cv::Error::StsBadArg, ("lambda does not apply to %s, which has no single regulariser "
+                                                 "weight; leave lambda at -1",
+                                                 name.c_str()));
             cv::cacti::setSolverParameters(*solver, cv::format("%s=%.17g", key.c_str(), lambda));
         }
         if (!parameters.empty())
@@ -810,19 +817,20 @@ static const gchar* lambda_blurb(void)
             without.push_back(name);
             continue;
         }
-        auto group = std::find_if(by_key.begin(), by_key.end(), [&](const auto& g) { return g.first == key; });
+        auto group =
+            std::find_if(by_key.begin(), by_key.end(), [&](const auto& g) { return g.first == key; });
         if (group == by_key.end())
             by_key.push_back({key, {name}});
         else
             group->second.push_back(name);
     }
-    std::vector<std::string> keys;
+    std::string keys;
     for (const auto& g : by_key)
-        keys.push_back(g.first + " of " + spoken_list(g.second));
-    std::string text = "Regulariser weight, set as the solver parameter the solver names for it (" +
-                       spoken_list(keys) + "); -1 keeps the solver's default; any other negative value is an error";
+        keys += (keys.empty() ? "" : ", ") + g.first + " of " + spoken_list(g.second);
+    std::string text = "Regulariser weight, set as the solver parameter the library names for it (" + keys +
+                       "); -1 keeps the solver's default; an error for any other negative value";
     if (!without.empty())
-        text += ", and so is any other value for " + spoken_list(without) + ", which have no single weight";
+        text += ", and for any value but -1 with " + spoken_list(without) + ", which have no single weight";
     return g_intern_string(text.c_str());
 }
 

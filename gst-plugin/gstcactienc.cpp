@@ -34,6 +34,9 @@
  * The element holds T - 1 frames before it can code one, so it adds T - 1 input frame durations to
  * the latency (nothing when the input's framerate is 0/1).
  *
+ * Coded frames go into buffers from the pool downstream proposes, or else from a video buffer pool
+ * of the element's own.
+ *
  * ## Example launch line
  * |[
  * gst-launch-1.0 videotestsrc pattern=ball num-buffers=300 ! video/x-raw,format=GRAY8,width=320,height=240,framerate=300/1 !
@@ -374,7 +377,8 @@ static GstFlowReturn gst_cacti_enc_submit_input_buffer(GstBaseTransform* trans, 
     // or offered another buffer pool.
     if (!gst_base_transform_reconfigure(trans) || !self->mask) {
         gst_buffer_unref(in);
-        return GST_PAD_IS_FLUSHING(GST_BASE_TRANSFORM_SRC_PAD(trans)) ? GST_FLOW_FLUSHING : GST_FLOW_NOT_NEGOTIATED;
+        const gboolean flushing = GST_PAD_IS_FLUSHING(GST_BASE_TRANSFORM_SRC_PAD(trans));
+        return flushing ? GST_FLOW_FLUSHING : GST_FLOW_NOT_NEGOTIATED;
     }
     /* A jump in the high-speed stream starts a new exposure: the frames before it are not one. Only
        the buffer's flag counts: is_discont stays set once BaseTransform's own generate_output,

@@ -70,8 +70,8 @@ gboolean gst_cacti_decide_allocation(GstBaseTransform* trans, GstQuery* query)
     size = MAX(size, (guint)GST_VIDEO_INFO_SIZE(&info));
     const gboolean video_meta = gst_query_find_allocation_meta(query, GST_VIDEO_META_API_TYPE, NULL);
     if (pool && !configure(pool, caps, size, min, max, allocator, &params, video_meta)) {
-        GST_INFO_OBJECT(trans, "downstream's pool %" GST_PTR_FORMAT " does not take %u-byte buffers: using our own",
-                        pool, size);
+        GST_INFO_OBJECT(trans, "downstream's pool %" GST_PTR_FORMAT " does not take %u-byte buffers: using one "
+                        "of our own", pool, size);
         gst_clear_object(&pool);
     }
     if (!pool) {
@@ -81,8 +81,8 @@ gboolean gst_cacti_decide_allocation(GstBaseTransform* trans, GstQuery* query)
             if (allocator)
                 gst_object_unref(allocator);
             GST_ELEMENT_ERROR(trans, RESOURCE, SETTINGS, ("Cannot set up a buffer pool for the output."),
-                              ("%u buffers of %u bytes at least, %u at most, for %" GST_PTR_FORMAT, min, size, max,
-                               caps));
+                              ("%u buffers of %u bytes at least, %u at most, for %" GST_PTR_FORMAT, min, size,
+                               max, caps));
             return FALSE;
         }
     }
