@@ -550,15 +550,11 @@ static void account_solve(GstCactiDec* self)
 static GstFlowReturn hand_out(GstCactiDec* self, const SubFrame& s, GstBuffer** outbuf)
 {
     GstBuffer* out = NULL;
-    const GstFlowReturn ret = gst_cacti_acquire_output(GST_BASE_TRANSFORM(self), &out);
+    GstVideoFrame of;
+    const GstFlowReturn ret =
+        gst_cacti_acquire_output(GST_BASE_TRANSFORM(self), &self->out_info, "sub-frame", &out, &of);
     if (ret != GST_FLOW_OK)
         return ret;
-    GstVideoFrame of;
-    if (!gst_video_frame_map(&of, &self->out_info, out, GST_MAP_WRITE)) {
-        gst_buffer_unref(out);
-        GST_ELEMENT_ERROR(self, STREAM, FAILED, ("Cannot map an output buffer."), (NULL));
-        return GST_FLOW_ERROR;
-    }
     cv::Mat dst = gst_cacti_frame_mat(&of);
     // convertTo rounds and saturates, into the buffer's memory: dst has the size and type it asks for.
     (*self->solved)[s.index].convertTo(dst, dst.type(), gst_cacti_format_full_scale(&self->out_info));

@@ -338,15 +338,11 @@ static GstFlowReturn code_group(GstCactiEnc* self)
         return GST_FLOW_ERROR;
     }
     GstBuffer* out = NULL;
-    const GstFlowReturn ret = gst_cacti_acquire_output(GST_BASE_TRANSFORM(self), &out);
+    GstVideoFrame of;
+    const GstFlowReturn ret =
+        gst_cacti_acquire_output(GST_BASE_TRANSFORM(self), &self->out_info, "coded", &out, &of);
     if (ret != GST_FLOW_OK)
         return ret;
-    GstVideoFrame of;
-    if (!gst_video_frame_map(&of, &self->out_info, out, GST_MAP_WRITE)) {
-        gst_buffer_unref(out);
-        GST_ELEMENT_ERROR(self, STREAM, FAILED, ("Cannot map the coded buffer."), (NULL));
-        return GST_FLOW_ERROR;
-    }
     cv::Mat dst = gst_cacti_frame_mat(&of);
     // convertTo rounds and saturates.
     coded.convertTo(dst, dst.type(),

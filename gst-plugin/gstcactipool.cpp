@@ -97,7 +97,8 @@ gboolean gst_cacti_decide_allocation(GstBaseTransform* trans, GstQuery* query)
     return TRUE;
 }
 
-GstFlowReturn gst_cacti_acquire_output(GstBaseTransform* trans, GstBuffer** buffer)
+GstFlowReturn gst_cacti_acquire_output(GstBaseTransform* trans, const GstVideoInfo* info, const char* what,
+                                       GstBuffer** buffer, GstVideoFrame* frame)
 {
     *buffer = NULL;
     GstBufferPool* pool = gst_base_transform_get_buffer_pool(trans);
@@ -116,5 +117,12 @@ GstFlowReturn gst_cacti_acquire_output(GstBaseTransform* trans, GstBuffer** buff
         ret = gst_buffer_pool_acquire_buffer(pool, buffer, NULL);
     }
     gst_object_unref(pool);
-    return ret;
+    if (ret != GST_FLOW_OK)
+        return ret;
+    if (!gst_video_frame_map(frame, (GstVideoInfo*)info, *buffer, GST_MAP_WRITE)) {
+        gst_clear_buffer(buffer);
+        GST_ELEMENT_ERROR(trans, STREAM, FAILED, ("Cannot map the %s buffer.", what), (NULL));
+        return GST_FLOW_ERROR;
+    }
+    return GST_FLOW_OK;
 }

@@ -10,6 +10,7 @@
 
 #include <gst/base/gstbasetransform.h>
 #include <gst/gst.h>
+#include <gst/video/video.h>
 
 G_BEGIN_DECLS
 
@@ -23,10 +24,13 @@ void gst_cacti_pool_class_init(GstBaseTransformClass* klass);
    where there is none or it refuses that configuration; with GstVideoMeta where downstream takes it. */
 gboolean gst_cacti_decide_allocation(GstBaseTransform* trans, GstQuery* query);
 
-/* An output buffer from the pool decide_allocation chose, activating the pool on first use. Returns
-   GST_FLOW_FLUSHING while the pool is being replaced or shut down, GST_FLOW_NOT_NEGOTIATED (with
-   an element error) when there is no pool, i.e. no caps yet. */
-GstFlowReturn gst_cacti_acquire_output(GstBaseTransform* trans, GstBuffer** buffer);
+/* An output buffer from the pool decide_allocation chose (activated on first use) in @p buffer,
+   mapped for writing as a frame of @p info in @p frame; the caller unmaps it. Returns
+   GST_FLOW_FLUSHING while the pool is being replaced or shut down; an element error and
+   GST_FLOW_NOT_NEGOTIATED when there is no pool (no caps yet), GST_FLOW_ERROR when the buffer
+   cannot be mapped ("Cannot map the @p what buffer."). */
+GstFlowReturn gst_cacti_acquire_output(GstBaseTransform* trans, const GstVideoInfo* info, const char* what,
+                                       GstBuffer** buffer, GstVideoFrame* frame);
 
 G_END_DECLS
 

@@ -188,6 +188,17 @@ inline GstBuffer* image_buffer(const cv::Mat& image, GstClockTime pts, GstClockT
     return b;
 }
 
+//! Whether @p a and @p b hold as many images, each equal to its counterpart pixel for pixel.
+inline bool same_frames(const std::vector<cv::Mat>& a, const std::vector<cv::Mat>& b)
+{
+    if (a.size() != b.size())
+        return false;
+    for (size_t i = 0; i < a.size(); ++i)
+        if (cv::norm(a[i], b[i], cv::NORM_INF) != 0)
+            return false;
+    return true;
+}
+
 //! The gray image of a buffer of @p rows × @p cols (@p type CV_8U or CV_16U), as a copy.
 inline cv::Mat buffer_image(GstBuffer* b, int rows, int cols, int type)
 {

@@ -1115,16 +1115,6 @@ static std::vector<cv::Mat> decode_one(GstElement* e)
     return out;
 }
 
-static bool same_frames(const std::vector<cv::Mat>& a, const std::vector<cv::Mat>& b)
-{
-    if (a.size() != b.size())
-        return false;
-    for (size_t i = 0; i < a.size(); ++i)
-        if (cv::norm(a[i], b[i], cv::NORM_INF) != 0)
-            return false;
-    return true;
-}
-
 /* lambda for every solver the library knows. Where the library names a weight key, lambda=0.1
    decodes exactly as parameters=KEY=0.1 does, and not as the default weight does (no solver's
    default is 0.1): the weight reached the solver. Where it names none, the element does not start,

@@ -164,16 +164,6 @@ static std::vector<cv::Mat> encode_with(const char* launch, cv::Size size, const
     return images;
 }
 
-static bool same(const std::vector<cv::Mat>& a, const std::vector<cv::Mat>& b)
-{
-    if (a.size() != b.size())
-        return false;
-    for (size_t i = 0; i < a.size(); ++i)
-        if (cv::norm(a[i], b[i], cv::NORM_INF) != 0)
-            return false;
-    return true;
-}
-
 // Effects are off unless listed; listed ones change the coded frames, reproducibly for a seed.
 // A wrong effect, or a mask effect with a mask file, fails the state change with a clear message.
 static int effects()
@@ -186,9 +176,9 @@ static int effects()
     const std::vector<cv::Mat> other =
         encode_with("cactienc frames-per-exposure=4 effects=shot_noise,read_noise seed=2", size, frames);
     CHECK(ideal.size() == 2u && noisy.size() == 2u);
-    CHECK(!same(ideal, noisy));
-    CHECK(same(noisy, again));
-    CHECK(!same(noisy, other));
+    CHECK(!same_frames(ideal, noisy));
+    CHECK(same_frames(noisy, again));
+    CHECK(!same_frames(noisy, other));
     // Shot noise is zero-mean: the coded frames keep their brightness.
     const double a = cv::mean(ideal[0])[0], b = cv::mean(noisy[0])[0];
     std::printf("mean coded value: ideal %.1f, noisy %.1f\n", a, b);
@@ -621,8 +611,7 @@ static int pool()
         CHECK(from_pool);
         CHECK(!propose || queries >= 1);
     }
-    for (int i = 0; i < 2; ++i)
-        CHECK(cv::norm(coded[0][i], coded[1][i], cv::NORM_INF) == 0);
+    CHECK(same_frames(coded[0], coded[1]));
     return 0;
 }
 
