@@ -125,6 +125,40 @@ struct BusHarness
     GstBus* const bus;
 };
 
+/* What a downstream element that has a buffer pool of its own does: answers the ALLOCATION query
+   that reaches @p pad (a harness's sink pad) with @p pool, for buffers of the queried caps' size,
+   two at least and no limit. Holds a reference to the pool; counts the queries it answered. */
+struct ProposedPool
+{
+    explicit ProposedPool(GstPad* pad) : pool(gst_buffer_pool_new())
+    {
+        gst_pad_add_probe(pad, (GstPadProbeType)(GST_PAD_PROBE_TYPE_QUERY_DOWNSTREAM | GST_PAD_PROBE_TYPE_PUSH),
+                          propose, this, NULL);
+    }
+    ~ProposedPool() { gst_object_unref(pool); }
+    ProposedPool(const ProposedPool&) = delete;
+    ProposedPool& operator=(const ProposedPool&) = delete;
+
+    static GstPadProbeReturn propose(GstPad*, GstPadProbeInfo* info, gpointer data)
+    {
+        GstQuery* query = GST_PAD_PROBE_INFO_QUERY(info);
+        if (GST_QUERY_TYPE(query) != GST_QUERY_ALLOCATION)
+            return GST_PAD_PROBE_OK;
+        ProposedPool* self = static_cast<ProposedPool*>(data);
+        GstCaps* caps = NULL;
+        gst_query_parse_allocation(query, &caps, NULL);
+        GstVideoInfo vinfo;
+        if (caps && gst_video_info_from_caps(&vinfo, caps)) {
+            gst_query_add_allocation_pool(query, self->pool, (guint)GST_VIDEO_INFO_SIZE(&vinfo), 2, 0);
+            self->queries++;
+        }
+        return GST_PAD_PROBE_OK;
+    }
+
+    GstBufferPool* const pool;
+    int queries = 0;
+};
+
 typedef int (*TestCase)();
 
 //! A test program's main(): runs the case that argv[1] names; 2 for an unknown one.
@@ -152,6 +186,17 @@ inline GstBuffer* image_buffer(const cv::Mat& image, GstClockTime pts, GstClockT
     GST_BUFFER_DURATION(b) = duration;
     GST_BUFFER_OFFSET(b) = offset;
     return b;
+}
+
+//! Whether @p a and @p b hold as many images, each equal to its counterpart pixel for pixel.
+inline bool same_frames(const std::vector<cv::Mat>& a, const std::vector<cv::Mat>& b)
+{
+    if (a.size() != b.size())
+        return false;
+    for (size_t i = 0; i < a.size(); ++i)
+        if (cv::norm(a[i], b[i], cv::NORM_INF) != 0)
+            return false;
+    return true;
 }
 
 //! The gray image of a buffer of @p rows × @p cols (@p type CV_8U or CV_16U), as a copy.

@@ -184,16 +184,6 @@ static std::vector<cv::Mat> encode_with(const char* launch, cv::Size size, const
     return images;
 }
 
-static bool same(const std::vector<cv::Mat>& a, const std::vector<cv::Mat>& b)
-{
-    if (a.size() != b.size())
-        return false;
-    for (size_t i = 0; i < a.size(); ++i)
-        if (cv::norm(a[i], b[i], cv::NORM_INF) != 0)
-            return false;
-    return true;
-}
-
 // Effects are off unless listed; listed ones change the coded frames, reproducibly for a seed.
 // A wrong effect, or a mask effect with a mask file, fails the state change with a clear message.
 static int effects()
@@ -206,9 +196,9 @@ static int effects()
     const std::vector<cv::Mat> other =
         encode_with("cactienc frames-per-exposure=4 effects=shot_noise,read_noise seed=2", size, frames);
     CHECK(ideal.size() == 2u && noisy.size() == 2u);
-    CHECK(!same(ideal, noisy));
-    CHECK(same(noisy, again));
-    CHECK(!same(noisy, other));
+    CHECK(!same_frames(ideal, noisy));
+    CHECK(same_frames(noisy, again));
+    CHECK(!same_frames(noisy, other));
     // Shot noise is zero-mean: the coded frames keep their brightness.
     const double a = cv::mean(ideal[0])[0], b = cv::mean(noisy[0])[0];
     std::printf("mean coded value: ideal %.1f, noisy %.1f\n", a, b);
@@ -613,6 +603,38 @@ static int bad_mask_file()
     return 0;
 }
 
+/* A pool that downstream proposes in the ALLOCATION query is where the coded frames go, and they
+   hold what the element's own pool (a GstVideoBufferPool) gets. */
+static int pool()
+{
+    const int T = 4;
+    const cv::Size size(32, 32);
+    const std::vector<cv::Mat> frames = scene("playing_card", size, 2 * T, T, 10);
+    std::vector<cv::Mat> coded[2];
+    for (int propose = 1; propose >= 0; --propose) {
+        GstHarness* h = gst_harness_new_parse("cactienc frames-per-exposure=4");
+        ProposedPool* proposed = propose ? new ProposedPool(h->sinkpad) : NULL;
+        gst_harness_set_src_caps_str(h, caps_text("GRAY8", size, 300).c_str());
+        std::vector<GstBuffer*> out = encode(h, frames);
+        bool from_pool = out.size() == 2u;
+        for (GstBuffer* b : out) {
+            from_pool = from_pool && (proposed ? b->pool == proposed->pool
+                                               : b->pool != NULL && GST_IS_VIDEO_BUFFER_POOL(b->pool));
+            coded[propose].push_back(buffer_image(b, size.height, size.width, CV_8U));
+            gst_buffer_unref(b);
+        }
+        const int queries = proposed ? proposed->queries : 0;
+        gst_harness_teardown(h);
+        delete proposed;
+        std::printf("%s pool: %zu coded frames, all from it: %d\n", propose ? "proposed" : "own", out.size(),
+                    from_pool);
+        CHECK(from_pool);
+        CHECK(!propose || queries >= 1);
+    }
+    CHECK(same_frames(coded[0], coded[1]));
+    return 0;
+}
+
 int main(int argc, char** argv)
 {
     return run_case(argc, argv,
@@ -628,5 +650,6 @@ int main(int argc, char** argv)
                      {"discont", discont},
                      {"latency", latency},
                      {"eos-warning", eos_warning},
-                     {"bad-mask-file", bad_mask_file}});
+                     {"bad-mask-file", bad_mask_file},
+                     {"pool", pool}});
 }
