@@ -7,7 +7,7 @@
 
 #include <cstdlib>
 
-#include <opencv2/cacti/calibration.hpp>
+#include <opencv2/cacti/calibration_file.hpp>
 
 #include "fuzz_common.hpp"
 

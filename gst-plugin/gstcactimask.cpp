@@ -10,7 +10,7 @@
 
 #include <glib/gstdio.h>
 
-#include <opencv2/cacti/calibration.hpp>
+#include <opencv2/cacti/calibration_file.hpp>
 #include <opencv2/core.hpp>
 
 GST_DEBUG_CATEGORY_STATIC(gst_cacti_mask_debug);

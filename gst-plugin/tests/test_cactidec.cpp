@@ -21,7 +21,7 @@
 #include <gst/gst.h>
 
 #include <opencv2/cacti.hpp>
-#include <opencv2/cacti/calibration.hpp>
+#include <opencv2/cacti/calibration_file.hpp>
 
 #include "gst_test_utils.hpp"
 #include "gstcacticapturemeta.h"

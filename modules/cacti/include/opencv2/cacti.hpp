@@ -5,16 +5,18 @@
 #ifndef OPENCV_CACTI_HPP
 #define OPENCV_CACTI_HPP
 
-#include <opencv2/cacti/calibration.hpp>
+#include <opencv2/cacti/calibration_file.hpp>
 #include <opencv2/cacti/cls.hpp>
 #include <opencv2/cacti/dictionary.hpp>
 #include <opencv2/cacti/gaptv.hpp>
 #include <opencv2/cacti/admmtv.hpp>
 #include <opencv2/cacti/pnp.hpp>
 #include <opencv2/cacti/denoiser.hpp>
+#include <opencv2/cacti/fiducial_fit.hpp>
 #include <opencv2/cacti/fista.hpp>
 #include <opencv2/cacti/mask.hpp>
 #include <opencv2/cacti/mask_projection.hpp>
+#include <opencv2/cacti/measured_masks.hpp>
 #include <opencv2/cacti/omp.hpp>
 #include <opencv2/cacti/quality.hpp>
 #include <opencv2/cacti/scene.hpp>

@@ -2,8 +2,8 @@
 // It is subject to the license terms in the LICENSE file found in the top-level directory
 // of this distribution.
 
-#ifndef OPENCV_CACTI_CALIBRATION_HPP
-#define OPENCV_CACTI_CALIBRATION_HPP
+#ifndef OPENCV_CACTI_FIDUCIAL_FIT_HPP
+#define OPENCV_CACTI_FIDUCIAL_FIT_HPP
 
 #include <vector>
 
@@ -143,131 +143,6 @@ a fit that is not usable. */
 CV_EXPORTS_W Mask predictMasks(const Mask& design, Size sensorSize, Point origin, const GeometryFit& fit,
                                const StageMotion& motion = StageMotion(), double edgeBlurSigma = 0,
                                int areaSamples = 4);
-
-/** @brief Everything a calibration measured, in one OpenCV FileStorage file (YAML, XML or JSON).
-
-The file holds the fitted geometry and its standard deviations, the fit's quality, the stage step,
-T, the mask design it refers to (the design file's path and, when embedded, the design itself, with
-its origin and fiducials) and optionally measured masks. The solvers need only masks(): the T
-effective masks that the design, placed by the fit, projects on the sensor. The format is
-described in doc/calibration.md.
-*/
-class CV_EXPORTS_W MaskCalibration
-{
-public:
-    CV_WRAP MaskCalibration() : frames(0), stageStep(1), fiducialSpacing(0), fiducialArm(0), pitchUm(0) {}
-
-    //! The fit: geometry, radial term, σ per parameter, final cost, RMS, inliers and outliers, usable.
-    GeometryFit fit;
-    //! The sensor's W×H, whose centre the rotation and magnification are about.
-    CV_PROP_RW Size sensorSize;
-    //! T, sub-frames per exposure.
-    CV_PROP_RW int frames;
-    //! Mask cells the stage moves per sub-frame (1 for the designs of this module).
-    CV_PROP_RW double stageStep;
-    //! The design cell under sensor pixel (0,0) at stage position 0.
-    CV_PROP_RW Point origin;
-    //! The design file (cacti_design_mask's design.yml) as it was given; may be empty.
-    CV_PROP_RW String designFile;
-    //! The printed design; empty when the file only refers to designFile.
-    CV_PROP_RW Mask design;
-    CV_PROP_RW int fiducialSpacing;
-    CV_PROP_RW int fiducialArm;
-    //! The mask's cell pitch in micrometres (0: unknown).
-    CV_PROP_RW double pitchUm;
-    //! Optional measured effective masks (T patterns of the sensor's size); empty when none.
-    CV_PROP_RW Mask measured;
-
-    /** @brief The T effective masks the calibration predicts: predictMasks() of the design (loaded
-    from designFile when it is not embedded) with the fit. */
-    CV_WRAP Mask masks(const StageMotion& motion = StageMotion(), double edgeBlurSigma = 0,
-                       int areaSamples = 4) const;
-
-    /** @brief The masks to reconstruct with: the measured masks when the calibration holds them
-    (they include what the geometric model cannot, such as dust and print defects), else masks(). */
-    CV_WRAP Mask sensingMasks() const;
-
-    //! Writes the fields under the current node (a map).
-    void write(FileStorage& fs) const;
-    //! Reads what write() wrote; a missing or malformed key throws StsParseError naming it.
-    void read(const FileNode& node);
-
-    //! Writes the file, under the top-level key cacti_calibration.
-    CV_WRAP void save(const String& filename) const;
-    //! Reads a file that save() wrote; a missing file, a corrupt one or a missing key throws.
-    CV_WRAP static MaskCalibration load(const String& filename);
-};
-
-/** @brief The T effective masks measured from a calibration sequence: captures of a flat white
-scene through the mask, one per stage step, with a flat-field and a dark frame.
-
-Pattern t is the transmission (capture_t − dark) / (flat − dark), clipped to [0, 1]: the flat (the
-same scene without the mask, same exposure) divides out the illumination, vignetting and pixel
-gain, the dark removes the offset. Captures may repeat the whole sequence: capture i is stage step
-i mod T, and the repeats are averaged, which lowers the noise by their square root.
-
-A pixel whose flat signal flat − dark is below @p minFlat times the median flat signal (a dead
-pixel, a shadow, dirt on the flat's path) has no transmission to measure: it is set to 0, not
-divided, and marked in @p lowFlat.
-
-@param captures k·T single-channel images of one size and depth, any depth.
-@param flat the flat-field frame, same size and depth.
-@param dark the dark frame, same size and depth; empty for no offset.
-@param frames T.
-@param lowFlat optional output: CV_8U, 255 where the flat signal was too low to measure.
-@param minFlat the fraction of the median flat signal below which a pixel is not measured, in (0, 1).
-@throws cv::Exception StsBadArg or StsBadSize naming the capture that is wrong: a count that is not
-a multiple of T, a different size, depth or channel count, or a flat with no signal at all.
-*/
-CV_EXPORTS_W Mask measureMasks(InputArrayOfArrays captures, InputArray flat, InputArray dark, int frames,
-                               OutputArray lowFlat = noArray(), double minFlat = 0.1);
-
-//! How far measured masks are from the prediction, pixel by pixel (compareMasks()).
-struct CV_EXPORTS_W_SIMPLE MaskComparison
-{
-    CV_WRAP MaskComparison()
-        : threshold(0), flaggedCount(0), unmeasuredCount(0), rmsDifference(0), rmsUnflagged(0),
-          maxDifference(0)
-    {
-    }
-
-    //! CV_32F, per pixel the largest |measured − predicted| over the T patterns.
-    CV_PROP_RW Mat difference;
-    //! CV_8U, 255 where the difference exceeds the threshold or the pixel could not be measured.
-    CV_PROP_RW Mat flagged;
-    CV_PROP_RW double threshold;
-    //! Flagged pixels, unmeasured ones included.
-    CV_PROP_RW int flaggedCount;
-    //! Pixels flagged because they were not measured (measureMasks()' lowFlat).
-    CV_PROP_RW int unmeasuredCount;
-    //! RMS of measured − predicted over all pixels and patterns, and over the unflagged pixels only.
-    CV_PROP_RW double rmsDifference;
-    CV_PROP_RW double rmsUnflagged;
-    CV_PROP_RW double maxDifference;
-    //! One line: pixels, flagged, unmeasured, RMS and largest difference.
-    CV_PROP_RW String report;
-};
-
-/** @brief Compares measured masks with the masks the geometric model predicts and flags the pixels
-where they disagree: dust on the mask or the sensor, print defects, dead pixels.
-
-A pixel is flagged when, for some pattern t, |measured_t − predicted_t| exceeds @p threshold
-(transmission units, 0..1), or when @p unmeasured marks it. Pick the threshold above the
-measurement's noise: σ_read / (flat signal) per capture, and the largest of T such draws.
-@throws cv::Exception StsBadArg or StsBadSize when the masks' T or size differ, or the threshold is
-not positive.
-*/
-CV_EXPORTS_W MaskComparison compareMasks(const Mask& measured, const Mask& predicted, double threshold = 0.2,
-                                         InputArray unmeasured = noArray());
-
-/** @brief Measured masks with their gaps filled by the model: where @p unmeasured (CV_8U, e.g.
-measureMasks()' lowFlat) is non-zero, the predicted transmissions; elsewhere the measured ones.
-
-Pixels the flat field never lit have no measurement, but the geometric fit still knows what the mask
-does there. Pixels that are measured but disagree with the model (compareMasks()' flags) keep their
-measurement: dust on the mask really does dim them, and the sensing operator must know it.
-*/
-CV_EXPORTS_W Mask fillUnmeasured(const Mask& measured, const Mask& predicted, InputArray unmeasured);
 
 //! @}
 
