@@ -4,8 +4,6 @@
 
 #include <cstdio>
 
-#include <opencv2/core/utility.hpp>
-
 #include "test_precomp.hpp"
 
 namespace opencv_test {
@@ -48,28 +46,6 @@ TEST(CactiCLS, moving_card_beats_the_normalized_adjoint)
     }
 }
 
-TEST(CactiCLS, float32_agrees_with_the_float64_reference)
-{
-    const Mask mask = Mask::shiftedNormalized(Size(64, 48), 8, 3, 9);
-    const CodedScene s = cardScene(Size(64, 48), 8, 8.0, mask);
-    Mat coded64;
-    s.coded.convertTo(coded64, CV_64F);
-    Ptr<CLSSolver> solver = CLSSolver::create();
-    const std::vector<Mat> x32 = solve(solver, s.coded, mask);
-    const int iterations32 = solver->getLastReport().iterations;
-    const std::vector<Mat> x64 = solve(solver, coded64, mask);
-    ASSERT_EQ(x64[0].type(), CV_64FC1);
-    EXPECT_EQ(solver->getLastReport().iterations, iterations32);
-    double worst = 0;
-    for (size_t t = 0; t < x32.size(); t++) {
-        Mat a;
-        x32[t].convertTo(a, CV_64F);
-        worst = std::max(worst, norm(a, x64[t], NORM_INF));
-    }
-    EXPECT_LE(worst, 0.05) << "of a 0..255 range";
-    EXPECT_NEAR(videoPSNR(s.truth, x32), videoPSNR(s.truth, x64), 0.01);
-}
-
 TEST(CactiCLS, float16_work_vectors_agree_with_float32)
 {
     // float16 keeps 11 bits of each work vector; the estimate moves by far less than a grey level,
@@ -107,83 +83,8 @@ TEST(CactiCLS, float16_work_vectors_agree_with_float32)
     EXPECT_NEAR(videoPSNR(s.truth, x64), videoPSNR(s.truth, x32), 0.02);
 }
 
-TEST(CactiCLS, output_scales_with_the_input)
-{
-    // The problem is linear: reconstruct(s·y) = s·reconstruct(y), from 1e-30 to 1e30 in float32,
-    // where L² of unscaled data would underflow or overflow.
-    const Mask mask = Mask::shiftedNormalized(Size(48, 40), 6, 3, 2);
-    const CodedScene s = cardScene(Size(48, 40), 6, 4.0, mask);
-    Ptr<CLSSolver> solver = CLSSolver::create();
-    const std::vector<Mat> x = solve(solver, s.coded, mask);
-    for (double scale : {1e-30, 1e-6, 1e6, 1e30}) {
-        const std::vector<Mat> xs = solve(solver, s.coded * scale, mask);
-        ASSERT_TRUE(allFinite(xs));
-        for (size_t t = 0; t < x.size(); t++) {
-            Mat back;
-            xs[t].convertTo(back, CV_32F, 1.0 / scale);
-            EXPECT_LE(norm(back, x[t], NORM_INF), 1e-2) << "scale " << scale << " frame " << t;
-        }
-    }
-}
-
-TEST(CactiCLS, no_nan_or_inf_for_degenerate_valid_input)
-{
-    const Size size(33, 21);
-    // An all-zero coded image.
-    {
-        Ptr<CLSSolver> solver = CLSSolver::create();
-        const std::vector<Mat> x =
-            solve(solver, Mat::zeros(size, CV_32F), Mask::shiftedNormalized(size, 8, 3, 1));
-        ASSERT_TRUE(allFinite(x));
-        for (const Mat& f : x)
-            EXPECT_EQ(norm(f, NORM_INF), 0.0);
-        EXPECT_EQ(solver->getLastReport().stopReason, STOP_CONVERGED);
-    }
-    // Pixels that are never open, a fully shut mask, λ = 0, the gradient prior, T = 1, float64.
-    Mask withHoles;
-    {
-        std::vector<Mat> p;
-        Mask::shiftedNormalized(size, 6, 2, 4).patterns(p);
-        for (Mat& m : p) {
-            m = m.clone();
-            m(Rect(5, 5, 10, 7)).setTo(0);
-        }
-        withHoles = Mask::fromPatterns(p);
-    }
-    const Mask shut = Mask::fromPatterns(std::vector<Mat>(6, Mat::zeros(size, CV_32F)));
-    Mat y(size, CV_32F);
-    RNG(1).fill(y, RNG::UNIFORM, 0, 800);
-    CLSSolver::Params noPrior;
-    noPrior.lambda = 0;
-    CLSSolver::Params gradient;
-    gradient.regularizer = CLSSolver::REGULARIZER_GRADIENT;
-    CLSSolver::Params noTime;
-    noTime.temporalWeight = 0;
-    struct Case
-    {
-        const char* what;
-        Mask mask;
-        CLSSolver::Params params;
-        int depth;
-    } cases[] = {{"holes", withHoles, CLSSolver::Params(), CV_32F},
-                 {"holes, lambda 0", withHoles, noPrior, CV_32F},
-                 {"holes, gradient", withHoles, gradient, CV_32F},
-                 {"holes, float64", withHoles, CLSSolver::Params(), CV_64F},
-                 {"holes, no temporal weight", withHoles, noTime, CV_32F},
-                 {"shut", shut, CLSSolver::Params(), CV_32F},
-                 {"shut, lambda 0", shut, noPrior, CV_32F},
-                 {"T = 1", Mask::slmRandom(size, 1, 0.0, 5), CLSSolver::Params(), CV_32F},
-                 {"1x1", Mask::slmNormalized(Size(1, 1), 4, 2, 5), CLSSolver::Params(), CV_32F}};
-    for (const Case& c : cases) {
-        Mat coded;
-        y(Rect(Point(0, 0), c.mask.size())).convertTo(coded, c.depth);
-        const std::vector<Mat> x = solve(CLSSolver::create(c.params), coded, c.mask);
-        EXPECT_EQ((int)x.size(), c.mask.frames()) << c.what;
-        EXPECT_TRUE(allFinite(x)) << c.what;
-    }
-}
-
-// The time budget is tested for every solver in test_solvers.cpp.
+// The time budget and the thread count are tested for every solver in test_solvers.cpp, degenerate
+// input, scale and float32 against float64 in the stability suite (test/stability/test_stability.cpp).
 
 TEST(CactiCLS, callback_reports_every_iteration_and_can_stop_the_solve)
 {
@@ -242,20 +143,6 @@ TEST(CactiCLS, tolerance_stops_once_the_estimate_settles)
     EXPECT_EQ(solver->getLastReport().stopReason, STOP_TOLERANCE);
     EXPECT_LT(solver->getLastReport().iterations, 500);
     EXPECT_LT(lastChange, 1e-3);
-}
-
-TEST(CactiCLS, results_do_not_depend_on_the_thread_count)
-{
-    const Mask mask = Mask::shiftedNormalized(Size(90, 70), 8, 3, 1);
-    const CodedScene s = cardScene(Size(90, 70), 8, 8.0, mask);
-    const int threads = getNumThreads();
-    setNumThreads(1);
-    const std::vector<Mat> one = solve(CLSSolver::create(), s.coded, mask);
-    setNumThreads(std::max(2, threads));
-    const std::vector<Mat> many = solve(CLSSolver::create(), s.coded, mask);
-    setNumThreads(threads);
-    for (size_t t = 0; t < one.size(); t++)
-        EXPECT_EQ(norm(one[t], many[t], NORM_INF), 0.0) << t;
 }
 
 TEST(CactiCLS, parameters_persist_through_FileStorage)

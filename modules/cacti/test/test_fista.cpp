@@ -4,8 +4,6 @@
 
 #include <cstdio>
 
-#include <opencv2/core/utility.hpp>
-
 #include "test_precomp.hpp"
 
 namespace opencv_test {
@@ -76,116 +74,8 @@ TEST(CactiFISTA, recovers_a_static_scene_of_odd_size_with_any_block_size)
     }
 }
 
-TEST(CactiFISTA, float32_agrees_with_the_float64_reference)
-{
-    const Mask mask = Mask::shiftedNormalized(Size(64, 48), 8, 3, 9);
-    const CodedScene s = cardScene(Size(64, 48), 8, 8.0, mask);
-    Mat coded64;
-    s.coded.convertTo(coded64, CV_64F);
-    for (const FISTASolver::Params& p : {FISTASolver::Params(), framewise()}) {
-        Ptr<FISTASolver> solver = FISTASolver::create(p);
-        const std::vector<Mat> x32 = solve(solver, s.coded, mask);
-        const int iterations32 = solver->getLastReport().iterations;
-        const std::vector<Mat> x64 = solve(solver, coded64, mask);
-        ASSERT_EQ(x64[0].type(), CV_64FC1);
-        EXPECT_EQ(solver->getLastReport().iterations, iterations32);
-        double worst = 0;
-        for (size_t t = 0; t < x32.size(); t++) {
-            Mat a;
-            x32[t].convertTo(a, CV_64F);
-            worst = std::max(worst, norm(a, x64[t], NORM_INF));
-        }
-        // Measured: 0.0011 (blockwise) and 0.0013 (framewise).
-        EXPECT_LE(worst, 0.01) << "of a 0..255 range, mode " << p.dctMode;
-        EXPECT_NEAR(videoPSNR(s.truth, x32), videoPSNR(s.truth, x64), 0.01);
-    }
-}
-
-TEST(CactiFISTA, output_scales_with_the_input)
-{
-    // The threshold is a fraction of the data's own intensity, so reconstruct(s·y) = s·reconstruct(y),
-    // from 1e-30 to 1e30 in float32.
-    const Mask mask = Mask::shiftedNormalized(Size(48, 40), 6, 3, 2);
-    const CodedScene s = cardScene(Size(48, 40), 6, 4.0, mask);
-    Ptr<FISTASolver> solver = FISTASolver::create();
-    const std::vector<Mat> x = solve(solver, s.coded, mask);
-    for (double scale : {1e-30, 1e-6, 1e6, 1e30}) {
-        const std::vector<Mat> xs = solve(solver, s.coded * scale, mask);
-        ASSERT_TRUE(allFinite(xs));
-        for (size_t t = 0; t < x.size(); t++) {
-            Mat back;
-            xs[t].convertTo(back, CV_32F, 1.0 / scale);
-            EXPECT_LE(norm(back, x[t], NORM_INF), 1e-2) << "scale " << scale << " frame " << t;
-        }
-    }
-}
-
-TEST(CactiFISTA, no_nan_or_inf_for_degenerate_valid_input)
-{
-    const Size size(33, 21);
-    // An all-zero coded image: x = 0 is the exact minimiser.
-    {
-        Ptr<FISTASolver> solver = FISTASolver::create();
-        const std::vector<Mat> x =
-            solve(solver, Mat::zeros(size, CV_32F), Mask::shiftedNormalized(size, 8, 3, 1));
-        ASSERT_TRUE(allFinite(x));
-        for (const Mat& f : x)
-            EXPECT_EQ(norm(f, NORM_INF), 0.0);
-        EXPECT_EQ(solver->getLastReport().stopReason, STOP_CONVERGED);
-    }
-    Mask withHoles;
-    {
-        std::vector<Mat> p;
-        Mask::shiftedNormalized(size, 6, 2, 4).patterns(p);
-        for (Mat& m : p) {
-            m = m.clone();
-            m(Rect(5, 5, 10, 7)).setTo(0);
-        }
-        withHoles = Mask::fromPatterns(p);
-    }
-    const Mask shut = Mask::fromPatterns(std::vector<Mat>(6, Mat::zeros(size, CV_32F)));
-    Mat y(size, CV_32F);
-    RNG(1).fill(y, RNG::UNIFORM, 0, 800);
-    const Mat saturated(size, CV_32F, Scalar(65535.0 * 8));
-    FISTASolver::Params noPrior;
-    noPrior.lambda = 0;
-    FISTASolver::Params spatialOnly;
-    spatialOnly.temporalDCT = false;
-    const std::vector<std::pair<std::string, Mask>> kinds = allMaskKinds(size, 6);
-    struct Case
-    {
-        std::string what;
-        Mask mask;
-        FISTASolver::Params params;
-        Mat coded;
-        int depth;
-    };
-    std::vector<Case> cases = {
-        {"holes", withHoles, FISTASolver::Params(), y, CV_32F},
-        {"holes, saturated", withHoles, FISTASolver::Params(), saturated, CV_32F},
-        {"holes, lambda 0", withHoles, noPrior, y, CV_32F},
-        {"holes, framewise", withHoles, framewise(), y, CV_32F},
-        {"holes, spatial only", withHoles, spatialOnly, y, CV_32F},
-        {"holes, float64", withHoles, FISTASolver::Params(), y, CV_64F},
-        {"shut", shut, FISTASolver::Params(), y, CV_32F},
-        {"shut, framewise", shut, framewise(), y, CV_32F},
-        {"T = 1", Mask::slmRandom(size, 1, 0.0, 5), FISTASolver::Params(), y, CV_32F},
-        {"1x1", Mask::slmNormalized(Size(1, 1), 4, 2, 5), FISTASolver::Params(), y, CV_32F},
-        {"1x1, framewise", Mask::slmNormalized(Size(1, 1), 4, 2, 5), framewise(), y, CV_32F}};
-    for (const auto& k : kinds) {
-        cases.push_back({k.first + ", saturated", k.second, FISTASolver::Params(), saturated, CV_32F});
-        cases.push_back({k.first + ", saturated, framewise", k.second, framewise(), saturated, CV_32F});
-    }
-    for (const Case& c : cases) {
-        Mat coded;
-        c.coded(Rect(Point(0, 0), c.mask.size())).convertTo(coded, c.depth);
-        const std::vector<Mat> x = solve(FISTASolver::create(c.params), coded, c.mask);
-        EXPECT_EQ((int)x.size(), c.mask.frames()) << c.what;
-        EXPECT_TRUE(allFinite(x)) << c.what;
-    }
-}
-
-// The time budget is tested for every solver in test_solvers.cpp.
+// The time budget and the thread count are tested for every solver in test_solvers.cpp, degenerate
+// input, scale and float32 against float64 in the stability suite (test/stability/test_stability.cpp).
 
 TEST(CactiFISTA, callback_reports_every_iteration_and_can_stop_the_solve)
 {
@@ -268,22 +158,6 @@ TEST(CactiFISTA, lambda_zero_keeps_the_still_scene_estimate)
         for (const Mat& f : x)
             EXPECT_LE(norm(f, still, NORM_INF), 1e-3) << "mode " << mode;
         EXPECT_LE(solver->getLastReport().residual, 1e-5) << "mode " << mode;
-    }
-}
-
-TEST(CactiFISTA, results_do_not_depend_on_the_thread_count)
-{
-    const Mask mask = Mask::shiftedNormalized(Size(90, 70), 8, 3, 1);
-    const CodedScene s = cardScene(Size(90, 70), 8, 8.0, mask);
-    for (const FISTASolver::Params& p : {FISTASolver::Params(), framewise()}) {
-        const int threads = getNumThreads();
-        setNumThreads(1);
-        const std::vector<Mat> one = solve(FISTASolver::create(p), s.coded, mask);
-        setNumThreads(std::max(2, threads));
-        const std::vector<Mat> many = solve(FISTASolver::create(p), s.coded, mask);
-        setNumThreads(threads);
-        for (size_t t = 0; t < one.size(); t++)
-            EXPECT_EQ(norm(one[t], many[t], NORM_INF), 0.0) << "mode " << p.dctMode << ", frame " << t;
     }
 }
 

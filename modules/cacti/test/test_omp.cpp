@@ -5,8 +5,6 @@
 #include <cstdio>
 #include <fstream>
 
-#include <opencv2/core/utility.hpp>
-
 #include "test_precomp.hpp"
 
 namespace opencv_test {
@@ -345,103 +343,8 @@ TEST(CactiOMP, callback_reports_every_row_and_can_stop_the_solve)
     EXPECT_EQ(solver->getLastReport().stopReason, STOP_MAX_ITERATIONS);
 }
 
-TEST(CactiOMP, no_nan_or_inf_for_degenerate_valid_input)
-{
-    const Size size(33, 21);
-    Ptr<OMPSolver> solver = OMPSolver::create(testParams());
-    const Mask mask = Mask::shiftedNormalized(size, kT, 2, 1);
-    {
-        const std::vector<Mat> x = solve(solver, Mat::zeros(size, CV_32F), mask);
-        ASSERT_TRUE(allFinite(x));
-        for (const Mat& f : x)
-            EXPECT_EQ(norm(f, NORM_INF), 0.0);
-        EXPECT_EQ(solver->getLastReport().stopReason, STOP_CONVERGED);
-    }
-    Mask withHoles;
-    {
-        std::vector<Mat> p;
-        Mask::shiftedNormalized(size, kT, 2, 4).patterns(p);
-        for (Mat& m : p) {
-            m = m.clone();
-            m(Rect(5, 5, 10, 7)).setTo(0);  // larger than a patch: some patches see nothing at all
-        }
-        withHoles = Mask::fromPatterns(p);
-    }
-    const Mask shut = Mask::fromPatterns(std::vector<Mat>(kT, Mat::zeros(size, CV_32F)));
-    Mat y(size, CV_32F);
-    RNG(1).fill(y, RNG::UNIFORM, 0, 800);
-    Mat holesCoded = y.clone();
-    holesCoded(Rect(5, 5, 10, 7)).setTo(0);
-    // A saturated sensor: every pixel at the same full-scale value, whatever its mask.
-    const Mat saturated(size, CV_32F, Scalar(4095));
-    struct Case
-    {
-        const char* what;
-        Mask mask;
-        Mat coded;
-    } cases[] = {{"saturated", mask, saturated},
-                 {"random", mask, y},
-                 {"holes", withHoles, holesCoded},
-                 {"holes, inconsistent", withHoles, y},
-                 {"shut", shut, y},
-                 {"tiny values", mask, y * 1e-30},
-                 {"huge values", mask, y * 1e30},
-                 {"patch-sized", Mask::slmNormalized(kPatch, kT, 2, 5), y(Rect(Point(0, 0), kPatch))}};
-    for (const Case& c : cases) {
-        for (int depth : {CV_32F, CV_64F}) {
-            Mat coded;
-            c.coded.convertTo(coded, depth);
-            const std::vector<Mat> x = solve(solver, coded, c.mask);
-            ASSERT_EQ((int)x.size(), kT) << c.what;
-            EXPECT_EQ(x[0].depth(), depth) << c.what;
-            EXPECT_TRUE(allFinite(x)) << c.what << (depth == CV_64F ? ", float64" : "");
-        }
-    }
-}
-
-TEST(CactiOMP, float32_agrees_with_the_float64_reference)
-{
-    const Mask mask = Mask::shiftedNormalized(Size(48, 40), kT, 2, 9);
-    const CodedScene s = cardScene(Size(48, 40), kT, 5.0, mask, 7);
-    Mat coded64;
-    s.coded.convertTo(coded64, CV_64F);
-    Ptr<OMPSolver> solver = OMPSolver::create(testParams());
-    const std::vector<Mat> x32 = solve(solver, s.coded, mask);
-    const std::vector<Mat> x64 = solve(solver, coded64, mask);
-    ASSERT_EQ(x64[0].type(), CV_64FC1);
-    // A near tie between two atoms may go either way in float32, so compare the quality, not pixels.
-    EXPECT_NEAR(videoPSNR(s.truth, x32), videoPSNR(s.truth, x64), 0.1);
-}
-
-TEST(CactiOMP, output_scales_with_the_input)
-{
-    const Mask mask = Mask::shiftedNormalized(Size(40, 32), kT, 2, 2);
-    const CodedScene s = cardScene(Size(40, 32), kT, 4.0, mask, 7);
-    Ptr<OMPSolver> solver = OMPSolver::create(testParams());
-    const std::vector<Mat> x = solve(solver, s.coded, mask);
-    for (double scale : {1e-30, 1e-6, 1e6, 1e30}) {
-        const std::vector<Mat> xs = solve(solver, s.coded * scale, mask);
-        ASSERT_TRUE(allFinite(xs));
-        std::vector<Mat> back(xs.size());
-        for (size_t t = 0; t < xs.size(); t++)
-            xs[t].convertTo(back[t], CV_32F, 1.0 / scale);
-        EXPECT_NEAR(videoPSNR(s.truth, back), videoPSNR(s.truth, x), 0.05) << "scale " << scale;
-    }
-}
-
-TEST(CactiOMP, results_do_not_depend_on_the_thread_count)
-{
-    const Mask mask = Mask::shiftedNormalized(Size(90, 70), kT, 2, 1);
-    const CodedScene s = cardScene(Size(90, 70), kT, 6.0, mask, 7);
-    const int threads = getNumThreads();
-    setNumThreads(1);
-    const std::vector<Mat> one = solve(OMPSolver::create(testParams(5, 2)), s.coded, mask);
-    setNumThreads(std::max(2, threads));
-    const std::vector<Mat> many = solve(OMPSolver::create(testParams(5, 2)), s.coded, mask);
-    setNumThreads(threads);
-    for (size_t t = 0; t < one.size(); t++)
-        EXPECT_EQ(norm(one[t], many[t], NORM_INF), 0.0) << t;
-}
+// The thread count is tested for every solver in test_solvers.cpp, degenerate input, scale and
+// float32 against float64 in the stability suite (test/stability/test_stability.cpp).
 
 TEST(CactiOMP, parameters_persist_through_FileStorage)
 {

@@ -112,6 +112,26 @@ inline std::vector<Mat> solve(Ptr<Solver> solver, const Mat& coded, const Mask& 
     return x;
 }
 
+/* The parameter settings of solver @p name that the per-solver property suites (CactiAllSolvers,
+   Stability) run besides its defaults, the first entry (""): each takes a code path that the
+   defaults do not reach. */
+inline std::vector<String> solverVariants(const std::string& name)
+{
+    if (name == "cls")
+        return {"", "regularizer=gradient", "lambda=0", "temporal_weight=0", "work_depth=float16"};
+    if (name == "fista")
+        return {"", "dct_mode=framewise", "lambda=0", "temporal_dct=0"};
+    if (name == "gaptv")
+        return {"", "accelerated=0", "temporal_weight=0"};
+    return {""};
+}
+
+//! "cls", or "cls with lambda=0" for a variant, for failure messages.
+inline std::string describeVariant(const std::string& name, const String& variant)
+{
+    return variant.empty() ? name : name + " with " + variant;
+}
+
 inline bool allFinite(const std::vector<Mat>& frames)
 {
     for (const Mat& f : frames)

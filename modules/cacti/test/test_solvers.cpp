@@ -103,8 +103,41 @@ TEST_P(CactiAllSolvers, time_budget_stops_within_one_iteration_of_the_budget)
     EXPECT_TRUE(allFinite(x));
 }
 
-// Finite output on degenerate input and float32 against float64 are in the stability suite
+// Finite output on degenerate input, scale and float32 against float64 are in the stability suite
 // (test/stability/test_stability.cpp).
+
+//! Sets OpenCV's thread count for its lifetime, and restores the one before, also when a test fails.
+struct ThreadCount
+{
+    explicit ThreadCount(int n) : before(getNumThreads()) { setNumThreads(n); }
+    ~ThreadCount() { setNumThreads(before); }
+    const int before;
+};
+
+/* The rows are split into one share per thread, and every sum is taken per row or per fixed stripe
+   and added in a fixed order, so the split must not show: 3 and 8 threads give the bits of 1. */
+TEST_P(CactiAllSolvers, results_do_not_depend_on_the_thread_count)
+{
+    const Case c = cardCase(8.0, Size(90, 70));
+    for (const String& variant : solverVariants(GetParam())) {
+        auto solveAt = [&](int threads) {
+            const ThreadCount count(threads);
+            Ptr<Solver> solver = Solver::create(GetParam());
+            setSolverParameters(*solver, variant);
+            std::vector<Mat> x;
+            solver->reconstruct(c.coded, c.mask, x);
+            return x;
+        };
+        const std::vector<Mat> one = solveAt(1);
+        for (int threads : {3, 8}) {
+            const std::vector<Mat> many = solveAt(threads);
+            ASSERT_EQ(many.size(), one.size());
+            for (size_t t = 0; t < one.size(); t++)
+                EXPECT_EQ(norm(one[t], many[t], NORM_INF), 0.0)
+                    << describeVariant(GetParam(), variant) << ", " << threads << " threads, frame " << t;
+        }
+    }
+}
 
 TEST_P(CactiAllSolvers, parameters_round_trip_through_FileStorage)
 {

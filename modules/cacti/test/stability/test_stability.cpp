@@ -8,6 +8,7 @@
    coded image's scale and the residual history. */
 
 #include <map>
+#include <set>
 #include <sstream>
 
 #include "../test_precomp.hpp"
@@ -146,37 +147,115 @@ class Stability : public ::testing::TestWithParam<std::string>
 {
 };
 
+/* The largest difference, as a fraction of the range, between two solves that may differ only by
+   rounding: float32 against float64, or the solve of y·s against s times the solve of y. Measured
+   with the default stop criteria: at most 1.3e-5 over every solver and variant (FISTA without its
+   time DCT), 3e-7 to 6e-6 for the others. */
+const double kRounding = 1e-4;
+
 // ---- Finite output on valid but degenerate input ---------------------------------------------
 
 TEST_P(Stability, stays_finite_on_degenerate_valid_input)
 {
     std::vector<Mat> holes;
     Mask::shiftedNormalized(kSize, kT, 3, 4).patterns(holes);
+    const Rect hole(4, 6, 12, 9);  // larger than OMP's 7x7 patches: some of them see nothing at all
     for (Mat& m : holes) {
         m = m.clone();
-        m(Rect(4, 6, 12, 9)).setTo(0);  // pixels never open
+        m(hole).setTo(0);  // pixels never open
     }
     const Mask withHoles = Mask::fromPatterns(holes);
     const Mask binary = Mask::shiftedNormalized(kSize, kT, 3, 4);
+    const Mask shut = Mask::fromPatterns(std::vector<Mat>(kT, Mat::zeros(kSize, CV_32F)));
     Mat saturated;
     sense(std::vector<Mat>(kT, Mat(kSize, CV_32F, Scalar(255))), binary, saturated);
     Mat random(kSize, CV_32F);
     RNG(3).fill(random, RNG::UNIFORM, 0, 255 * 3);
-    const struct
+    Mat consistent = random.clone();
+    consistent(hole).setTo(0);
+    struct Case
     {
-        const char* what;
+        std::string what;
         Mat coded;
         Mask mask;
-    } cases[] = {{"all-zero coded image", Mat::zeros(kSize, CV_32F), binary},
-                 {"saturated coded image", saturated, binary},
-                 {"never-open pixels", random, withHoles},
-                 {"all-zero with never-open pixels", Mat::zeros(kSize, CV_32F), withHoles},
-                 {"float (calibrated) mask", random, allMaskKinds(kSize, kT).back().second}};
-    for (const auto& c : cases) {
-        const SolveRun run = runSolver(GetParam(), c.coded, c.mask, "stop.max_iterations=5");
-        ASSERT_EQ((int)run.x.size(), c.mask.frames()) << c.what;
-        EXPECT_TRUE(allFinite(run.x)) << c.what << ": " << condition(c.mask, c.coded, run);
-        EXPECT_TRUE(std::isfinite(run.report.residual)) << c.what << ": " << condition(c.mask, c.coded, run);
+    };
+    std::vector<Case> cases = {{"saturated coded image", saturated, binary},
+                               {"never-open pixels", random, withHoles},
+                               {"never-open pixels, dark where never open", consistent, withHoles},
+                               {"all-zero with never-open pixels", Mat::zeros(kSize, CV_32F), withHoles},
+                               {"a mask shut everywhere", random, shut}};
+    // A clipped sensor: every pixel at the 12-bit full scale, whatever its mask says it could see.
+    for (const auto& kind : allMaskKinds(kSize, kT)) {
+        cases.push_back({"clipped at full scale, " + kind.first + " mask", Mat(kSize, CV_32F, Scalar(4095)), kind.second});
+        cases.push_back({"random, " + kind.first + " mask", random, kind.second});
+    }
+    for (const String& variant : solverVariants(GetParam()))
+        for (const Case& c : cases)
+            for (int depth : {CV_32F, CV_64F}) {
+                Mat coded;
+                c.coded.convertTo(coded, depth);
+                const SolveRun run = runSolver(GetParam(), coded, c.mask, variant);
+                const std::string what = describeVariant(GetParam(), variant) + ", " + c.what +
+                                         (depth == CV_64F ? ", float64: " : ": ");
+                ASSERT_EQ((int)run.x.size(), c.mask.frames()) << what;
+                EXPECT_EQ(run.x[0].depth(), depth) << what;
+                EXPECT_TRUE(allFinite(run.x)) << what << condition(c.mask, coded, run);
+                EXPECT_TRUE(std::isfinite(run.report.residual)) << what << condition(c.mask, coded, run);
+            }
+}
+
+/* y = 0 has the exact answer x = 0: Φ0 = 0, and every prior is smallest there. Solvers that test
+   their residual for an exact solution also stop at once. */
+TEST_P(Stability, an_all_zero_coded_image_gives_zero)
+{
+    static const std::set<std::string> stopAtOnce = {"cls", "fista", "omp"};
+    const Mask mask = Mask::shiftedNormalized(kSize, kT, 3, 1);
+    for (const String& variant : solverVariants(GetParam()))
+        for (int depth : {CV_32F, CV_64F}) {
+            const SolveRun run = runSolver(GetParam(), Mat::zeros(kSize, depth), mask, variant);
+            const std::string what = describeVariant(GetParam(), variant) + (depth == CV_64F ? ", float64" : "");
+            ASSERT_EQ((int)run.x.size(), kT) << what;
+            for (const Mat& f : run.x)
+                EXPECT_EQ(norm(f, NORM_INF), 0.0) << what;
+            EXPECT_EQ(run.report.residual, 0.0) << what;
+            if (stopAtOnce.count(GetParam())) {
+                EXPECT_EQ(run.report.stopReason, STOP_CONVERGED) << what;
+                EXPECT_EQ(run.report.iterations, 0) << what;
+            }
+        }
+}
+
+/* Frames of one pixel, one row or one column (the DCT's and the TV's edge cases everywhere), and of
+   one 7x7 patch; one sub-frame with closed pixels, which has no exact answer. A solver may refuse a
+   problem too small for it (OMP needs one patch of its dictionary, and has no shipped dictionary
+   for T = 1), but then with a message that names what is too small. */
+TEST_P(Stability, the_smallest_problems_give_finite_output_or_a_clear_refusal)
+{
+    struct Case
+    {
+        Mask mask;
+        std::string named;  //!< what a refusal must name
+    };
+    std::vector<Case> cases;
+    for (const Size size : {Size(1, 1), Size(1, 9), Size(9, 1), Size(7, 7)})
+        cases.push_back({Mask::slmNormalized(size, kT, 3, 5), format("the mask is %dx%d", size.width, size.height)});
+    cases.push_back({Mask::slmRandom(kSize, 1, 0.0, 5), "T=1"});
+    for (const Case& c : cases) {
+        Mat coded(c.mask.size(), CV_32F);
+        RNG(1).fill(coded, RNG::UNIFORM, 0, 800);
+        for (const String& variant : solverVariants(GetParam())) {
+            const std::string what = describeVariant(GetParam(), variant) +
+                                     format(", %dx%d, T = %d", c.mask.size().width, c.mask.size().height, c.mask.frames());
+            SolveRun run;
+            try {
+                run = runSolver(GetParam(), coded, c.mask, variant);
+            } catch (const cv::Exception& e) {
+                EXPECT_NE(e.err.find(c.named), std::string::npos) << what << ": refused with '" << e.err << "'";
+                continue;
+            }
+            ASSERT_EQ((int)run.x.size(), c.mask.frames()) << what;
+            EXPECT_TRUE(allFinite(run.x)) << what << ": " << condition(c.mask, coded, run);
+        }
     }
 }
 
@@ -185,15 +264,31 @@ TEST_P(Stability, stays_finite_on_degenerate_valid_input)
 TEST_P(Stability, output_scales_with_the_input_at_extreme_magnitudes)
 {
     const Scene s = movingCard();
-    const SolveRun unit = runSolver(GetParam(), s.coded, s.mask, "stop.max_iterations=10");
-    for (double factor : {1e30, 1e-30, 1e15, 1e-15}) {
-        const SolveRun scaled = runSolver(GetParam(), Mat(s.coded * factor), s.mask, "stop.max_iterations=10");
-        ASSERT_TRUE(allFinite(scaled.x)) << factor << ": " << condition(s.mask, s.coded * factor, scaled);
-        const double d = relativeDifference(scaled.x, unit.x, factor);
-        EXPECT_LE(d, 1e-3) << "y·" << factor << " gave x·" << factor << " off by " << d << " of the range; "
-                           << condition(s.mask, s.coded * factor, scaled);
-        EXPECT_NEAR(scaled.report.residual, unit.report.residual, 1e-3 * unit.report.residual + 1e-6)
-            << "the residual is relative and must not change with the scale; y·" << factor;
+    for (const String& variant : solverVariants(GetParam())) {
+        /* Two solves round coarser than float32, and a value within float32's rounding of a half
+           step goes either way at another scale:
+           - NLMDenoiser rounds its input to 8 bits of the data's range. One step is 1/255 = 3.9e-3
+             of the range, which is pnp-nlm's largest difference measured (after its 20 iterations);
+             two steps are allowed.
+           - CLS's float16 work vectors keep 11 significant bits of each row's scale. Measured:
+             1.5e-4 to 2.6e-4; one float16 ulp of the scale, 2^-10 = 9.8e-4, is allowed. */
+        const double allowed = GetParam() == "pnp-nlm"          ? 2.0 / 255
+                               : variant == "work_depth=float16" ? std::ldexp(1.0, -10)
+                                                                 : kRounding;
+        const SolveRun unit = runSolver(GetParam(), s.coded, s.mask, variant);
+        for (double factor : {1e30, 1e-30, 1e15, 1e-15, 1e6, 1e-6}) {
+            const std::string what = describeVariant(GetParam(), variant) + format(", y·%g: ", factor);
+            const SolveRun scaled = runSolver(GetParam(), Mat(s.coded * factor), s.mask, variant);
+            ASSERT_TRUE(allFinite(scaled.x)) << what << condition(s.mask, s.coded * factor, scaled);
+            const double d = relativeDifference(scaled.x, unit.x, factor);
+            EXPECT_LE(d, allowed) << what << "x·" << factor << " off by " << d << " of the range; "
+                                  << condition(s.mask, s.coded * factor, scaled);
+            EXPECT_NEAR(scaled.report.residual, unit.report.residual, 1e-3 * unit.report.residual + 1e-6)
+                << what << "the residual is relative and must not change with the scale";
+            // The stop criteria see relative quantities too, so the solve ends at the same point.
+            EXPECT_EQ(scaled.report.iterations, unit.report.iterations) << what;
+            EXPECT_EQ(scaled.report.stopReason, unit.report.stopReason) << what;
+        }
     }
 }
 
@@ -247,12 +342,23 @@ TEST_P(Stability, float32_agrees_with_the_float64_reference)
     const Scene s = movingCard();
     Mat coded64;
     s.coded.convertTo(coded64, CV_64F);
-    const SolveRun x32 = runSolver(GetParam(), s.coded, s.mask, "stop.max_iterations=6");
-    const SolveRun x64 = runSolver(GetParam(), coded64, s.mask, "stop.max_iterations=6");
-    ASSERT_EQ(x64.x[0].depth(), CV_64F);
-    EXPECT_NEAR(videoPSNR(s.truth, x32.x), videoPSNR(s.truth, x64.x), 0.05);
-    EXPECT_GE(videoPSNR(x64.x, x32.x), 50.0) << "float32 and float64 estimates differ; "
-                                             << condition(s.mask, s.coded, x32);
+    for (const String& variant : solverVariants(GetParam())) {
+        // float16 work vectors exist only in a float32 solve; CLS's own test compares them with float32.
+        if (variant == "work_depth=float16")
+            continue;
+        const std::string what = describeVariant(GetParam(), variant) + ": ";
+        const SolveRun x32 = runSolver(GetParam(), s.coded, s.mask, variant);
+        const SolveRun x64 = runSolver(GetParam(), coded64, s.mask, variant);
+        ASSERT_EQ(x64.x[0].depth(), CV_64F) << what;
+        const double d = relativeDifference(x32.x, x64.x, 1.0);
+        EXPECT_LE(d, kRounding) << what << "float32 and float64 differ by " << d << " of the range; float32 "
+                                << condition(s.mask, s.coded, x32) << "; float64 " << condition(s.mask, coded64, x64);
+        // Measured: equal to 1e-4 dB.
+        EXPECT_NEAR(videoPSNR(s.truth, x32.x), videoPSNR(s.truth, x64.x), 0.01) << what;
+        // The tolerance stop, where there is one, must not see the precision either.
+        EXPECT_EQ(x32.report.iterations, x64.report.iterations) << what;
+        EXPECT_EQ(x32.report.stopReason, x64.report.stopReason) << what;
+    }
 }
 
 /* CLS with a tiny λ: the regulariser's pull is far below the data term. float32 and float64 must
