@@ -149,8 +149,9 @@ class Stability : public ::testing::TestWithParam<std::string>
 
 /* The largest difference, as a fraction of the range, between two solves that may differ only by
    rounding: float32 against float64, or the solve of y·s against s times the solve of y. Measured
-   with the default stop criteria: at most 1.3e-5 over every solver and variant (FISTA without its
-   time DCT), 3e-7 to 6e-6 for the others. */
+   with the default stop criteria: 2e-7 to 6e-6 for the solvers' defaults, at most 1.3e-5 for a
+   variant (FISTA without its time DCT). The two solves that round coarser than float32 are
+   allowed more where they apply (output_scales_with_the_input_at_extreme_magnitudes). */
 const double kRounding = 1e-4;
 
 // ---- Finite output on valid but degenerate input ---------------------------------------------
