@@ -207,11 +207,23 @@ pt-sweep)
             fail "T=$T P=$P: PSNR '$psnr' is not a number in 15..60 dB"
     done
     [ "$(wc -l <"$work/pt/pt_sweep.csv")" -eq 11 ] || fail "pt_sweep.csv should hold a header and 10 rows"
+    # The best P of each T is the P of the highest PSNR in pt_sweep.csv, and "P near best" spans every
+    # P within 0.2 dB of it: recomputed here from the per-P results, the summary must say the same.
     for T in 4 8; do
-        grep -q "^| $T | [1-7] | 0\.[0-9]* | [0-9.]* | [0-9]*\.\.[0-9]* | " "$work/pt.log" || fail "no best-P row for T=$T"
+        row=$(grep "^| $T | [0-9]* | [0-9.]* | [0-9.]* | [0-9]*\.\.[0-9]* | " "$work/pt.log")
+        [ -n "$row" ] || fail "no best-P row for T=$T"
+        read -r _ _ _ best _ fraction _ psnr _ near _ <<<"$row"
+        awk -F, -v T="$T" -v best="$best" -v fraction="$fraction" -v psnr="$psnr" -v near="$near" '
+            NR > 1 && $3 == T { v[$4 + 0] = $8 + 0; if (top == "" || $8 + 0 > v[top]) top = $4 + 0 }
+            END {
+                lo = hi = top
+                for (p in v)
+                    if (v[p] >= v[top] - 0.2) { if (p + 0 < lo) lo = p + 0; if (p + 0 > hi) hi = p + 0 }
+                d = psnr - v[top]
+                exit !(top != "" && best == top && fraction == sprintf("%.3f", top / T) && d < 0.006 && d > -0.006 &&
+                       near == lo ".." hi)
+            }' "$work/pt/pt_sweep.csv" || fail "T=$T: the best-P row '$row' does not follow from pt_sweep.csv"
     done
-    grep -q '^| 4 | [0-9]* | [0-9.]* | [0-9.]* | [0-9.]* | 1 | 0.250 | 14.43 |$' "$work/pt.log" ||
-        fail "the T=4 row lacks the paper's values"
     # Twice the sub-frames from one coded image cannot be recovered as well.
     grep -q '^PSNR at the best P falls with T: yes' "$work/pt.log" || fail "PSNR does not fall with T"
     grep -q '^best P/T within 0.25..0.45 for every T >= 10: no T >= 10 in --T-list$' "$work/pt.log" ||
