@@ -1,6 +1,6 @@
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 
-set(cacti_samples cacti_demo cacti_reconstruct cacti_benchmark cacti_train_dictionary cacti_simulate cacti_mask_study cacti_pt_sweep cacti_design_mask cacti_calibrate)
+set(cacti_samples cacti_demo cacti_reconstruct cacti_benchmark cacti_train_dictionary cacti_simulate cacti_mask_study cacti_pt_sweep cacti_design_mask cacti_calibrate cacti_calibration_trials)
 
 foreach(sample ${cacti_samples})
   add_executable(${sample} ${sample}.cpp)

@@ -558,6 +558,31 @@ design-mask)
     "$dm" --help >"$work/help" 2>&1 || fail "--help exited non-zero"
     grep -q 'ceil(0.04 max(W,H))' "$work/help" || fail "--help does not give the default margin"
     ;;
+calibration-trials)
+    t="$bin/cacti_calibration_trials"
+    # Three small trials: a 256x256 sensor, fiducials every 32 cells, 8x8 samples per pixel.
+    if ! "$t" --trials 3 --size 256 --spacing 32 --samples 8 >"$work/log" 2>&1; then
+        grep -q "fitMaskGeometry needs Ceres" "$work/log" && { echo "skipped: built without Ceres"; exit 77; }
+        cat "$work/log" >&2
+        fail "cacti_calibration_trials failed"
+    fi
+    cat "$work/log"
+    # Each trial row: the fit is usable, within the tolerances of doc/calibration.md of the true
+    # geometry (shift 0.05 px, rotation 0.01 deg, magnification 1e-4), and it set aside as many
+    # outliers as detections were moved.
+    awk '$7 == "|" && $1 ~ /^[0-9]+$/ {
+            rows++
+            if (NF != 14 || $9 != $10 || $9 < 1 || !($11 < 0.05 && $12 < 0.01 && $13 < 1e-4)) { print "bad trial: " $0; bad = 1 }
+         }
+         END { exit bad || rows != 3 }' "$work/log" || fail "a trial is off, or there are not 3 trial rows"
+    grep -q '^usable fits: 3 of 3$' "$work/log" || fail "not every fit was usable"
+    grep -q '^outliers exactly the moved detections: 3 of 3 trials$' "$work/log" ||
+        fail "the outliers were not exactly the moved detections"
+    expect_one_line_error "no trials" "--trials must be at least 1, not 0" "$t" --trials 0
+    expect_error "moved" "--moved must be a fraction from 0 to 0.5, not 0.7" "$t" --moved 0.7
+    expect_one_line_error "typo" "unknown option '--trails'; did you mean --trials?" "$t" --trails 2
+    "$t" --help 2>&1 | grep -q -- '--occluded' || fail "cacti_calibration_trials --help lacks --occluded"
+    ;;
 calibrate)
     cal="$bin/cacti_calibrate"
     # One command: a simulated misregistered capture (with moved and dusty marks), then its fit.

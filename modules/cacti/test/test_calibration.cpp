@@ -25,13 +25,13 @@ struct Rig
     {
     }
 
-    /* A static-mask capture of a white scene: sub-frame 0 rendered with @p samples² point samples per
-       pixel (the renderer's edges snap to 1/samples px; 8 keeps a test fast, 16 puts the snapping well
-       below the tolerances whatever the geometry), plus read noise of 1% of full scale,
-       as a 12-bit-like integer image with an offset, which the detector must normalise away. */
-    Mat capture(const MaskGeometry& g, uint64 seed, double blur = 0, int samples = 8) const
+    /* A static-mask capture of a white scene: sub-frame 0 rendered with 8x8 point samples per pixel
+       (the renderer's edges snap to 1/8 px, which keeps a test fast; cacti_calibration_trials renders
+       with 16x16 for doc/calibration.md's figures), plus read noise of 1% of full scale, as a
+       12-bit-like integer image with an offset, which the detector must normalise away. */
+    Mat capture(const MaskGeometry& g, uint64 seed, double blur = 0) const
     {
-        Mat seen = projectMask(design, sensor, origin, g, StageMotion(), blur, samples).pattern(0).clone();
+        Mat seen = projectMask(design, sensor, origin, g, StageMotion(), blur, 8).pattern(0).clone();
         RNG rng(seed);
         Mat noise(sensor, CV_32F);
         rng.fill(noise, RNG::NORMAL, 0, 0.01);
@@ -101,22 +101,18 @@ std::vector<Point2d> occlude(Mat& capture, const Rig& rig, const MaskGeometry& g
     return hidden;
 }
 
+// The fit's errors against the truth, each the larger of its two axes.
 struct Errors
 {
     double shift, rotation, magnification;
-    double z;  // the largest error over the five parameters in units of its reported σ
 };
 
 Errors errorsOf(const GeometryFit& fit, const MaskGeometry& truth)
 {
     const Point2d ds = fit.geometry.shift - truth.shift,
                   dm = fit.geometry.magnification - truth.magnification;
-    const double z =
-        std::max({std::abs(fit.geometry.rotation - truth.rotation) / fit.sigmaRotation,
-                  std::abs(ds.x) / fit.sigmaShift.x, std::abs(ds.y) / fit.sigmaShift.y,
-                  std::abs(dm.x) / fit.sigmaMagnification.x, std::abs(dm.y) / fit.sigmaMagnification.y});
     return {std::max(std::abs(ds.x), std::abs(ds.y)), std::abs(fit.geometry.rotation - truth.rotation),
-            std::max(std::abs(dm.x), std::abs(dm.y)), z};
+            std::max(std::abs(dm.x), std::abs(dm.y))};
 }
 
 TEST(CactiCalibration, fiducials_are_crosses_in_closed_guard_squares)
@@ -373,45 +369,6 @@ TEST(CactiCalibration, bad_inputs_name_the_problem)
     EXPECT_TRUE(throwsWith([&] { fitMaskGeometry(d, rig.sensor); }, "design cell"));
 #endif
 }
-
-#ifdef CACTI_HAVE_CERES
-/* The acceptance table of issue 5, over random misregistrations: run with
-   --gtest_also_run_disabled_tests --gtest_filter='*trial_table*'. */
-TEST(CactiCalibration, DISABLED_trial_table)
-{
-    const Rig rig;
-    RNG rng(77);
-    std::vector<Errors> all;
-    std::printf("trial  rotation  shift.x  shift.y   mag.x    mag.y  | found moved out  |dshift| px  |drot| "
-                "deg  |dmag|      max z\n");
-    for (int trial = 0; trial < 24; trial++) {
-        const MaskGeometry g = randomGeometry(rng);
-        Mat capture = rig.capture(g, 100 + trial, 0.3, 16);
-        occlude(capture, rig, g, 3, rng);
-        FiducialDetections d = detectFiducials(capture, rig.design, rig.origin, rig.spacing, kArm);
-        const int moved = (int)corrupt(d, rng).size();
-        const GeometryFit fit = fitMaskGeometry(d, rig.sensor);
-        const Errors e = errorsOf(fit, g);
-        all.push_back(e);
-        std::printf("%5d  %8.4f %8.3f %8.3f %8.5f %8.5f | %5d %5d %3d  %10.4f  %10.5f  %9.2e  %6.2f %s\n",
-                    trial, g.rotation, g.shift.x, g.shift.y, g.magnification.x, g.magnification.y,
-                    (int)d.positions.size(), moved, fit.outliers, e.shift, e.rotation, e.magnification, e.z,
-                    fit.usable ? "" : "UNUSABLE");
-    }
-    auto summary = [&](const char* name, double Errors::*field) {
-        std::vector<double> v;
-        for (const Errors& e : all)
-            v.push_back(e.*field);
-        std::sort(v.begin(), v.end());
-        std::printf("%-14s median %.3g  max %.3g\n", name, v[v.size() / 2], v.back());
-    };
-    summary("|dshift| px", &Errors::shift);
-    summary("|drot| deg", &Errors::rotation);
-    summary("|dmag|", &Errors::magnification);
-    summary("max |err|/sigma", &Errors::z);
-}
-
-#endif
 
 // A calibration with a distinct value in every field, so that a round trip that drops or swaps one
 // shows. It needs no fit, hence no Ceres.
