@@ -116,7 +116,8 @@ public:
         t.truth = drawGeometry(rng_);
         Mat capture = render(t.truth);
         hideMarks(capture, t.truth);
-        cacti::FiducialDetections found = cacti::detectFiducials(capture, design_, d_.origin(), d_.spacing, d_.arm);
+        cacti::FiducialDetections found =
+            cacti::detectFiducials(capture, design_, d_.origin(), d_.spacing, d_.arm);
         t.found = (int)found.positions.size();
         const std::vector<int> moved = moveDetections(found);
         t.moved = (int)moved.size();
@@ -130,7 +131,8 @@ public:
         t.rejectedTheMoved = rejected == moved;
 
         const cacti::MaskGeometry& g = fit.geometry;
-        const Point2d shift = g.shift - t.truth.shift, magnification = g.magnification - t.truth.magnification;
+        const Point2d shift = g.shift - t.truth.shift;
+        const Point2d magnification = g.magnification - t.truth.magnification;
         const double rotation = g.rotation - t.truth.rotation;
         t.shift = std::max(std::abs(shift.x), std::abs(shift.y));
         t.rotation = std::abs(rotation);
@@ -151,9 +153,9 @@ private:
        which the detector normalises away. */
     Mat render(const cacti::MaskGeometry& truth)
     {
-        Mat light = cacti::projectMask(design_, d_.sensor, d_.origin(), truth, cacti::StageMotion(), o_.blur, o_.samples)
-                        .pattern(0)
-                        .clone();
+        const cacti::Mask seen = cacti::projectMask(design_, d_.sensor, d_.origin(), truth,
+                                                    cacti::StageMotion(), o_.blur, o_.samples);
+        Mat light = seen.pattern(0).clone();
         Mat noise(d_.sensor, CV_32F);
         rng_.fill(noise, RNG::NORMAL, 0, o_.noise);
         Mat counts;
@@ -161,7 +163,7 @@ private:
         return counts;
     }
 
-    // Dust over o_.occluded marks well inside the sensor: their guard square and cross go dark.
+    // Dust over o_.occluded marks well inside the sensor: the 13x13 pixels around each go dark.
     void hideMarks(Mat& capture, const cacti::MaskGeometry& truth)
     {
         std::vector<Point> inside;
@@ -174,15 +176,16 @@ private:
                     inside.push_back(Point((int)std::lround(at.x), (int)std::lround(at.y)));
             }
         if ((int)inside.size() < o_.occluded)
-            CV_Error_(Error::StsBadArg, ("--occluded %d: only %d marks lie well inside the sensor", o_.occluded,
-                                         (int)inside.size()));
+            CV_Error_(Error::StsBadArg, ("--occluded %d: only %d marks lie well inside the sensor",
+                                         o_.occluded, (int)inside.size()));
         for (int k = 0; k < o_.occluded; k++) {
             std::swap(inside[k], inside[k + rng_.uniform(0, (int)inside.size() - k)]);
             capture(Rect(inside[k] - Point(6, 6), Size(13, 13)) & Rect(Point(), d_.sensor)).setTo(64);
         }
     }
 
-    // Moves round(o_.moved · n) of the n detections by 1 to 4 px in random directions; their indices, sorted.
+    // Moves round(o_.moved · n) of the n detections by 1 to 4 px in random directions; returns their
+    // indices, sorted.
     std::vector<int> moveDetections(cacti::FiducialDetections& found)
     {
         std::vector<int> order(found.positions.size());
@@ -210,7 +213,8 @@ std::string summary(std::vector<double> v, double tolerance)
     std::sort(v.begin(), v.end());
     std::string s = format("median %.3g  max %.3g", median(v), v.back());
     if (tolerance > 0)
-        s += format("  (tolerance %g: %s)", tolerance, v.back() < tolerance ? "every trial within" : "EXCEEDED");
+        s += format("  (tolerance %g: %s)", tolerance,
+                    v.back() < tolerance ? "every trial within" : "EXCEEDED");
     return s;
 }
 
@@ -230,22 +234,22 @@ int main(int argc, char** argv)
         applyThreadsOption(parser);
         const Options o = readOptions(parser);
         Trials trials(o);
-        std::printf("%d trials: %dx%d sensor, Shifted-Normalized T = 8, P = 3, fiducials every %d cells (arm 2); "
-                    "%dx%d samples per pixel, edge blur %g px, read noise %g of full scale; %d marks occluded, "
-                    "%g of the detections moved by 1-4 px\n",
+        std::printf("%d trials: %dx%d sensor, Shifted-Normalized T = 8, P = 3, fiducials every %d "
+                    "cells (arm 2); %dx%d samples per pixel, edge blur %g px, read noise %g of full scale; "
+                    "%d marks occluded, %g of the detections moved by 1-4 px\n",
                     o.trials, o.size, o.size, o.spacing, o.samples, o.samples, o.blur, o.noise, o.occluded,
                     o.moved);
-        std::printf("trial  rotation  shift.x  shift.y   mag.x    mag.y  | found moved out  |dshift| px  |drot| "
-                    "deg  |dmag|      max z\n");
+        std::printf("trial  rotation  shift.x  shift.y   mag.x    mag.y  | found moved out  |dshift| px  "
+                    "|drot| deg  |dmag|      max z\n");
         std::fflush(stdout);
         std::vector<double> shift, rotation, magnification, z;
         int unusable = 0, rejectedTheMoved = 0;
         for (int i = 0; i < o.trials; i++) {
             const Trial t = trials.run();
-            std::printf("%5d  %8.4f %8.3f %8.3f %8.5f %8.5f | %5d %5d %3d  %10.4f  %10.5f  %9.2e  %6.2f%s\n", i,
-                        t.truth.rotation, t.truth.shift.x, t.truth.shift.y, t.truth.magnification.x,
-                        t.truth.magnification.y, t.found, t.moved, t.outliers, t.shift, t.rotation, t.magnification,
-                        t.z, t.usable ? "" : " UNUSABLE");
+            std::printf("%5d  %8.4f %8.3f %8.3f %8.5f %8.5f | %5d %5d %3d  %10.4f  %10.5f  %9.2e  %6.2f%s\n",
+                        i, t.truth.rotation, t.truth.shift.x, t.truth.shift.y, t.truth.magnification.x,
+                        t.truth.magnification.y, t.found, t.moved, t.outliers, t.shift, t.rotation,
+                        t.magnification, t.z, t.usable ? "" : " UNUSABLE");
             std::fflush(stdout);
             shift.push_back(t.shift);
             rotation.push_back(t.rotation);

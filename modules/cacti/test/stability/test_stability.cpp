@@ -187,7 +187,8 @@ TEST_P(Stability, stays_finite_on_degenerate_valid_input)
                                {"a mask shut everywhere", random, shut}};
     // A clipped sensor: every pixel at the 12-bit full scale, whatever its mask says it could see.
     for (const auto& kind : allMaskKinds(kSize, kT)) {
-        cases.push_back({"clipped at full scale, " + kind.first + " mask", Mat(kSize, CV_32F, Scalar(4095)), kind.second});
+        const Mat fullScale(kSize, CV_32F, Scalar(4095));
+        cases.push_back({"clipped at full scale, " + kind.first + " mask", fullScale, kind.second});
         cases.push_back({"random, " + kind.first + " mask", random, kind.second});
     }
     for (const String& variant : solverVariants(GetParam()))
@@ -214,7 +215,8 @@ TEST_P(Stability, an_all_zero_coded_image_gives_zero)
     for (const String& variant : solverVariants(GetParam()))
         for (int depth : {CV_32F, CV_64F}) {
             const SolveRun run = runSolver(GetParam(), Mat::zeros(kSize, depth), mask, variant);
-            const std::string what = describeVariant(GetParam(), variant) + (depth == CV_64F ? ", float64" : "");
+            const std::string what =
+                describeVariant(GetParam(), variant) + (depth == CV_64F ? ", float64" : "");
             ASSERT_EQ((int)run.x.size(), kT) << what;
             for (const Mat& f : run.x)
                 EXPECT_EQ(norm(f, NORM_INF), 0.0) << what;
@@ -239,19 +241,22 @@ TEST_P(Stability, the_smallest_problems_give_finite_output_or_a_clear_refusal)
     };
     std::vector<Case> cases;
     for (const Size size : {Size(1, 1), Size(1, 9), Size(9, 1), Size(7, 7)})
-        cases.push_back({Mask::slmNormalized(size, kT, 3, 5), format("the mask is %dx%d", size.width, size.height)});
+        cases.push_back(
+            {Mask::slmNormalized(size, kT, 3, 5), format("the mask is %dx%d", size.width, size.height)});
     cases.push_back({Mask::slmRandom(kSize, 1, 0.0, 5), "T=1"});
     for (const Case& c : cases) {
         Mat coded(c.mask.size(), CV_32F);
         RNG(1).fill(coded, RNG::UNIFORM, 0, 800);
         for (const String& variant : solverVariants(GetParam())) {
+            const Size size = c.mask.size();
             const std::string what = describeVariant(GetParam(), variant) +
-                                     format(", %dx%d, T = %d", c.mask.size().width, c.mask.size().height, c.mask.frames());
+                                     format(", %dx%d, T = %d", size.width, size.height, c.mask.frames());
             SolveRun run;
             try {
                 run = runSolver(GetParam(), coded, c.mask, variant);
             } catch (const cv::Exception& e) {
-                EXPECT_NE(e.err.find(c.named), std::string::npos) << what << ": refused with '" << e.err << "'";
+                EXPECT_NE(e.err.find(c.named), std::string::npos)
+                    << what << ": refused with '" << e.err << "'";
                 continue;
             }
             ASSERT_EQ((int)run.x.size(), c.mask.frames()) << what;
@@ -353,7 +358,8 @@ TEST_P(Stability, float32_agrees_with_the_float64_reference)
         ASSERT_EQ(x64.x[0].depth(), CV_64F) << what;
         const double d = relativeDifference(x32.x, x64.x, 1.0);
         EXPECT_LE(d, kRounding) << what << "float32 and float64 differ by " << d << " of the range; float32 "
-                                << condition(s.mask, s.coded, x32) << "; float64 " << condition(s.mask, coded64, x64);
+                                << condition(s.mask, s.coded, x32) << "; float64 "
+                                << condition(s.mask, coded64, x64);
         // Measured: equal to 1e-4 dB.
         EXPECT_NEAR(videoPSNR(s.truth, x32.x), videoPSNR(s.truth, x64.x), 0.01) << what;
         // The tolerance stop, where there is one, must not see the precision either.
