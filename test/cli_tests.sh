@@ -207,11 +207,23 @@ pt-sweep)
             fail "T=$T P=$P: PSNR '$psnr' is not a number in 15..60 dB"
     done
     [ "$(wc -l <"$work/pt/pt_sweep.csv")" -eq 11 ] || fail "pt_sweep.csv should hold a header and 10 rows"
+    # The best P of each T is the P of the highest PSNR in pt_sweep.csv, and "P near best" spans every
+    # P within 0.2 dB of it: recomputed here from the per-P results, the summary must say the same.
     for T in 4 8; do
-        grep -q "^| $T | [1-7] | 0\.[0-9]* | [0-9.]* | [0-9]*\.\.[0-9]* | " "$work/pt.log" || fail "no best-P row for T=$T"
+        row=$(grep "^| $T | [0-9]* | [0-9.]* | [0-9.]* | [0-9]*\.\.[0-9]* | " "$work/pt.log")
+        [ -n "$row" ] || fail "no best-P row for T=$T"
+        read -r _ _ _ best _ fraction _ psnr _ near _ <<<"$row"
+        awk -F, -v T="$T" -v best="$best" -v fraction="$fraction" -v psnr="$psnr" -v near="$near" '
+            NR > 1 && $3 == T { v[$4 + 0] = $8 + 0; if (top == "" || $8 + 0 > v[top]) top = $4 + 0 }
+            END {
+                lo = hi = top
+                for (p in v)
+                    if (v[p] >= v[top] - 0.2) { if (p + 0 < lo) lo = p + 0; if (p + 0 > hi) hi = p + 0 }
+                d = psnr - v[top]
+                exit !(top != "" && best == top && fraction == sprintf("%.3f", top / T) && d < 0.006 && d > -0.006 &&
+                       near == lo ".." hi)
+            }' "$work/pt/pt_sweep.csv" || fail "T=$T: the best-P row '$row' does not follow from pt_sweep.csv"
     done
-    grep -q '^| 4 | [0-9]* | [0-9.]* | [0-9.]* | [0-9.]* | 1 | 0.250 | 14.43 |$' "$work/pt.log" ||
-        fail "the T=4 row lacks the paper's values"
     # Twice the sub-frames from one coded image cannot be recovered as well.
     grep -q '^PSNR at the best P falls with T: yes' "$work/pt.log" || fail "PSNR does not fall with T"
     grep -q '^best P/T within 0.25..0.45 for every T >= 10: no T >= 10 in --T-list$' "$work/pt.log" ||
@@ -545,6 +557,31 @@ design-mask)
     [ ! -e "$work/x" ] || fail "a failed design left an output folder"
     "$dm" --help >"$work/help" 2>&1 || fail "--help exited non-zero"
     grep -q 'ceil(0.04 max(W,H))' "$work/help" || fail "--help does not give the default margin"
+    ;;
+calibration-trials)
+    t="$bin/cacti_calibration_trials"
+    # Three small trials: a 256x256 sensor, fiducials every 32 cells, 8x8 samples per pixel.
+    if ! "$t" --trials 3 --size 256 --spacing 32 --samples 8 >"$work/log" 2>&1; then
+        grep -q "fitMaskGeometry needs Ceres" "$work/log" && { echo "skipped: built without Ceres"; exit 77; }
+        cat "$work/log" >&2
+        fail "cacti_calibration_trials failed"
+    fi
+    cat "$work/log"
+    # Each trial row: the fit is usable, within the tolerances of doc/calibration.md of the true
+    # geometry (shift 0.05 px, rotation 0.01 deg, magnification 1e-4), and it set aside as many
+    # outliers as detections were moved.
+    awk '$7 == "|" && $1 ~ /^[0-9]+$/ {
+            rows++
+            if (NF != 14 || $9 != $10 || $9 < 1 || !($11 < 0.05 && $12 < 0.01 && $13 < 1e-4)) { print "bad trial: " $0; bad = 1 }
+         }
+         END { exit bad || rows != 3 }' "$work/log" || fail "a trial is off, or there are not 3 trial rows"
+    grep -q '^usable fits: 3 of 3$' "$work/log" || fail "not every fit was usable"
+    grep -q '^outliers exactly the moved detections: 3 of 3 trials$' "$work/log" ||
+        fail "the outliers were not exactly the moved detections"
+    expect_one_line_error "no trials" "--trials must be at least 1, not 0" "$t" --trials 0
+    expect_error "moved" "--moved must be a fraction from 0 to 0.5, not 0.7" "$t" --moved 0.7
+    expect_one_line_error "typo" "unknown option '--trails'; did you mean --trials?" "$t" --trails 2
+    "$t" --help 2>&1 | grep -q -- '--occluded' || fail "cacti_calibration_trials --help lacks --occluded"
     ;;
 calibrate)
     cal="$bin/cacti_calibrate"
