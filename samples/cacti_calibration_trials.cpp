@@ -9,7 +9,7 @@
 #include <algorithm>
 #include <numeric>
 
-#include "mask_design_file.hpp"
+#include "sample_utils.hpp"
 
 using namespace cv;
 using namespace cacti_samples;
@@ -69,18 +69,15 @@ Options readOptions(const CommandLineParser& parser)
 
 // The printed design of the trials: Shifted-Normalized, T = 8, P = 3, larger than the sensor by a
 // margin so that a misregistered mask still covers it.
-Design trialDesign(const Options& o)
+cacti::MaskDesign trialDesign(const Options& o)
 {
-    Design d;
-    d.name = "shifted_normalized";
-    d.kind = cacti::Mask::SHIFTED_NORMALIZED;
-    d.sensor = Size(o.size, o.size);
-    d.T = 8;
+    cacti::MaskDesign d(Size(o.size, o.size));
+    d.frames = 8;
     d.open = 3;
     d.seed = 11;
     d.margin = 16;
-    d.spacing = o.spacing;
-    d.arm = 2;
+    d.fiducialSpacing = o.spacing;
+    d.fiducialArm = 2;
     return d;
 }
 
@@ -108,7 +105,7 @@ struct Trial
 class Trials
 {
 public:
-    explicit Trials(const Options& o) : o_(o), d_(trialDesign(o)), design_(d_.make()), rng_(o.seed) {}
+    explicit Trials(const Options& o) : o_(o), d_(trialDesign(o)), design_(d_.printedMask()), rng_(o.seed) {}
 
     Trial run()
     {
@@ -117,7 +114,7 @@ public:
         Mat capture = render(t.truth);
         hideMarks(capture, t.truth);
         cacti::FiducialDetections found =
-            cacti::detectFiducials(capture, design_, d_.origin(), d_.spacing, d_.arm);
+            cacti::detectFiducials(capture, design_, d_.origin(), d_.fiducialSpacing, d_.fiducialArm);
         t.found = (int)found.positions.size();
         const std::vector<int> moved = moveDetections(found);
         t.moved = (int)moved.size();
@@ -167,9 +164,10 @@ private:
     void hideMarks(Mat& capture, const cacti::MaskGeometry& truth)
     {
         std::vector<Point> inside;
-        const Rect well(Point(d_.spacing, d_.spacing), d_.sensor - Size(2 * d_.spacing, 2 * d_.spacing));
-        for (int row : fiducialPositions(design_.data().rows, d_.spacing))
-            for (int col : fiducialPositions(design_.data().cols, d_.spacing)) {
+        const Rect well(Point(d_.fiducialSpacing, d_.fiducialSpacing),
+                        d_.sensor - Size(2 * d_.fiducialSpacing, 2 * d_.fiducialSpacing));
+        for (int row : d_.fiducialRows())
+            for (int col : d_.fiducialColumns()) {
                 const Point2d cell(col - d_.origin().x, row - d_.origin().y);
                 const Point2d at = cacti::mapMaskPoint(cell, d_.sensor, truth);
                 if (well.contains(Point((int)at.x, (int)at.y)))
@@ -202,7 +200,7 @@ private:
     }
 
     const Options o_;
-    const Design d_;
+    const cacti::MaskDesign d_;
     const cacti::Mask design_;
     RNG rng_;
 };
