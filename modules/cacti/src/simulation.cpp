@@ -426,62 +426,6 @@ void writeSeed(FileStorage& fs, const char* key, uint64 seed)
         fs << (double)seed;
 }
 
-/* Text from the description goes through write(), not <<: `fs << value` takes a value that starts
-   with '{', '[', '}' or ']' for the start or end of a structure, which corrupts the file. */
-void writeDescription(FileStorage& fs, const Description& d)
-{
-    cv::write(fs, "name", d.name);
-    fs << "source"
-       << "{"
-       << "type" << d.source;
-    if (d.sizeGiven)
-        fs << "width" << d.size.width << "height" << d.size.height;
-    if (d.builtin())
-        {
-        fs << "motion_px" << d.motion;
-        writeSeed(fs, "seed", d.sourceSeed);
-    }
-    else {
-        cv::write(fs, "path", d.path);
-        fs << "first_frame" << d.firstFrame;
-    }
-    fs << "}";
-    fs << "measurements" << d.exposures << "frames_per_exposure" << d.T << "exposure_ms" << d.exposureMs
-       << "peak" << d.peak;
-    fs << "mask"
-       << "{"
-       << "design" << d.design << "open" << d.open << "threshold" << d.threshold;
-    writeSeed(fs, "seed", d.maskSeed);
-    fs << "area_samples" << d.areaSamples << "}";
-    fs << "sensor"
-       << "{"
-       << "pixel_pitch_um" << d.pixelPitchUm << "bit_depth" << d.bitDepth << "full_well_e" << d.fullWellE
-       << "signal_e" << d.signalE << "}";
-    writeSeed(fs, "seed", d.seed);
-    fs << "effects"
-       << "[";
-    for (int e = 0; e < EFFECT_COUNT; e++) {
-        if (!d.on[e])
-            continue;
-        fs << "{"
-           << "type" << effectList()[e];
-        switch (e) {
-        case FIDUCIALS: fs << "every_rows" << d.fiducialSpacing << "arm" << d.fiducialArm; break;
-        case MASK_MISREGISTRATION:
-            fs << "rotation_deg" << d.rotationDeg << "shift_um" << std::vector<double>{d.shiftUm.x, d.shiftUm.y}
-               << "magnification" << std::vector<double>{d.magnification.x, d.magnification.y};
-            break;
-        case MASK_FABRICATION_BLUR: fs << "sigma_um" << d.fabricationSigmaUm; break;
-        case MASK_MOTION_BLUR: fs << "samples_per_subframe" << d.motionSamples; break;
-        case STAGE_JITTER: fs << "sigma_us" << d.jitterSigmaUs; break;
-        case READ_NOISE: fs << "sigma_e" << d.readSigmaE; break;
-        default: break;
-        }
-        fs << "}";
-    }
-    fs << "]";
-}
-
 }  // namespace
 
 // ---- the simulation ----------------------------------------------------------------------------
@@ -737,7 +681,9 @@ void fillParams(const Description& d, Simulation::Params& p)
 }
 
 /* @p p as a description, keys at their "default" left out, for parseDescription() to check: the
-   fields then get exactly the checks, and the messages, of a description's keys. */
+   fields then get exactly the checks, and the messages, of a description's keys. Text goes through
+   write(), not <<: `fs << value` takes a value that starts with '{', '[', '}' or ']' for the start
+   or end of a structure, which corrupts the file. */
 void writeParams(FileStorage& fs, const Simulation::Params& p)
 {
     if (!p.name.empty())
@@ -746,12 +692,16 @@ void writeParams(FileStorage& fs, const Simulation::Params& p)
     cv::write(fs, "type", p.source);
     if (!p.size.empty())
         fs << "width" << p.size.width << "height" << p.size.height;
-    if (p.motionPx >= 0)
-        fs << "motion_px" << p.motionPx;
-    writeSeed(fs, "seed", p.sourceSeed);
-    if (!p.path.empty())
-        cv::write(fs, "path", p.path);
-    fs << "first_frame" << p.firstFrame << "}";
+    if (indexOf(builtinSources(), p.source) >= 0) {
+        if (p.motionPx >= 0)
+            fs << "motion_px" << p.motionPx;
+        writeSeed(fs, "seed", p.sourceSeed);
+    } else {
+        if (!p.path.empty())
+            cv::write(fs, "path", p.path);
+        fs << "first_frame" << p.firstFrame;
+    }
+    fs << "}";
     fs << "measurements" << p.measurements << "frames_per_exposure" << p.framesPerExposure << "exposure_ms"
        << p.exposureMs << "peak" << p.peak;
     fs << "mask" << "{";
@@ -790,6 +740,14 @@ void writeParams(FileStorage& fs, const Simulation::Params& p)
         fs << "}";
     }
     fs << "]";
+}
+
+// The description with every default filled in.
+void writeDescription(FileStorage& fs, const Description& d)
+{
+    Simulation::Params p;
+    fillParams(d, p);
+    writeParams(fs, p);
 }
 
 }  // namespace
