@@ -24,13 +24,13 @@ static const char* const keys =
     "{width           |          | sensor width in cells (overrides --size)}"
     "{height          |          | sensor height in cells (overrides --size)}"
     "{T frames        | 10       | sub-frames per exposure}"
-    "{P open          |          | normalized designs: sub-frames each pixel is open (default round(0.4 T))}"
+    "{P open          |          | normalized designs: sub-frames each pixel is open (default MaskDesign::defaultOpen(T), round(0.4 T))}"
     "{threshold       |          | random designs: a cell is open where an N(0,1) draw exceeds it (default "
     "0, "
     "half open)}"
-    "{seed            | 7        | the design's seed (7, the simulator's mask.seed)}"
-    "{margin          |          | cells printed around the sensor area on each side (default 8 + "
-    "ceil(0.04 max(W,H)), the simulator's margin)}"
+    "{seed            |          | the design's seed (default MaskDesign::DEFAULT_SEED, the simulator's mask.seed)}"
+    "{margin          |          | cells printed around the sensor area on each side (default "
+    "MaskDesign::defaultMargin(), the simulator's margin)}"
     "{fiducials       | 32       | a fiducial mark every N rows and columns; 0 = none (32, the simulator's "
     "fiducials effect; the paper used 100)}"
     "{fiducial-arm    | 2        | half the size of a fiducial cross, in cells (see Mask::withFiducials)}"
@@ -292,7 +292,8 @@ int main(int argc, char** argv)
         d.threshold = parser.has("threshold") ? option<double>(parser, "threshold") : 0.0;
         if (!std::isfinite(d.threshold))
             CV_Error(Error::StsBadArg, "--threshold must be finite");
-        const double seed = option<double>(parser, "seed");
+        const double seed =
+            parser.has("seed") ? option<double>(parser, "seed") : (double)cacti::MaskDesign::DEFAULT_SEED;
         if (!(seed >= 0 && seed <= 9007199254740992.0 && seed == std::floor(seed)))
             CV_Error_(Error::StsBadArg,
                       ("--seed: '%s' is not an integer in 0..2^53", parser.get<String>("seed").c_str()));

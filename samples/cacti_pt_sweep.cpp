@@ -55,7 +55,7 @@ const PaperRow* paperRow(int T)
     return nullptr;
 }
 
-// The acceptance range for the best open fraction: the paper's, 5/16 to 4/10 for T >= 10, with some slack.
+// The range the paper found for the best open fraction, 5/16 to 4/10 for T >= 10, with some slack.
 const double kBestFractionLo = 0.25, kBestFractionHi = 0.45;
 // P whose PSNR is this close to the best are reported as "near the best": the optimum is often flat.
 const double kNearBestDb = 0.2;
@@ -252,7 +252,7 @@ Mat plotSweep(const Options& o, const std::vector<SweepPoint>& points, const std
         lo = std::min(lo, p.psnr.mean), hi = std::max(hi, p.psnr.mean);
     const LinearAxis yAxis = niceAxis(lo, hi + 0.08 * (hi - lo), 2), xAxis{0, 1, 0.1};
 
-    // The acceptance range of the best open fraction, shaded under everything else.
+    // The paper's range of the best open fraction, shaded under everything else.
     const int bandLo = axisColumn(area, xAxis, kBestFractionLo),
               bandHi = axisColumn(area, xAxis, kBestFractionHi);
     rectangle(img, Rect(Point(bandLo, area.y), Point(bandHi, area.y + area.height)), Scalar(238, 246, 238),

@@ -603,7 +603,7 @@ calibrate)
     grep -q '^flagged: [1-9][0-9]* pixels$' "$work/log" || fail "the sequence's dust was not flagged"
     grep -Eq '^dust: ([0-9]+) of \1 speck pixels flagged, 0 flagged elsewhere$' "$work/log" ||
         fail "the dust speck should be flagged whole and nothing else"
-    # The tolerances: rotation 0.01 deg, shift 0.05 px, magnification 1e-4.
+    # The calibration's tolerances (doc/calibration.md): rotation 0.01 deg, shift 0.05 px, magnification 1e-4.
     for p in rotation_deg:0.01 shift_x_px:0.05 shift_y_px:0.05 magnif_x:1e-4 magnif_y:1e-4; do
         name=${p%%:*} tol=${p#*:}
         err=$(awk -v n="$name" '$1 == n && NF == 4 { print $4 }' "$work/log")
@@ -647,7 +647,7 @@ calibrate)
     expect_error "corrupt file" "cannot load a calibration from '$work/cut.yml'" "$cal" --print "$work/cut.yml"
     expect_error "missing file" "cannot open calibration file" "$cal" --print "$work/none.yml"
     [ ! -e "$work/x" ] || fail "a failed calibration left an output folder"
-    # The acceptance's comparison, with CLS: a misregistered scene reconstructs with the calibrated
+    # The comparison that matters for a user, with CLS: a misregistered scene reconstructs with the calibrated
     # masks as well as with the true ones (0.5 dB), and clearly better than with the design. The
     # design and the simulator's printed mask are the same (cacti_design_mask's defaults); the capture
     # uses the simulator's default misregistration (0.2 deg, [2, -1] um at 4.5 um, [1.004, 0.997]).

@@ -911,7 +911,7 @@ static int calibration_measured()
     return 0;
 }
 
-// ---- Issue 12 ----------------------------------------------------------------------------------
+// ---- Live behaviour: renegotiation, flags, latency, stopping, bad settings ----------------------
 
 // A harness around the one element @p description makes, not around a bin, so that its properties can be set.
 static GstHarness* element_harness(const char* description)
