@@ -16,8 +16,8 @@ using namespace cacti_samples;
 // clang-format off
 static const char* const keys =
     "{help h usage ? |           | print this help}"
-    "{scene          |           | scene folder with ground truth (doc/scene_format.md); "
-        "repeat the option or separate folders with commas}"
+    "{scene          |           | scene folder or benchmark .mat file with ground truth (doc/scene_format.md); "
+        "repeat the option or separate them with commas}"
     "{solvers        |           | comma-separated solver names (default: all of Solver::names())}"
     "{iterations     |           | comma-separated iteration budgets "
         "(default 5,10,20,40 unless --time-budgets is given)}"

@@ -12,7 +12,8 @@ using namespace cacti_samples;
 
 static const char* const keys =
     "{help h usage ?  |      | print this help}"
-    "{scene           |      | scene folder (see doc/scene_format.md), e.g. ../shared/data/drop40}"
+    "{scene           |      | scene folder, or a benchmark .mat file (see doc/scene_format.md), e.g. "
+    "../shared/data/drop40}"
     "{coded           |      | one coded image instead of a scene (any single-channel image imread reads)}"
     "{masks           |      | with --coded: printf pattern of the T mask images, e.g. mask_%02d.png}"
     "{T frames        |      | with --masks: the number of sub-frames T}"

@@ -19,6 +19,8 @@ packages=(
     aravis-tools aravis-tools-cli
     # calibration
     libceres-dev libeigen3-dev
+    # MATLAB files of the video-SCI benchmark (Scene::loadMat)
+    libmatio-dev
     # tests
     libgtest-dev
     # the performance harness (perf/): Google Benchmark

@@ -45,6 +45,10 @@ if(Ceres_FOUND)
 else()
   message(STATUS "cacti: Ceres not found; fitMaskGeometry() will throw StsNotImplemented")
 endif()
+# libmatio reads the video-SCI benchmark's MATLAB files (Scene::loadMat), level 5 and, through HDF5, 7.3.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
+target_link_libraries(opencv_cacti PRIVATE PkgConfig::MATIO)
 install(TARGETS opencv_cacti LIBRARY DESTINATION lib)
 install(DIRECTORY include/opencv2 DESTINATION include/opencv4)
 
@@ -52,7 +56,8 @@ if(CACTI_BUILD_TESTS)
   find_package(GTest REQUIRED)
   file(GLOB cacti_tests CONFIGURE_DEPENDS test/*.cpp)
   add_executable(opencv_test_cacti ${cacti_tests})
-  target_link_libraries(opencv_test_cacti PRIVATE opencv_cacti GTest::gtest GTest::gtest_main)
+  # The .mat tests write their files with libmatio itself.
+  target_link_libraries(opencv_test_cacti PRIVATE opencv_cacti GTest::gtest GTest::gtest_main PkgConfig::MATIO)
   target_compile_options(opencv_test_cacti PRIVATE ${CACTI_WARNINGS})
   if(Ceres_FOUND)
     # The tests check the fit with Ceres, and its clear refusal without.

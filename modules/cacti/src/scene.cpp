@@ -85,6 +85,9 @@ Scene Scene::fromFrames(InputArrayOfArrays frames, const Mask& mask, const Strin
 
 Scene Scene::load(const String& directory)
 {
+    if (directory.size() > 4 && directory.compare(directory.size() - 4, 4, ".mat") == 0 &&
+        !utils::fs::isDirectory(directory))
+        return loadMat(directory);
     const String manifest = joinPath(directory, kManifest);
     FileStorage fs;
     try {

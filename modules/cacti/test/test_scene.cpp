@@ -10,6 +10,8 @@
 
 #include <opencv2/core/utils/filesystem.hpp>
 
+#include <matio.h>
+
 namespace opencv_test {
 namespace {
 
@@ -121,6 +123,121 @@ TEST(CactiScene, broken_folders_name_the_problem)
     imwrite(dir + "/mask_03.png", Mat(40, 48, CV_8UC3, Scalar::all(255)));
     EXPECT_TRUE(throwsWith([&] { Scene::load(dir); }, "mask_03.png' has 3 channels"));
     utils::fs::remove_all(dir);
+}
+
+// ---- The benchmark's MATLAB files, written here by libmatio itself --------------------------------
+
+// Writes @p frames (H×W each, of OpenCV depth @p depth) as the H×W×N MATLAB array @p name.
+void writeMatArray(mat_t* file, const char* name, const std::vector<Mat>& frames, int depth, bool logical = false)
+{
+    const int H = frames[0].rows, W = frames[0].cols, N = (int)frames.size();
+    const matio_classes c = depth == CV_64F ? MAT_C_DOUBLE : depth == CV_16U ? MAT_C_UINT16 : MAT_C_UINT8;
+    const matio_types t = depth == CV_64F ? MAT_T_DOUBLE : depth == CV_16U ? MAT_T_UINT16 : MAT_T_UINT8;
+    std::vector<uchar> data((size_t)H * W * N * CV_ELEM_SIZE1(depth));
+    for (int n = 0; n < N; n++) {
+        Mat f;
+        frames[n].convertTo(f, depth);
+        // MATLAB is column-major: element (r, c, n) at r + H·(c + W·n).
+        Mat columnMajor(W, H, depth, data.data() + (size_t)n * H * W * CV_ELEM_SIZE1(depth));
+        transpose(f, columnMajor);
+    }
+    size_t dims[3] = {(size_t)H, (size_t)W, (size_t)N};
+    matvar_t* v = Mat_VarCreate(name, c, t, N > 1 ? 3 : 2, dims, data.data(), logical ? MAT_F_LOGICAL : 0);
+    ASSERT_TRUE(v != nullptr);
+    EXPECT_EQ(Mat_VarWrite(file, v, MAT_COMPRESSION_ZLIB), 0);
+    Mat_VarFree(v);
+}
+
+TEST(CactiScene, benchmark_mat_files_load_like_a_scene_folder)
+{
+    // Frames whose value encodes (row, column, frame), so a transposed or reordered read shows.
+    const Size size(7, 5);
+    const int T = 3, K = 2;
+    std::vector<Mat> orig;
+    for (int n = 0; n < K * T; n++) {
+        Mat f(size, CV_32F);
+        for (int r = 0; r < size.height; r++)
+            for (int c = 0; c < size.width; c++)
+                f.at<float>(r, c) = (float)(r + 10 * c + 100 * n) / 4;
+        orig.push_back(f);
+    }
+    const Mask mask = Mask::slmRandom(size, T, 0.0, 4);
+    const Scene truth = Scene::fromFrames(orig, mask, "truth");
+    std::vector<Mat> patterns;
+    mask.patterns(patterns);
+    const std::string file = "cacti_test_scene.mat";
+    {
+        mat_t* mat = Mat_CreateVer(file.c_str(), nullptr, MAT_FT_MAT5);
+        ASSERT_TRUE(mat != nullptr);
+        writeMatArray(mat, "meas", truth.coded, CV_64F);
+        writeMatArray(mat, "mask", patterns, CV_8U, true);
+        writeMatArray(mat, "orig", orig, CV_64F);
+        Mat_Close(mat);
+    }
+    const Scene s = Scene::load(file);
+    EXPECT_EQ(s.name, "cacti_test_scene");
+    EXPECT_EQ(s.peak, 255.0);
+    ASSERT_EQ(s.measurements(), K);
+    ASSERT_EQ(s.framesPerMeasurement(), T);
+    ASSERT_EQ(s.size(), size);
+    for (int k = 0; k < K; k++)
+        EXPECT_EQ(norm(s.coded[k], truth.coded[k], NORM_INF), 0) << "meas " << k;
+    for (int t = 0; t < T; t++)
+        EXPECT_EQ(norm(s.mask.pattern(t), mask.pattern(t), NORM_INF), 0) << "mask " << t;
+    ASSERT_EQ(s.frames.size(), orig.size());
+    for (size_t n = 0; n < orig.size(); n++)
+        EXPECT_EQ(norm(s.frames[n], orig[n], NORM_INF), 0) << "orig " << n;
+    std::remove(file.c_str());
+}
+
+TEST(CactiScene, benchmark_mat_files_name_the_variable_that_is_wrong)
+{
+    const Size size(6, 4);
+    const std::vector<Mat> two(2, Mat(size, CV_32F, Scalar(1))), three(3, Mat(size, CV_32F, Scalar(1)));
+    const std::string file = "cacti_test_bad.mat";
+    auto write = [&](const std::function<void(mat_t*)>& body) {
+        mat_t* mat = Mat_CreateVer(file.c_str(), nullptr, MAT_FT_MAT5);
+        ASSERT_TRUE(mat != nullptr);
+        body(mat);
+        Mat_Close(mat);
+    };
+    write([&](mat_t* m) { writeMatArray(m, "mask", three, CV_8U); });
+    EXPECT_TRUE(throwsWith([&] { Scene::loadMat(file); }, "has no variable 'meas'"));
+    write([&](mat_t* m) {
+        writeMatArray(m, "meas", two, CV_64F);
+        writeMatArray(m, "mask", std::vector<Mat>(3, Mat(Size(5, 4), CV_32F, Scalar(1))), CV_8U);
+    });
+    EXPECT_TRUE(throwsWith([&] { Scene::loadMat(file); }, "'mask' is 4×5 per sub-frame, but 'meas' is 4×6"));
+    write([&](mat_t* m) {
+        writeMatArray(m, "meas", two, CV_64F);
+        writeMatArray(m, "mask", three, CV_8U);
+        writeMatArray(m, "orig", three, CV_64F);
+    });
+    EXPECT_TRUE(throwsWith([&] { Scene::loadMat(file); }, "'orig' is 4×6×3, but 'meas' and 'mask' call for 4×6×6"));
+    write([&](mat_t* m) {
+        writeMatArray(m, "meas", two, CV_64F);
+        writeMatArray(m, "mask", std::vector<Mat>(3, Mat(size, CV_32F, Scalar(255))), CV_8U);
+    });
+    EXPECT_TRUE(throwsWith([&] { Scene::loadMat(file); }, "'mask': "));
+    write([&](mat_t* m) {
+        size_t dims[2] = {1, 4};
+        char text[] = "meas";
+        matvar_t* v = Mat_VarCreate("meas", MAT_C_CHAR, MAT_T_UINT8, 2, dims, text, 0);
+        Mat_VarWrite(m, v, MAT_COMPRESSION_NONE);
+        Mat_VarFree(v);
+        writeMatArray(m, "mask", three, CV_8U);
+    });
+    EXPECT_TRUE(throwsWith([&] { Scene::loadMat(file); }, "'meas' is a char array"));
+    write([&](mat_t* m) {
+        std::vector<Mat> nan = two;
+        nan[1] = nan[1].clone();
+        nan[1].at<float>(2, 3) = std::numeric_limits<float>::quiet_NaN();
+        writeMatArray(m, "meas", nan, CV_64F);
+        writeMatArray(m, "mask", three, CV_8U);
+    });
+    EXPECT_TRUE(throwsWith([&] { Scene::loadMat(file); }, "'meas' holds NaN or Inf (frame 2)"));
+    std::remove(file.c_str());
+    EXPECT_TRUE(throwsWith([&] { Scene::loadMat("/nonexistent/x.mat"); }, "cannot open the MAT-file '/nonexistent/x.mat'"));
 }
 
 }  // namespace

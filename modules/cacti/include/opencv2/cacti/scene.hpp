@@ -31,9 +31,17 @@ public:
     CV_WRAP static Scene fromFrames(InputArrayOfArrays frames, const Mask& mask, const String& name,
                                     double peak = 255.0);
 
-    /** @brief Reads a scene folder. Throws cv::Exception naming the key or file that is missing,
-    unreadable, or inconsistent with the manifest. */
+    /** @brief Reads a scene folder, or a MATLAB file (a path ending in `.mat`) as loadMat() does.
+    Throws cv::Exception naming the key or file that is missing, unreadable, or inconsistent with
+    the manifest. */
     CV_WRAP static Scene load(const String& directory);
+    /** @brief Reads a scene in the video-SCI benchmark's MATLAB layout (doc/scene_format.md): `meas`
+    (H×W×K coded images), `mask` (H×W×T, transmissions in 0..1) and, optionally, `orig` (H×W×K·T
+    ground-truth frames in time order), of any real numeric or logical class, in a level 5 or 7.3
+    MAT-file. The coded images are then in the units of `orig`, as in a scene folder, and @p peak
+    is the PSNR range (255 in the published tables). Throws cv::Exception naming the variable that
+    is missing or has the wrong class or dimensions, and what was expected. */
+    CV_WRAP static Scene loadMat(const String& filename, double peak = 255.0);
 
     /** @brief Writes a scene folder, creating the directory. Masks are 8-bit PNGs, ground truth 8-bit
     (peak ≤ 255) or 16-bit PNGs, coded images 16-bit PNGs; values are rounded and clipped to the
