@@ -410,9 +410,12 @@ inline void checkOpenCount(int T, int P)
     cv::cacti::Mask::shiftedNormalized(cv::Size(1, 1), T, P);
 }
 
-//! Whether a --params value names a FileStorage file (.yml, .yaml, .xml, .json, .gz), not key=value text.
+/* Whether a --params value names a FileStorage file (.yml, .yaml, .xml, .json, .gz), not key=value
+   text: text has an '=', even when its value is a file (dictionary=my.yml). */
 inline bool isParameterFile(const std::string& spec)
 {
+    if (spec.find('=') != std::string::npos)
+        return false;
     const size_t dot = spec.rfind('.');
     const std::string ext = dot == std::string::npos ? "" : spec.substr(dot);
     return ext == ".yml" || ext == ".yaml" || ext == ".xml" || ext == ".json" || ext == ".gz";

@@ -438,6 +438,17 @@ params-file)
     expect_error "another solver's key" "has no parameter 'lambda'" "$bin/cacti_pt_sweep" --solver gaptv \
         --params "$work/cls.yml" --T-list 4 --size 32 --out "$work/x"
     [ ! -e "$work/x" ] || fail "a refused parameter file left an output folder"
+    # A dictionary cacti_train_dictionary wrote, named in key=value text: T = 4 has no shipped one,
+    # so omp only solves this scene with it.
+    "$bin/cacti_train_dictionary" -T 4 --patch 5 --atoms 64 --clips 4 --samples 2000 --iterations 1 \
+        --out "$work/d4.yml" >"$work/log" 2>&1 || { cat "$work/log" >&2; fail "cacti_train_dictionary"; }
+    expect_error "no T = 4 dictionary" "dictionar" "$bin/cacti_reconstruct" --scene "$s" --solver omp
+    "$bin/cacti_reconstruct" --scene "$s" --solver omp --params "dictionary=$work/d4.yml" >"$work/omp.log" 2>&1 ||
+        { cat "$work/omp.log" >&2; fail "omp with --params dictionary=FILE"; }
+    psnr=$(psnr_of "$work/omp.log")
+    at_least "$psnr" 20 || fail "omp with the trained dictionary: PSNR '$psnr' below 20 dB"
+    expect_error "a missing dictionary" "cannot open dictionary file '$work/none.yml'" "$bin/cacti_reconstruct" \
+        --scene "$s" --solver omp --params "dictionary=$work/none.yml"
     ;;
 open-count)
     # Normalized designs take 1 <= P <= T; P = T, the open aperture, leaves every cell open.

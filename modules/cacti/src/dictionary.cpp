@@ -4,6 +4,8 @@
 
 #include "precomp.hpp"
 
+#include <opencv2/core/utils/filesystem.hpp>
+
 #include <map>
 #include <mutex>
 
@@ -140,6 +142,10 @@ void PatchDictionary::read(const FileNode& node)
 
 PatchDictionary PatchDictionary::load(const String& filename)
 {
+    // Checked first: FileStorage logs its own complaint about a missing file, beside this exception.
+    if (!utils::fs::exists(filename) || utils::fs::isDirectory(filename))
+        CV_Error_(Error::StsObjectNotFound, ("cannot load a dictionary from '%s': cannot open dictionary file '%s'",
+                                             filename.c_str(), filename.c_str()));
     PatchDictionary d;
     try {
         FileStorage fs(filename, FileStorage::READ);

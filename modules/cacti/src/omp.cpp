@@ -26,8 +26,14 @@ void OMPSolver::Params::read(const FileNode& node)
         node["tolerance"] >> tolerance;
     if (!node["stride"].empty())
         node["stride"] >> stride;
-    if (!node["dictionary"].empty())
-        dictionary.read(node["dictionary"]);
+    const FileNode d = node["dictionary"];
+    if (d.isString()) {
+        dictionaryFile = (String)d;
+        dictionary = dictionaryFile.empty() ? PatchDictionary() : PatchDictionary::load(dictionaryFile);
+    } else if (!d.empty()) {
+        dictionary.read(d);
+        dictionaryFile.clear();
+    }
     cacti::read(node["stop"], stop, stop);
 }
 
@@ -36,8 +42,11 @@ void OMPSolver::Params::write(FileStorage& fs) const
     fs << "sparsity" << sparsity;
     fs << "tolerance" << tolerance;
     fs << "stride" << stride;
-    // An empty dictionary means the shipped one, which is better left out than copied in.
-    if (!dictionary.empty()) {
+    /* A file is referred to; a dictionary made in code is copied in. The shipped one is an empty
+       path, so that text can name a file in its place. */
+    if (!dictionaryFile.empty() || dictionary.empty()) {
+        cv::write(fs, "dictionary", dictionaryFile);
+    } else {
         fs << "dictionary"
            << "{";
         dictionary.write(fs);

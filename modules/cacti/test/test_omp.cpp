@@ -249,6 +249,41 @@ TEST(CactiOMP, shipped_dictionary_is_the_default)
     EXPECT_EQ(solver->getLastReport().iterations, 18);
 }
 
+TEST(CactiOMP, a_dictionary_file_is_used_from_text_parameters)
+{
+    // A trained dictionary saved as cacti_train_dictionary saves it, named by path as --params and
+    // cactidec's parameters name it: the solve is the one with the same dictionary set in code.
+    const PatchDictionary trained = PatchDictionary::train(trainingVideo(4), kPatch, kT, 32, 3, 2, 3, 2000, 2 * kT);
+    const std::string file = "cacti_test_omp_dictionary.yml";
+    trained.save(file);
+    const Mask mask = Mask::shiftedRandom(Size(32, 32), kT, 0.0, 2);
+    const CodedScene s = cardScene(Size(32, 32), kT, 4.0, mask, 7);
+    Ptr<Solver> byName = Solver::create("omp");
+    setSolverParameters(*byName, "dictionary=" + file);
+    OMPSolver::Params inCode;
+    inCode.dictionary = trained;
+    const std::vector<Mat> a = solve(byName, s.coded, mask), b = solve(OMPSolver::create(inCode), s.coded, mask);
+    ASSERT_EQ(a.size(), b.size());
+    for (size_t t = 0; t < a.size(); t++)
+        EXPECT_EQ(norm(a[t], b[t], NORM_INF), 0) << "frame " << t;
+    const OMPSolver::Params read = byName.dynamicCast<OMPSolver>()->getParams();
+    EXPECT_EQ(read.dictionaryFile, file);
+    EXPECT_EQ(norm(read.dictionary.atoms(), trained.atoms(), NORM_INF), 0);
+    // Written back, the parameters name the file rather than copy the dictionary in.
+    FileStorage out(".yml", FileStorage::WRITE | FileStorage::MEMORY);
+    byName->write(out);
+    const std::string text = out.releaseAndGetString();
+    EXPECT_NE(text.find("dictionary: \"" + file + "\""), std::string::npos) << text;
+    // In a parameter file an empty path is the shipped dictionary again; a missing file is named.
+    FileStorage shipped("%YAML:1.0\n---\ndictionary: \"\"\n", FileStorage::READ | FileStorage::MEMORY);
+    OMPSolver::Params p = read;
+    p.read(shipped.root());
+    EXPECT_TRUE(p.dictionary.empty());
+    EXPECT_TRUE(p.dictionaryFile.empty());
+    std::remove(file.c_str());
+    EXPECT_TRUE(throwsWith([&] { setSolverParameters(*byName, "dictionary=" + file); }, file));
+}
+
 TEST(CactiOMP, time_budget_stops_within_one_row_of_patches)
 {
     const Mask mask = Mask::shiftedRandom(Size(256, 256), 8, 0.0, 1);

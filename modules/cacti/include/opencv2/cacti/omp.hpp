@@ -40,8 +40,16 @@ public:
         CV_WRAP Params();
 
         /** @brief The patch dictionary; its patch size sets the patches' size, and its T must be the
-        mask's. Empty (the default) uses PatchDictionary::shipped(T) for each mask's T. */
+        mask's. Empty (the default) uses PatchDictionary::shipped(T) for each mask's T.
+
+        In a parameter file or text (setSolverParameters(), `--params`, cactidec's `parameters`)
+        the key `dictionary` is a file that PatchDictionary::load() reads (what
+        cacti_train_dictionary writes), e.g. `dictionary=my.yml`, or the dictionary itself as a
+        map; an empty path means the shipped one. */
         CV_PROP_RW PatchDictionary dictionary;
+        /** @brief The file `dictionary` was read from, which write() then refers to instead of
+        copying the dictionary in; empty when it was not read from a file. */
+        CV_PROP_RW String dictionaryFile;
         /** @brief Most atoms per patch (default 16), at least 1 and at most the dictionary's atom
         count. A 7×7 patch gives 49 measurements; more atoms fit finer detail, at linear cost. */
         CV_PROP_RW int sparsity;
