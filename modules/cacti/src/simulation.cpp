@@ -132,7 +132,7 @@ uint64 splitmix64(uint64 x)
 
 // Each exposure and each effect draws from its own stream, so that adding an effect, or simulating
 // the exposures in another order, leaves every other draw as it was.
-enum Stream { STREAM_JITTER = 1, STREAM_SHOT = 2, STREAM_READ = 3 };
+enum Stream { STREAM_JITTER = 1, STREAM_SHOT = 2, STREAM_READ = 3, STREAM_DARK = 4 };
 
 RNG streamFor(uint64 seed, int exposure, Stream stream)
 {
@@ -213,9 +213,12 @@ enum Effect {
     MASK_FABRICATION_BLUR,
     MASK_MOTION_BLUR,
     STAGE_JITTER,
+    DUST,
+    VIGNETTING,
     SHOT_NOISE,
     SATURATION,
     READ_NOISE,
+    DARK_OFFSET,
     QUANTIZATION,
     EFFECT_COUNT
 };
@@ -223,8 +226,9 @@ enum Effect {
 const std::vector<String>& effectList()
 {
     static const std::vector<String> names = {"fiducials",         "mask_misregistration", "mask_fabrication_blur",
-                                              "mask_motion_blur",  "stage_jitter",         "shot_noise",
-                                              "saturation",        "read_noise",           "quantization"};
+                                              "mask_motion_blur",  "stage_jitter",         "dust",
+                                              "vignetting",        "shot_noise",           "saturation",
+                                              "read_noise",        "dark_offset",          "quantization"};
     return names;
 }
 
@@ -266,6 +270,11 @@ struct Description
     int motionSamples = 8;
     double jitterSigmaUs = 30;
     double readSigmaE = 3;
+    Point2d dustAt = Point2d(0.3, 0.6);  // fractions of the sensor's width and height
+    double dustSigmaPx = 3, dustOpacity = 0.7;
+    double vignettingStrength = 0.4;
+    double darkMeanE = 100, darkSpreadE = 20;
+    int margin = -1;  // cells printed around the sensor; < 0: MaskDesign::defaultMargin()
 
     bool any(std::initializer_list<Effect> effects) const
     {
@@ -276,9 +285,12 @@ struct Description
     }
     bool projectsMask() const
     {
-        return any({MASK_MISREGISTRATION, MASK_FABRICATION_BLUR, MASK_MOTION_BLUR, STAGE_JITTER});
+        return any({MASK_MISREGISTRATION, MASK_FABRICATION_BLUR, MASK_MOTION_BLUR, STAGE_JITTER, DUST});
     }
-    bool touchesSignal() const { return any({SHOT_NOISE, SATURATION, READ_NOISE, QUANTIZATION}); }
+    bool touchesSignal() const
+    {
+        return any({VIGNETTING, SHOT_NOISE, SATURATION, READ_NOISE, DARK_OFFSET, QUANTIZATION});
+    }
     bool builtin() const { return indexOf(builtinSources(), source) >= 0; }
 };
 
@@ -342,6 +354,24 @@ void readEffect(Description& d, const FileNode& item, int index)
         keys({"type", "sigma_e"});
         d.readSigmaE = readNumber(p, "sigma_e", where, d.readSigmaE, 0, HUGE_VAL);
         break;
+    case DUST:
+        keys({"type", "at", "sigma_px", "opacity"});
+        d.dustAt = readPair(p, "at", where, d.dustAt);
+        if (!(d.dustAt.x >= 0 && d.dustAt.x <= 1 && d.dustAt.y >= 0 && d.dustAt.y <= 1))
+            CV_Error_(Error::StsOutOfRange, ("%s: '%s.at' must be fractions of the sensor in [0, 1], not [%g, %g]",
+                                             kWhat, where.c_str(), d.dustAt.x, d.dustAt.y));
+        d.dustSigmaPx = readNumber(p, "sigma_px", where, d.dustSigmaPx, 0, 1e4, true);
+        d.dustOpacity = readNumber(p, "opacity", where, d.dustOpacity, 0, 1);
+        break;
+    case VIGNETTING:
+        keys({"type", "strength"});
+        d.vignettingStrength = readNumber(p, "strength", where, d.vignettingStrength, 0, 1);
+        break;
+    case DARK_OFFSET:
+        keys({"type", "mean_e", "spread_e"});
+        d.darkMeanE = readNumber(p, "mean_e", where, d.darkMeanE, 0, HUGE_VAL);
+        d.darkSpreadE = readNumber(p, "spread_e", where, d.darkSpreadE, 0, HUGE_VAL);
+        break;
     default:  // shot_noise, saturation and quantization take their parameters from `sensor`
         keys({"type"});
     }
@@ -382,7 +412,7 @@ Description parseDescription(const FileNode& root)
     d.open = MaskDesign::defaultOpen(d.T);
     const FileNode mask = root["mask"];
     if (!mask.empty()) {
-        checkKeys(mask, "mask", {"design", "open", "threshold", "seed", "area_samples"});
+        checkKeys(mask, "mask", {"design", "open", "threshold", "seed", "area_samples", "margin"});
         d.design = readString(mask, "design", "mask", d.design);
         if (indexOf(designNames(), d.design) < 0)
             CV_Error_(Error::StsParseError, ("%s: unknown 'mask.design' '%s'; the designs are %s", kWhat,
@@ -391,6 +421,7 @@ Description parseDescription(const FileNode& root)
         d.threshold = readNumber(mask, "threshold", "mask", d.threshold, -10, 10);
         d.maskSeed = readSeed(mask, "seed", "mask", d.maskSeed);
         d.areaSamples = readInteger(mask, "area_samples", "mask", d.areaSamples, 1, 16);
+        d.margin = readInteger(mask, "margin", "mask", d.margin, -1, 1 << 15);
     }
     const FileNode sensor = root["sensor"];
     if (!sensor.empty()) {
@@ -484,6 +515,8 @@ struct Simulation::Impl
         if (!ideal.empty())
             return;
         MaskDesign design(sizeLocked());
+        if (d.margin >= 0)
+            design.margin = d.margin;
         design.kind = indexOf(designNames(), d.design);
         design.frames = d.T;
         design.open = d.open;
@@ -538,10 +571,32 @@ struct Simulation::Impl
         }
         if (exposure < 0 || !d.on[STAGE_JITTER]) {
             if (steadySeen.empty())
-                steadySeen = renderer->expose(motionFor(-1));
+                steadySeen = underDust(renderer->expose(motionFor(-1)));
             return steadySeen;
         }
-        return renderer->expose(motionFor(exposure));
+        return underDust(renderer->expose(motionFor(exposure)));
+    }
+
+    /* A speck on the cover glass in front of the mask: it stays where it is on the sensor while the
+       mask moves, and takes up to `opacity` of the light through every pattern, in a Gaussian of
+       σ = sigma_px around `at`. */
+    Mask underDust(const Mask& seen) const
+    {
+        if (!d.on[DUST])
+            return seen;
+        const Size size = seen.size();
+        const Point2d centre(d.dustAt.x * size.width, d.dustAt.y * size.height);
+        Mat transmission(size, CV_32F);
+        for (int r = 0; r < size.height; r++)
+            for (int c = 0; c < size.width; c++) {
+                const Point2d q = Point2d(c, r) - centre;
+                transmission.at<float>(r, c) =
+                    (float)(1 - d.dustOpacity * std::exp(-q.ddot(q) / (2 * d.dustSigmaPx * d.dustSigmaPx)));
+            }
+        std::vector<Mat> patterns(seen.frames());
+        for (int t = 0; t < seen.frames(); t++)
+            patterns[t] = seen.pattern(t).mul(transmission);
+        return Mask::fromPatterns(patterns);
     }
 
     void renderFrames(std::vector<Mat>& frames)
@@ -619,16 +674,27 @@ struct Simulation::Impl
         const double lsb = d.fullWellE / codes;
         RNG shot = streamFor(d.seed, exposure, STREAM_SHOT);
         RNG read = streamFor(d.seed, exposure, STREAM_READ);
+        // The dark offset is a fixed pattern: the same stream for every exposure.
+        RNG dark = streamFor(d.seed, 0, STREAM_DARK);
+        const Point2d centre((coded.cols - 1) / 2.0, (coded.rows - 1) / 2.0);
+        const double corner = std::max(centre.ddot(centre), 1e-12);
         for (int r = 0; r < coded.rows; r++) {
             float* row = coded.ptr<float>(r);
             for (int c = 0; c < coded.cols; c++) {
                 double e = row[c] * electronsPerUnit;
+                if (d.on[VIGNETTING]) {
+                    // The lens's fall-off, 1 − strength·(r / r_corner)²: `strength` lost at the corners.
+                    const Point2d q = Point2d(c, r) - centre;
+                    e *= 1 - d.vignettingStrength * q.ddot(q) / corner;
+                }
                 if (d.on[SHOT_NOISE])
                     e = poisson(e, shot);
                 if (d.on[SATURATION])
                     e = std::min(e, d.fullWellE);
                 if (d.on[READ_NOISE])
                     e += read.gaussian(d.readSigmaE);
+                if (d.on[DARK_OFFSET])
+                    e += d.darkMeanE + d.darkSpreadE * (dark.uniform(0.0, 1.0) - 0.5);
                 if (d.on[QUANTIZATION])
                     e = std::min(std::max(std::round(e / lsb), 0.0), codes) * lsb;
                 row[c] = (float)(e / electronsPerUnit);
@@ -678,6 +744,13 @@ void fillParams(const Description& d, Simulation::Params& p)
     p.motionSamplesPerSubframe = d.motionSamples;
     p.jitterSigmaUs = d.jitterSigmaUs;
     p.readNoiseSigmaE = d.readSigmaE;
+    p.dustAt = d.dustAt;
+    p.dustSigmaPx = d.dustSigmaPx;
+    p.dustOpacity = d.dustOpacity;
+    p.vignettingStrength = d.vignettingStrength;
+    p.darkOffsetMeanE = d.darkMeanE;
+    p.darkOffsetSpreadE = d.darkSpreadE;
+    p.margin = d.margin;
 }
 
 /* @p p as a description, keys at their "default" left out, for parseDescription() to check: the
@@ -710,7 +783,10 @@ void writeParams(FileStorage& fs, const Simulation::Params& p)
         fs << "open" << p.open;
     fs << "threshold" << p.threshold;
     writeSeed(fs, "seed", p.maskSeed);
-    fs << "area_samples" << p.areaSamples << "}";
+    fs << "area_samples" << p.areaSamples;
+    if (p.margin >= 0)
+        fs << "margin" << p.margin;
+    fs << "}";
     fs << "sensor" << "{" << "pixel_pitch_um" << p.pixelPitchUm << "bit_depth" << p.bitDepth << "full_well_e"
        << p.fullWellE;
     if (p.signalE != 0)
@@ -735,6 +811,12 @@ void writeParams(FileStorage& fs, const Simulation::Params& p)
         case MASK_MOTION_BLUR: fs << "samples_per_subframe" << p.motionSamplesPerSubframe; break;
         case STAGE_JITTER: fs << "sigma_us" << p.jitterSigmaUs; break;
         case READ_NOISE: fs << "sigma_e" << p.readNoiseSigmaE; break;
+        case DUST:
+            fs << "at" << std::vector<double>{p.dustAt.x, p.dustAt.y} << "sigma_px" << p.dustSigmaPx << "opacity"
+               << p.dustOpacity;
+            break;
+        case VIGNETTING: fs << "strength" << p.vignettingStrength; break;
+        case DARK_OFFSET: fs << "mean_e" << p.darkOffsetMeanE << "spread_e" << p.darkOffsetSpreadE; break;
         default: break;  // an unknown name is for parseDescription() to name
         }
         fs << "}";
@@ -845,7 +927,7 @@ std::vector<String> Simulation::effectNames()
 std::vector<String> Simulation::maskEffectNames()
 {
     std::vector<String> names;
-    for (int e = FIDUCIALS; e <= STAGE_JITTER; e++)
+    for (int e = FIDUCIALS; e <= DUST; e++)
         names.push_back(effectList()[e]);
     return names;
 }

@@ -82,7 +82,8 @@ TEST(CactiSimulation, an_effect_that_is_not_listed_is_not_computed)
         ASSERT_EQ(one.effects(), std::vector<String>{effect});
         const Scene s = one.run();
         EXPECT_TRUE(sameMats(s.frames, plain.frames)) << "an effect changed the scene itself";
-        const bool maskEffect = effect == "fiducials" || effect.compare(0, 5, "mask_") == 0 || effect == "stage_jitter";
+        const bool maskEffect = effect == "fiducials" || effect.compare(0, 5, "mask_") == 0 ||
+                                effect == "stage_jitter" || effect == "dust";
         if (maskEffect) {
             // The sensor's effects are absent, so the coded image is exactly Φ of the seen masks.
             for (int k = 0; k < s.measurements(); k++) {
@@ -361,11 +362,59 @@ TEST(CactiSimulation, the_same_seed_reproduces_the_same_scene)
     EXPECT_EQ(norm(alone, a.coded[1], NORM_INF), 0.0);
 }
 
+TEST(CactiSimulation, vignetting_takes_its_strength_at_the_corners)
+{
+    // An open aperture (P = T) over a flat scene: the coded image is the light reaching the sensor.
+    const Simulation sim = Simulation::parse("source: { type: static, width: 41, height: 33 }\nmeasurements: 1\n"
+                                             "frames_per_exposure: 4\nmask: { open: 4 }\n"
+                                             "effects: [ { type: vignetting, strength: 0.25 } ]\n");
+    const std::vector<Mat> flat = flatFrames(Size(41, 33), 4, 100.f);
+    Mat coded;
+    sim.capture(flat, 0, coded);
+    // The centre (20, 16) keeps everything and a corner (r² = 20² + 16² = 656) loses 25 %; (10, 16),
+    // at r² = 100, loses 25 % of 100/656.
+    EXPECT_NEAR(coded.at<float>(16, 20), 400.f, 1e-3);
+    for (Point corner : {Point(0, 0), Point(40, 0), Point(0, 32), Point(40, 32)})
+        EXPECT_NEAR(coded.at<float>(corner), 300.f, 1e-3) << corner;
+    EXPECT_NEAR(coded.at<float>(16, 10), 400.0 * (1 - 0.25 * 100.0 / 656.0), 1e-3);
+}
+
+TEST(CactiSimulation, dark_offset_is_a_fixed_pattern_over_its_spread)
+{
+    // No light: the coded image is the offset alone, in the units of the frames (here 1 e- = 0.25).
+    const Simulation sim = Simulation::parse("source: { type: static, width: 64, height: 48 }\nmeasurements: 2\n"
+                                             "frames_per_exposure: 4\npeak: 100\nsensor: { signal_e: 1600 }\n"
+                                             "effects: [ { type: dark_offset, mean_e: 40, spread_e: 8 } ]\n");
+    const std::vector<Mat> dark = flatFrames(Size(64, 48), 4, 0.f);
+    Mat first, second;
+    sim.capture(dark, 0, first);
+    sim.capture(dark, 1, second);
+    EXPECT_EQ(norm(first, second, NORM_INF), 0.0) << "the pattern is the same in every exposure";
+    double lo = 0, hi = 0;
+    minMaxLoc(first, &lo, &hi);
+    EXPECT_GE(lo, (40 - 4) * 0.25 - 1e-4);
+    EXPECT_LE(hi, (40 + 4) * 0.25 + 1e-4);
+    EXPECT_GT(hi - lo, 0.9 * 8 * 0.25) << "the offsets should span their spread";
+    EXPECT_NEAR(mean(first)[0], 40 * 0.25, 0.05);
+}
+
+TEST(CactiSimulation, dust_shades_the_seen_masks_where_it_sits)
+{
+    const Simulation sim = small("effects: [ { type: dust, at: [ 0.5, 0.25 ], sigma_px: 2, opacity: 0.6 } ]\n");
+    const Mask ideal = sim.idealMask(), seen = sim.seenMask(0);
+    // At the speck's centre, (32, 12) of 64x48, 60 % of the light is gone; 12 sigma away, none.
+    for (int t = 0; t < 8; t++) {
+        EXPECT_NEAR(seen.pattern(t).at<float>(12, 32), 0.4f * ideal.pattern(t).at<float>(12, 32), 1e-5) << t;
+        EXPECT_NEAR(seen.pattern(t).at<float>(36, 8), ideal.pattern(t).at<float>(36, 8), 1e-5) << t;
+    }
+    EXPECT_TRUE(throwsWith([] { small("effects: [ { type: dust, at: [ 1.5, 0.2 ] } ]\n"); }, "'effects[0].at'"));
+}
+
 TEST(CactiSimulation, write_gives_a_description_that_reproduces_the_simulation)
 {
     const Simulation sim = small("seed: 3\neffects: [ fiducials, { type: mask_misregistration, rotation_deg: 0.1 }, "
                                  "mask_motion_blur, stage_jitter, shot_noise, saturation, read_noise, quantization, "
-                                 "mask_fabrication_blur ]\n");
+                                 "mask_fabrication_blur, dust, vignetting, dark_offset ]\n");
     FileStorage fs("simulation.yml", FileStorage::WRITE | FileStorage::MEMORY);
     sim.write(fs);
     const Simulation again = Simulation::parse(fs.releaseAndGetString());

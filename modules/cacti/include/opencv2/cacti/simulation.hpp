@@ -30,9 +30,12 @@ whatever their order in the list:
 | `mask_fabrication_blur` | the printed edges | `sigma_um` (Gaussian PSF σ) |
 | `mask_motion_blur` | the stage moves continuously | `samples_per_subframe` |
 | `stage_jitter` | the stage's trigger pulses | `sigma_us` (rms timing error) |
+| `dust` | a speck on the cover glass | `at` [x, y] (fractions of the sensor), `sigma_px`, `opacity` |
+| `vignetting` | the lens | `strength` (the fraction lost at the corners) |
 | `shot_noise` | photons | none: Poisson in electrons |
 | `saturation` | the pixel's well | none: clips at `sensor.full_well_e` |
 | `read_noise` | the readout | `sigma_e` (e⁻ rms) |
+| `dark_offset` | the readout's bias | `mean_e`, `spread_e` (a fixed pattern, uniform over the spread) |
 | `quantization` | the ADC | none: `sensor.bit_depth` bits over the full well |
 
 Randomness comes from `seed`: exposure k draws its noise and jitter from its own stream, so a
@@ -73,6 +76,7 @@ public:
         CV_PROP_RW double threshold;  //!< `mask.threshold` of the random designs
         uint64 maskSeed;              //!< `mask.seed`
         CV_PROP_RW int areaSamples;   //!< `mask.area_samples`
+        CV_PROP_RW int margin;        //!< `mask.margin`; < 0: MaskDesign::defaultMargin()
 
         CV_PROP_RW double pixelPitchUm;  //!< `sensor.pixel_pitch_um`
         CV_PROP_RW int bitDepth;         //!< `sensor.bit_depth`
@@ -92,6 +96,12 @@ public:
         CV_PROP_RW int motionSamplesPerSubframe;  //!< `mask_motion_blur`: `samples_per_subframe`
         CV_PROP_RW double jitterSigmaUs;          //!< `stage_jitter`: `sigma_us`
         CV_PROP_RW double readNoiseSigmaE;        //!< `read_noise`: `sigma_e`
+        CV_PROP_RW Point2d dustAt;                //!< `dust`: `at`, fractions of the sensor's width and height
+        CV_PROP_RW double dustSigmaPx;            //!< `dust`: `sigma_px`
+        CV_PROP_RW double dustOpacity;            //!< `dust`: `opacity`
+        CV_PROP_RW double vignettingStrength;     //!< `vignetting`: `strength`
+        CV_PROP_RW double darkOffsetMeanE;        //!< `dark_offset`: `mean_e`
+        CV_PROP_RW double darkOffsetSpreadE;      //!< `dark_offset`: `spread_e`
     };
 
     //! The default description: the playing-card scene, Shifted-Normalized(4, 10), no effects.
