@@ -139,7 +139,8 @@ __attribute__((target("avx2,f16c"))) float floatRowToHalfF16C(const float* src, 
 
 bool haveF16C()
 {
-    static const bool have = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("f16c");
+    // OpenCV's own detection: clang 14's __builtin_cpu_supports does not know "f16c".
+    static const bool have = checkHardwareSupport(CV_CPU_AVX2) && checkHardwareSupport(CV_CPU_FP16);
     return have;
 }
 #endif
