@@ -302,66 +302,118 @@ cacti::MaskCalibration calibrate(const std::string& capturePath, const std::stri
     return c;
 }
 
-// What the sequence of the demo sees: the true geometry, the stage moving, the printed edges' blur.
-cacti::Mask trueSequenceMasks(const cacti::Mask& mask, Size sensor, Point origin,
-                              const cacti::MaskGeometry& truth)
+// ---- The demo's bench, simulated by cv::cacti::Simulation ---------------------------------------
+
+// Full scale of the bench's 16-bit captures, in DN, and its bias: the demo counts one electron per DN.
+const double kFullScale = 4000, kBias = 64;
+
+/* The simulation of the bench: the design as printed, placed with the true geometry, its edges
+   blurred by 0.3 px; a white scene is 4000 DN and one electron is one DN. Effects are added per
+   capture. */
+cacti::Simulation::Params benchParams(const cacti::MaskDesign& d, const cacti::MaskGeometry& truth, uint64 seed)
 {
-    cacti::StageMotion moving;
-    moving.continuous = true;
-    return cacti::projectMask(mask, sensor, origin, truth, moving, 0.3, 8);
+    cacti::Simulation::Params p;
+    p.source = "static";
+    p.size = d.sensor;
+    p.measurements = 1;
+    p.framesPerExposure = d.frames;
+    p.peak = kFullScale;
+    p.design = cacti::MaskDesign::designName(d.kind);
+    p.open = d.open;
+    p.threshold = d.threshold;
+    p.maskSeed = d.seed;
+    p.margin = d.margin;
+    p.pixelPitchUm = d.pitchUm;
+    p.fullWellE = 1e9;
+    p.signalE = d.frames * kFullScale;
+    p.seed = seed;
+    p.fiducialEveryRows = d.fiducialSpacing;
+    p.fiducialArm = d.fiducialArm;
+    p.rotationDeg = truth.rotation;
+    p.shiftUm = truth.shift * d.pitchUm;
+    p.magnification = truth.magnification;
+    p.fabricationSigmaUm = 0.3 * d.pitchUm;
+    p.effects = {"fiducials", "mask_misregistration", "mask_fabrication_blur"};
+    return p;
+}
+
+// The T frames of a white scene lit during sub-frame @p lit alone (none: -1), for one capture.
+std::vector<Mat> litFrames(Size size, int T, int lit)
+{
+    std::vector<Mat> frames(T);
+    for (int t = 0; t < T; t++)
+        frames[t] = Mat(size, CV_32F, Scalar(t == lit ? kFullScale : 0.0));
+    return frames;
+}
+
+Mat captured(const cacti::Simulation& sim, const std::vector<Mat>& frames, int exposure)
+{
+    Mat coded, out;
+    sim.capture(frames, exposure, coded);
+    coded.convertTo(out, CV_16U);
+    return out;
 }
 
 /* A calibration sequence of the misregistered mask as a bench records it: one capture per stage step
-   of a white scene while the stage moves, a vignetted flat field (average of 16 frames), a dark
-   frame with a fixed-pattern offset, read noise of 1% of full scale, and a dust speck (σ 3 px,
-   stopping up to 70% of the light) on the mask side, so it is in the captures and not in the flat.
-   Writes seq_00.png.., flat.png and dark.png; returns the speck's transmission, and the true
-   effective masks in @p seen. */
-Mat simulateSequence(const std::string& dir, const cacti::Mask& mask, Size sensor, Point origin,
-                     const cacti::MaskGeometry& truth, RNG& rng, cacti::Mask& seen)
+   of a white scene while the stage moves, a vignetted flat field (the average of 16 frames, so a
+   quarter of the read noise) without the mask, a dark frame, a fixed-pattern bias of 54 to 74 DN,
+   read noise of 1% of full scale, and a dust speck (σ 3 px, stopping up to 70% of the light) on
+   the cover glass in front of the mask, so it is in the captures and not in the flat. Writes
+   seq_00.png.., flat.png and dark.png; returns the light the speck takes at each pixel's most open
+   sub-frame. */
+Mat simulateSequence(const std::string& dir, const cacti::MaskDesign& d, const cacti::MaskGeometry& truth,
+                     uint64 seed)
 {
-    seen = trueSequenceMasks(mask, sensor, origin, truth);
-    const double full = 4000;
-    Mat offset(sensor, CV_32F), signal(sensor, CV_32F), dust(sensor, CV_32F);
-    rng.fill(offset, RNG::UNIFORM, 54, 74);
-    const Point2d c((sensor.width - 1) / 2.0, (sensor.height - 1) / 2.0);
-    const Point2d speck(std::round(0.3 * sensor.width) + 0.5, std::round(0.6 * sensor.height) + 0.5);
-    for (int y = 0; y < sensor.height; y++)
-        for (int x = 0; x < sensor.width; x++) {
-            const Point2d p(x, y);
-            signal.at<float>(y, x) = (float)(full * (1 - 0.4 * (p - c).ddot(p - c) / c.ddot(c)));
-            dust.at<float>(y, x) =
-                (float)(1 - 0.7 * std::exp(-(p - speck).ddot(p - speck) / (2 * 3.0 * 3.0)));
-        }
-    auto frame = [&](const Mat& light, double sigma) {
-        Mat noise(sensor, CV_32F), out;
-        rng.fill(noise, RNG::NORMAL, 0, sigma);
-        Mat(offset + light + noise).convertTo(out, CV_16U);
-        return out;
-    };
-    writeImage(dir + "/dark.png", frame(Mat::zeros(sensor, CV_32F), 10));
-    writeImage(dir + "/flat.png", frame(signal, 10));
-    for (int t = 0; t < seen.frames(); t++)
-        writeImage(format("%s/seq_%02d.png", dir.c_str(), t),
-                   frame(seen.pattern(t).mul(signal).mul(dust), 40));
+    const Size sensor = d.sensor;
+    cacti::Simulation::Params moving = benchParams(d, truth, seed);
+    moving.areaSamples = 8;
+    moving.motionSamplesPerSubframe = 8;
+    moving.vignettingStrength = 0.4;
+    moving.readNoiseSigmaE = 0.01 * kFullScale;
+    moving.darkOffsetMeanE = kBias;
+    moving.darkOffsetSpreadE = 20;
+    moving.dustAt = Point2d((std::round(0.3 * sensor.width) + 0.5) / sensor.width,
+                            (std::round(0.6 * sensor.height) + 0.5) / sensor.height);
+    moving.dustSigmaPx = 3;
+    moving.dustOpacity = 0.7;
+    cacti::Simulation::Params clean = moving;
+    clean.effects.insert(clean.effects.end(), {"mask_motion_blur", "vignetting", "read_noise", "dark_offset"});
+    moving.effects = clean.effects;
+    moving.effects.push_back("dust");
+    const cacti::Simulation sequence(moving);
+    for (int t = 0; t < d.frames; t++)
+        writeImage(format("%s/seq_%02d.png", dir.c_str(), t), captured(sequence, litFrames(sensor, d.frames, t), t + 1));
+    // The flat and the dark frame: no mask in the way (every cell open), the same bias.
+    cacti::Simulation::Params open = moving;
+    open.open = d.frames;
+    open.effects = {"vignetting", "read_noise", "dark_offset"};
+    open.readNoiseSigmaE = 0.25 * moving.readNoiseSigmaE;
+    const cacti::Simulation bench(open);
+    writeImage(dir + "/flat.png", captured(bench, litFrames(sensor, d.frames, 0), d.frames + 1));
+    writeImage(dir + "/dark.png", captured(bench, litFrames(sensor, d.frames, -1), d.frames + 2));
     std::printf("demo: sequence of %d captures with the stage moving, flat, dark and a dust speck at (%.1f, "
                 "%.1f); wrote %s/seq_%%02d.png %s/flat.png %s/dark.png\n",
-                seen.frames(), speck.x, speck.y, dir.c_str(), dir.c_str(), dir.c_str());
-    return dust;
+                d.frames, moving.dustAt.x * sensor.width, moving.dustAt.y * sensor.height, dir.c_str(), dir.c_str(),
+                dir.c_str());
+    // The dust shades every pattern of a pixel alike, so what it takes at the most open one is the
+    // difference of the most open patterns with and without it.
+    const cacti::Mask with = sequence.seenMask(0), without = cacti::Simulation(clean).seenMask(0);
+    Mat openWith(sensor, CV_32F, Scalar(0)), openWithout(sensor, CV_32F, Scalar(0));
+    for (int t = 0; t < d.frames; t++) {
+        openWith = max(openWith, with.pattern(t));
+        openWithout = max(openWithout, without.pattern(t));
+    }
+    return openWithout - openWith;
 }
 
 /* The demo knows where the dust is: a pixel must be flagged when the dust takes away well over the
-   threshold at its most open sub-frame, and must not be when it takes away well under it (the band of
-   0.1 either side may go either way). */
-void reportDust(const std::string& dir, const Mat& dust, const cacti::Mask& seen, double threshold)
+   threshold at its most open sub-frame (@p loss), and must not be when it takes away well under it
+   (the band of 0.1 either side may go either way). */
+void reportDust(const std::string& dir, const Mat& loss, double threshold)
 {
     const Mat flagged = readImage(dir + "/defects.png", IMREAD_GRAYSCALE);
     if (flagged.empty())
         CV_Error_(Error::StsError, ("cannot read back '%s/defects.png'", dir.c_str()));
-    Mat open(dust.size(), CV_32F, Scalar(0));
-    for (int t = 0; t < seen.frames(); t++)
-        open = max(open, seen.pattern(t));
-    const Mat loss = Mat(1 - dust).mul(open);
     int found = 0, missed = 0, falseAlarms = 0;
     for (int y = 0; y < loss.rows; y++)
         for (int x = 0; x < loss.cols; x++) {
@@ -378,7 +430,7 @@ void reportDust(const std::string& dir, const Mat& dust, const cacti::Mask& seen
 
 /* A capture as doc/calibration.md's trials make it: sub-frame 0 of the misregistered mask with
    16×16 samples per pixel (fewer would snap the edges coarsely enough to bias the shift), printed
-   edges blurred by 0.3 px, read noise of 1% of full scale, stored as 16 bits with an offset. */
+   edges blurred by 0.3 px, read noise of 1% of full scale, stored as 16 bits with a bias. */
 int demo(const std::string& dir, int size, uint64 seed, const std::string& designPath,
          const std::string& truthText, Options o)
 {
@@ -409,13 +461,13 @@ int demo(const std::string& dir, int size, uint64 seed, const std::string& desig
     truth.magnification = Point2d(rng.uniform(0.98, 1.02), rng.uniform(0.98, 1.02));
     if (!truthText.empty())
         truth = parseGuess(truthText);
-    Mat seen =
-        cacti::projectMask(mask, sensor, origin, truth, cacti::StageMotion(), 0.3, 16).pattern(0).clone();
-    Mat noise(sensor, CV_32F);
-    rng.fill(noise, RNG::NORMAL, 0, 0.01);
-    seen += noise;
-    Mat capture;
-    seen.convertTo(capture, CV_16U, 4000, 64);
+    cacti::Simulation::Params parked = benchParams(d, truth, seed);
+    parked.areaSamples = 16;
+    parked.effects.insert(parked.effects.end(), {"read_noise", "dark_offset"});
+    parked.readNoiseSigmaE = 0.01 * kFullScale;
+    parked.darkOffsetMeanE = kBias;
+    parked.darkOffsetSpreadE = 0;
+    Mat capture = captured(cacti::Simulation(parked), litFrames(sensor, d.frames, 0), 0);
 
     // Defects the fit must survive: a tenth of the marks printed 1-3 px off their place (the detector
     // finds them, so only the fit can reject them) and two marks under dust (the detector drops them).
@@ -437,15 +489,14 @@ int demo(const std::string& dir, int size, uint64 seed, const std::string& desig
         capture(from).clone().copyTo(capture(from + offset));
     }
     for (int i = moved; i < moved + dusty; i++)
-        capture(Rect(marks[i] - Point(6, 6), Size(13, 13))).setTo(64);
+        capture(Rect(marks[i] - Point(6, 6), Size(13, 13))).setTo(kBias);
 
     makeDirectory(dir);
     const std::string designFile = designPath.empty() ? dir + "/design.yml" : designPath;
     if (designPath.empty())
         d.save(designFile);
     writeImage(dir + "/capture.png", capture);
-    cacti::Mask sequenceMasks;
-    const Mat dust = simulateSequence(dir, mask, sensor, origin, truth, rng, sequenceMasks);
+    const Mat dustLoss = simulateSequence(dir, d, truth, seed);
     o.sequence = dir + "/seq_%02d.png";
     o.flat = dir + "/flat.png";
     o.dark = dir + "/dark.png";
@@ -473,7 +524,7 @@ int demo(const std::string& dir, int size, uint64 seed, const std::string& desig
     row("magnif_x", truth.magnification.x, g.magnification.x);
     row("magnif_y", truth.magnification.y, g.magnification.y);
     if (c.fit.usable)
-        reportDust(dir, dust, sequenceMasks, o.defectThreshold);
+        reportDust(dir, dustLoss, o.defectThreshold);
     return reportUnusable(c);
 }
 
