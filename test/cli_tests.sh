@@ -567,7 +567,7 @@ design-mask)
     expect_error "bad size" "--size: '64y' is not WxH" "$dm" --size 64y --out "$work/x"
     [ ! -e "$work/x" ] || fail "a failed design left an output folder"
     "$dm" --help >"$work/help" 2>&1 || fail "--help exited non-zero"
-    grep -q 'ceil(0.04 max(W,H))' "$work/help" || fail "--help does not give the default margin"
+    grep -q 'MaskDesign::defaultMargin()' "$work/help" || fail "--help does not give the default margin"
     ;;
 calibration-trials)
     t="$bin/cacti_calibration_trials"
@@ -697,7 +697,7 @@ calibrate)
 simulate)
     # Every built-in scene without effects and with each effect alone; each run writes a whole folder.
     effects=$("$bin/cacti_simulate" --help 2>&1 | sed -n 's/^Effects: //p')
-    [ "$(echo $effects | wc -w)" -eq 9 ] || fail "cacti_simulate --help should list 9 effects, lists '$effects'"
+    [ "$(echo $effects | wc -w)" -eq 12 ] || fail "cacti_simulate --help should list 12 effects, lists '$effects'"
     quick=(--size 64 --measurements 1 -T 8)
     for scene in playing_card falling_balls thrown_cards static; do
         base="$work/$scene-none"
