@@ -11,6 +11,8 @@
 
 #include <arv.h>
 #include <gio/gio.h>
+#include <signal.h>
+#include <sys/prctl.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -24,8 +26,14 @@ public:
     {
         serial_ = tag + std::to_string(getpid());
         GError* err = NULL;
-        process_ = g_subprocess_new(G_SUBPROCESS_FLAGS_STDOUT_SILENCE, &err, "arv-fake-gv-camera-0.8", "-i",
-                                    "127.0.0.1", "-s", serial_.c_str(), NULL);
+        /* The camera dies with the test: a test that ctest kills at its timeout would otherwise leave
+           it holding 127.0.0.1:3956, and every camera test after it would talk to the wrong one. */
+        GSubprocessLauncher* launcher = g_subprocess_launcher_new(G_SUBPROCESS_FLAGS_STDOUT_SILENCE);
+        g_subprocess_launcher_set_child_setup(
+            launcher, [](gpointer) { prctl(PR_SET_PDEATHSIG, SIGKILL); }, NULL, NULL);
+        process_ = g_subprocess_launcher_spawn(launcher, &err, "arv-fake-gv-camera-0.8", "-i", "127.0.0.1", "-s",
+                                               serial_.c_str(), NULL);
+        g_object_unref(launcher);
         if (!process_) {
             std::fprintf(stderr, "cannot start arv-fake-gv-camera-0.8: %s\n", err->message);
             g_error_free(err);
