@@ -43,7 +43,6 @@ int excludeHotPixels(const Mat& coded, const Mask& mask, Mat& codedOut, Mask& ma
     std::vector<std::vector<Point>> found(stripeCount(rows, kStripeRows));
     forEachStripe(rows, [&](int stripe, const Range& rr) {
         std::vector<float> neighbours(cols);
-        const std::vector<float> shut(cols + 2, -1.f);
         // Row j with a never-open column on either side, for j outside the frame a never-open row.
         auto padded = [&](int j, std::vector<float>& out) {
             out.assign(cols + 2, -1.f);
