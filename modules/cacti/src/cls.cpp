@@ -90,6 +90,17 @@ int exponentOfLargest(uint32_t largestBits)
 // The largest magnitude lands in [2^13, 2^14), well inside float16's 65504.
 const int kHalfTopExponent = 14;
 
+// The bitwise maximum of |src[c]| over [0, n), for exponentOfLargest(), starting from @p largest.
+uint32_t largestMagnitudeBits(const float* src, int n, uint32_t largest = 0)
+{
+    for (int c = 0; c < n; c++) {
+        uint32_t bits;
+        std::memcpy(&bits, src + c, sizeof bits);
+        largest = std::max(largest, bits & 0x7fffffffu);
+    }
+    return largest;
+}
+
 #if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
 #define CACTI_HAVE_F16C_PATH 1
 /* F16C converts eight values an instruction, with the scaling in the same pass; through OpenCV's
@@ -117,13 +128,9 @@ __attribute__((target("avx2,f16c"))) float floatRowToHalfF16C(const float* src, 
     uint32_t largest = 0;
     for (uint32_t l : lanes)
         largest = std::max(largest, l);
-    for (; c < n; c++) {
-        uint32_t bits;
-        std::memcpy(&bits, src + c, sizeof bits);
-        largest = std::max(largest, bits & 0x7fffffffu);
-    }
-    const int e = exponentOfLargest(largest);
-    const __m256 up = _mm256_set1_ps(std::ldexp(1.f, kHalfTopExponent - e));
+    const int e = exponentOfLargest(largestMagnitudeBits(src + c, n - c, largest));
+    const float scale = std::ldexp(1.f, kHalfTopExponent - e);
+    const __m256 up = _mm256_set1_ps(scale);
     const bool aligned = ((uintptr_t)dst & 15) == 0;
     for (c = 0; c + 8 <= n; c += 8) {
         const __m128i h = _mm256_cvtps_ph(_mm256_mul_ps(_mm256_loadu_ps(src + c), up), _MM_FROUND_TO_NEAREST_INT);
@@ -133,7 +140,7 @@ __attribute__((target("avx2,f16c"))) float floatRowToHalfF16C(const float* src, 
             _mm_storeu_si128((__m128i*)(dst + c), h);
     }
     for (; c < n; c++)
-        dst[c] = float16_t(src[c] * std::ldexp(1.f, kHalfTopExponent - e));
+        dst[c] = float16_t(src[c] * scale);
     return std::ldexp(1.f, e - kHalfTopExponent);
 }
 
@@ -165,13 +172,7 @@ float floatRowToHalf(const float* src, float16_t* dst, int n)
     if (haveF16C())
         return floatRowToHalfF16C(src, dst, n);
 #endif
-    uint32_t largest = 0;
-    for (int c = 0; c < n; c++) {
-        uint32_t bits;
-        std::memcpy(&bits, src + c, sizeof bits);
-        largest = std::max(largest, bits & 0x7fffffffu);
-    }
-    const int e = exponentOfLargest(largest);
+    const int e = exponentOfLargest(largestMagnitudeBits(src, n));
     const float up = std::ldexp(1.f, kHalfTopExponent - e);
     const int chunk = 256;
     float scaled[chunk];
