@@ -133,7 +133,13 @@ Mask MaskDesign::printedMask() const
 
 Mask MaskDesign::sensorMask() const
 {
-    const Mask printed = printedMask();
+    return sensorMask(printedMask());
+}
+
+Mask MaskDesign::sensorMask(const Mask& printed) const
+{
+    if (printed.size() != printedArea() || printed.frames() != frames || printed.isShifted() != isShifted(kind))
+        CV_Error(Error::StsBadArg, "sensorMask(printed) takes this design's printedMask()");
     if (printed.isShifted())
         return Mask::fromNativePattern(printed.data()(Rect(margin, margin, sensor.width + frames - 1, sensor.height)),
                                        frames);
@@ -145,8 +151,12 @@ Mask MaskDesign::sensorMask() const
 
 void MaskDesign::write(FileStorage& fs) const
 {
-    check();
-    const Mask printed = printedMask();
+    writeParameters(fs, printedMask());
+}
+
+// write(), for @p printed, the print already designed.
+void MaskDesign::writeParameters(FileStorage& fs, const Mask& printed) const
+{
     const Mat layer = printed.isShifted() ? printed.data() : printed.pattern(0);
     fs << "design" << designName(kind) << "sensor_width" << sensor.width << "sensor_height" << sensor.height
        << "frames" << frames;
@@ -234,11 +244,12 @@ void MaskDesign::save(const String& filename) const
     if (!fs.isOpened())
         CV_Error_(Error::StsError, ("cannot write the mask design '%s'", filename.c_str()));
     // Under the key Mask::load reads, so that every tool that takes a mask takes this file.
+    const Mask printed = printedMask();
     fs << "cacti_mask" << "{";
-    printedMask().write(fs);
+    printed.write(fs);
     fs << "}";
     fs << "cacti_mask_design" << "{";
-    write(fs);
+    writeParameters(fs, printed);
     fs << "}";
 }
 

@@ -528,7 +528,7 @@ struct Simulation::Impl
         }
         printed = design.printedMask();
         origin = design.origin();
-        ideal = design.sensorMask();
+        ideal = design.sensorMask(printed);
     }
 
     Mask idealMask()

@@ -269,6 +269,8 @@ TEST(CactiMaskDesign, the_sensor_mask_is_the_print_under_the_sensor)
         for (int t = 0; t < 6; t++)
             EXPECT_EQ(norm(onSensor.pattern(t), printed.pattern(t)(Rect(d.margin, d.margin, 40, 30)), NORM_INF), 0)
                 << MaskDesign::designName(kind) << " t = " << t;
+        EXPECT_EQ(norm(d.sensorMask(printed).data(), onSensor.data(), NORM_INF), 0) << MaskDesign::designName(kind);
+        EXPECT_TRUE(throwsWith([&] { d.sensorMask(onSensor); }, "takes this design's printedMask()"));
     }
 }
 

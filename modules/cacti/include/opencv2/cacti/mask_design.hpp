@@ -73,6 +73,9 @@ public:
     /** The sensor's part of printedMask() when the print sits exactly where it should: the mask a
     reconstruction assumes (cacti_simulate's ideal_mask.yml). */
     CV_WRAP Mask sensorMask() const;
+    /** sensorMask() of @p printed, this design's printedMask() already made, for a caller that needs
+    both and would otherwise design the print twice. */
+    CV_WRAP Mask sensorMask(const Mask& printed) const;
 
     //! Writes the parameters, and the layout they give (rows and columns of the marks, sizes), as a map's keys.
     void write(FileStorage& fs) const;
@@ -84,6 +87,9 @@ public:
     /** Reads a design.yml's parameters and checks that its `cacti_mask` is the mask they design;
     throws cv::Exception saying what is wrong. */
     CV_WRAP static MaskDesign load(const String& filename);
+
+private:
+    void writeParameters(FileStorage& fs, const Mask& printed) const;
 };
 
 //! @}
