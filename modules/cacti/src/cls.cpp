@@ -35,28 +35,9 @@ void CLSSolver::Params::read(const FileNode& node)
         node["temporal_weight"] >> temporalWeight;
     if (!node["still_weight"].empty())
         node["still_weight"] >> stillWeight;
-    if (!node["regularizer"].empty()) {
-        String r;
-        node["regularizer"] >> r;
-        if (r == "laplacian")
-            regularizer = REGULARIZER_LAPLACIAN;
-        else if (r == "gradient")
-            regularizer = REGULARIZER_GRADIENT;
-        else
-            CV_Error_(Error::StsParseError,
-                      ("CLS 'regularizer' is '%s'; expected 'laplacian' or 'gradient'", r.c_str()));
-    }
-    if (!node["work_depth"].empty()) {
-        String d;
-        node["work_depth"] >> d;
-        if (d == "float32")
-            workDepth = CV_32F;
-        else if (d == "float16")
-            workDepth = CV_16F;
-        else
-            CV_Error_(Error::StsParseError,
-                      ("CLS 'work_depth' is '%s'; expected 'float32' or 'float16'", d.c_str()));
-    }
+    detail::readChoice<int>(node, "regularizer", "CLS",
+                            {{"laplacian", REGULARIZER_LAPLACIAN}, {"gradient", REGULARIZER_GRADIENT}}, regularizer);
+    detail::readChoice<int>(node, "work_depth", "CLS", {{"float32", CV_32F}, {"float16", CV_16F}}, workDepth);
     cacti::read(node["stop"], stop, stop);
 }
 
@@ -122,7 +103,8 @@ __attribute__((target("avx2,f16c"))) float floatRowToHalfF16C(const float* src, 
     __m256i largest8 = _mm256_setzero_si256();
     int c = 0;
     for (; c + 8 <= n; c += 8)
-        largest8 = _mm256_max_epu32(largest8, _mm256_and_si256(_mm256_loadu_si256((const __m256i*)(src + c)), magnitude));
+        largest8 = _mm256_max_epu32(largest8,
+                                    _mm256_and_si256(_mm256_loadu_si256((const __m256i*)(src + c)), magnitude));
     uint32_t lanes[8];
     _mm256_storeu_si256((__m256i*)lanes, largest8);
     uint32_t largest = 0;
@@ -188,8 +170,9 @@ float floatRowToHalf(const float* src, float16_t* dst, int n)
 }
 
 /* One of CG's work vectors, held as the solve's own type or as float16 (Params::workDepth). A
-   float16 frame row has its own power-of-two scale (floatRowToHalf()): whatever the mask's unit, and however far the residual has shrunk, nothing clips
-   at float16's 65504 and nothing falls into its subnormals; a power of two scales exactly. */
+   float16 frame row has its own power-of-two scale (floatRowToHalf()): whatever the mask's unit, and
+   however far the residual has shrunk, nothing clips at float16's 65504 and nothing falls into its
+   subnormals; a power of two scales exactly. */
 class WorkVolume
 {
 public:
@@ -248,12 +231,19 @@ private:
         halfRowToFloat(data_.row<float16_t>(t, j), scale_[(size_t)t * data_.size.height + j], buf,
                        data_.size.width);
     }
-    void toFloat(int, int, double*) const { CV_Error(Error::StsInternal, "float16 work vectors in a float64 solve"); }
+    void toFloat(int, int, double*) const
+    {
+        CV_Error(Error::StsInternal, "float16 work vectors in a float64 solve");
+    }
     void fromFloat(int t, int j, const float* values)
     {
-        scale_[(size_t)t * data_.size.height + j] = floatRowToHalf(values, data_.row<float16_t>(t, j), data_.size.width);
+        scale_[(size_t)t * data_.size.height + j] =
+            floatRowToHalf(values, data_.row<float16_t>(t, j), data_.size.width);
     }
-    void fromFloat(int, int, const double*) { CV_Error(Error::StsInternal, "float16 work vectors in a float64 solve"); }
+    void fromFloat(int, int, const double*)
+    {
+        CV_Error(Error::StsInternal, "float16 work vectors in a float64 solve");
+    }
 
     Volume data_;
     std::vector<float> scale_;  // per frame row: the value of a stored 1

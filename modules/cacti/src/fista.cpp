@@ -23,17 +23,8 @@ void FISTASolver::Params::read(const FileNode& node)
     detail::checkParameters(node, *this, "solver fista");
     if (!node["lambda"].empty())
         node["lambda"] >> lambda;
-    if (!node["dct_mode"].empty()) {
-        String m;
-        node["dct_mode"] >> m;
-        if (m == "blockwise")
-            dctMode = DCT_BLOCKWISE;
-        else if (m == "framewise")
-            dctMode = DCT_FRAMEWISE;
-        else
-            CV_Error_(Error::StsParseError,
-                      ("FISTA 'dct_mode' is '%s'; expected 'blockwise' or 'framewise'", m.c_str()));
-    }
+    detail::readChoice<int>(node, "dct_mode", "FISTA",
+                            {{"blockwise", DCT_BLOCKWISE}, {"framewise", DCT_FRAMEWISE}}, dctMode);
     if (!node["block_size"].empty())
         node["block_size"] >> blockSize;
     // FileStorage has no boolean type: flags are stored as 0 / 1.

@@ -35,6 +35,28 @@ void checkParameters(const FileNode& node, const P& params, const String& owner,
     checkParameterNode(node, known.root(), owner, nested);
 }
 
+/* Reads the word under @p key of @p node, when there is one, into @p value as the value @p choices
+   pairs with it. Any other word is an error that names @p owner ("CLS"), the key, the word and the
+   words it takes. */
+template <typename V>
+void readChoice(const FileNode& node, const char* key, const char* owner,
+                const std::vector<std::pair<String, V>>& choices, V& value)
+{
+    if (node[key].empty())
+        return;
+    String word;
+    node[key] >> word;
+    String expected;
+    for (size_t i = 0; i < choices.size(); i++) {
+        if (choices[i].first == word) {
+            value = choices[i].second;
+            return;
+        }
+        expected += (i == 0 ? "'" : i + 1 == choices.size() ? " or '" : ", '") + choices[i].first + "'";
+    }
+    CV_Error_(Error::StsParseError, ("%s '%s' is '%s'; expected %s", owner, key, word.c_str(), expected.c_str()));
+}
+
 }  // namespace detail
 }  // namespace cacti
 }  // namespace cv
