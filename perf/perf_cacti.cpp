@@ -243,7 +243,7 @@ Traffic iterationTraffic(const cacti::Solver& solver, int iteration)
             t += traffic(2, 0, 0);
             t += traffic(2, 0, 0);
         } else {
-            // OpenCV's fastNlMeansDenoisingMulti on 8-bit copies: bound by its patch search.
+            // nlm.cpp: bound by arithmetic, search² · temporal window patch distances per pixel.
             return notModelled();
         }
         t += gapProgress();

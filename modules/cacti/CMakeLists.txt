@@ -6,7 +6,7 @@
 #  - standalone (the default here), a plain library against an installed OpenCV (Debian's 4.6),
 #    tested with GoogleTest directly, since Debian ships no opencv_ts.
 
-set(CACTI_DEPS opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio opencv_photo opencv_quality)
+set(CACTI_DEPS opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio opencv_quality)
 include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_dictionaries.cmake)
 cacti_embed_dictionaries(cacti_embedded_sources)
 
@@ -17,7 +17,7 @@ if(DEFINED OPENCV_INITIAL_PASS)
   return()
 endif()
 
-find_package(OpenCV 4.5 REQUIRED COMPONENTS core imgproc imgcodecs videoio photo quality)
+find_package(OpenCV 4.5 REQUIRED COMPONENTS core imgproc imgcodecs videoio quality)
 
 file(GLOB cacti_sources CONFIGURE_DEPENDS src/*.cpp)
 file(GLOB cacti_headers CONFIGURE_DEPENDS include/opencv2/*.hpp include/opencv2/cacti/*.hpp)

@@ -4,8 +4,7 @@
 
 #include "precomp.hpp"
 
-#include <opencv2/photo.hpp>
-
+#include "nlm.hpp"
 #include "parameters.hpp"
 #include "tv.hpp"
 
@@ -79,31 +78,10 @@ public:
     {
         checkSigma(sigma);
         const detail::Volume f = framesToVolume(noisy);
-        const int T = f.frames;
-        // fastNlMeansDenoisingMulti works on 8-bit images: map the frames' own range to 0..255.
-        double lo = 0, hi = 0;
-        minMaxLoc(f.data, &lo, &hi);
-        const double scale = hi > lo ? 255.0 / (hi - lo) : 1.0;
-        std::vector<Mat> bytes(T);
-        for (int t = 0; t < T; t++)
-            f.frame(t).convertTo(bytes[t], CV_8U, scale, -lo * scale);
-        const float h = (float)(params_.hPerSigma * sigma * scale);
-        std::vector<Mat> out(T);
-        parallel_for_(Range(0, T), [&](const Range& range) {
-            for (int t = range.start; t < range.end; t++) {
-                // OpenCV centres the temporal window on the frame, so it narrows at the ends.
-                const int window = std::min(params_.temporalWindow, 2 * std::min(t, T - 1 - t) + 1);
-                Mat denoised;
-                fastNlMeansDenoisingMulti(bytes, denoised, t, window, h, params_.templateWindow,
-                                          params_.searchWindow);
-                denoised.convertTo(out[t], f.depth(), 1.0 / scale, lo);
-            }
-        });
-        clean.create(T, 1, f.data.type());
-        for (int t = 0; t < T; t++) {
-            clean.create(f.size, f.data.type(), t);
-            out[t].copyTo(clean.getMatRef(t));
-        }
+        detail::Volume u;
+        detail::nonLocalMeans(f, u, params_.hPerSigma * sigma, params_.temporalWindow, params_.templateWindow,
+                              params_.searchWindow);
+        detail::fromVolume(u, clean);
     }
 
     String getDefaultName() const CV_OVERRIDE { return "cacti_NLMDenoiser"; }

@@ -266,5 +266,69 @@ TEST(CactiDenoisers, reduce_gaussian_noise)
     EXPECT_TRUE(throwsWith([&] { NLMDenoiser::create(even); }, "odd"));
 }
 
+/* NLMDenoiser against non-local means written out from its definition, in double, one pixel and
+   one candidate at a time: the weight of each candidate in the search window of the centred
+   temporal window is exp(−d / h²), d the mean squared difference of the two patches, and frames
+   are extended by reflection (BORDER_REFLECT_101). Sizes smaller than the windows exercise the
+   reflection more than once. The denoiser's own exponential is a polynomial, good to about 1e-5
+   relative; the difference allowed is 1e-4 of the data's range (measured: up to 7.1e-7). */
+TEST(CactiDenoisers, nlm_equals_its_definition)
+{
+    struct Case
+    {
+        Size size;
+        int frames, temporal, patch, search;
+    };
+    for (const Case& c : {Case{Size(13, 9), 4, 3, 3, 5}, Case{Size(7, 5), 3, 3, 5, 11}, Case{Size(6, 6), 2, 1, 3, 3}}) {
+        RNG rng(3);
+        std::vector<Mat> noisy(c.frames);
+        for (Mat& f : noisy) {
+            f.create(c.size, CV_32F);
+            rng.fill(f, RNG::UNIFORM, 0.0, 100.0);
+        }
+        const double h = 40.0;
+        NLMDenoiser::Params p;
+        p.hPerSigma = 2.0;
+        p.temporalWindow = c.temporal;
+        p.templateWindow = c.patch;
+        p.searchWindow = c.search;
+        std::vector<Mat> out;
+        NLMDenoiser::create(p)->denoise(noisy, out, h / p.hPerSigma);
+        ASSERT_EQ((int)out.size(), c.frames);
+        auto at = [&](int t, int y, int x) {
+            return (double)noisy[t].at<float>(borderInterpolate(y, c.size.height, BORDER_REFLECT_101),
+                                              borderInterpolate(x, c.size.width, BORDER_REFLECT_101));
+        };
+        double worst = 0, change = 0;
+        const int half = c.patch / 2, reach = c.search / 2;
+        for (int t = 0; t < c.frames; t++) {
+            const int window = std::min(c.temporal, 2 * std::min(t, c.frames - 1 - t) + 1);
+            for (int y = 0; y < c.size.height; y++)
+                for (int x = 0; x < c.size.width; x++) {
+                    double weighted = 0, weights = 0;
+                    for (int s = t - window / 2; s <= t + window / 2; s++)
+                        for (int dy = -reach; dy <= reach; dy++)
+                            for (int dx = -reach; dx <= reach; dx++) {
+                                double d = 0;
+                                for (int py = -half; py <= half; py++)
+                                    for (int px = -half; px <= half; px++) {
+                                        const double e = at(t, y + py, x + px) - at(s, y + dy + py, x + dx + px);
+                                        d += e * e;
+                                    }
+                                const double w = std::exp(-d / (c.patch * c.patch) / (h * h));
+                                weighted += w * at(s, y + dy, x + dx);
+                                weights += w;
+                            }
+                    const double expected = weighted / weights;
+                    worst = std::max(worst, std::abs(out[t].at<float>(y, x) - expected));
+                    change = std::max(change, std::abs(noisy[t].at<float>(y, x) - expected));
+                }
+        }
+        EXPECT_LT(worst, 1e-2) << c.size << " T=" << c.frames << " windows " << c.temporal << "/" << c.patch << "/"
+                               << c.search;
+        EXPECT_GT(change, 5.0) << "the case smooths";
+    }
+}
+
 }  // namespace
 }  // namespace opencv_test

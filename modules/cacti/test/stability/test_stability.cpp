@@ -150,8 +150,8 @@ class Stability : public ::testing::TestWithParam<std::string>
 /* The largest difference, as a fraction of the range, between two solves that may differ only by
    rounding: float32 against float64, or the solve of y·s against s times the solve of y. Measured
    with the default stop criteria: 2e-7 to 6e-6 for the solvers' defaults, at most 1.3e-5 for a
-   variant (FISTA without its time DCT). The two solves that round coarser than float32 are
-   allowed more where they apply (output_scales_with_the_input_at_extreme_magnitudes). */
+   variant (FISTA without its time DCT). CLS's float16 work vectors round coarser than float32 and
+   are allowed more where they apply (output_scales_with_the_input_at_extreme_magnitudes). */
 const double kRounding = 1e-4;
 
 // ---- Finite output on valid but degenerate input ---------------------------------------------
@@ -271,16 +271,10 @@ TEST_P(Stability, output_scales_with_the_input_at_extreme_magnitudes)
 {
     const Scene s = movingCard();
     for (const String& variant : solverVariants(GetParam())) {
-        /* Two solves round coarser than float32, and a value within float32's rounding of a half
-           step goes either way at another scale:
-           - NLMDenoiser rounds its input to 8 bits of the data's range. One step is 1/255 = 3.9e-3
-             of the range, which is pnp-nlm's largest difference measured (after its 20 iterations);
-             two steps are allowed.
-           - CLS's float16 work vectors keep 11 significant bits of each row's scale. Measured:
-             1.5e-4 to 2.6e-4; one float16 ulp of the scale, 2^-10 = 9.8e-4, is allowed. */
-        const double allowed = GetParam() == "pnp-nlm"          ? 2.0 / 255
-                               : variant == "work_depth=float16" ? std::ldexp(1.0, -10)
-                                                                 : kRounding;
+        /* CLS's float16 work vectors keep 11 significant bits of each row's scale, and a value
+           within float32's rounding of a half step goes either way at another scale. Measured:
+           1.5e-4 to 2.6e-4; one float16 ulp of the scale, 2^-10 = 9.8e-4, is allowed. */
+        const double allowed = variant == "work_depth=float16" ? std::ldexp(1.0, -10) : kRounding;
         const SolveRun unit = runSolver(GetParam(), s.coded, s.mask, variant);
         for (double factor : {1e30, 1e-30, 1e15, 1e-15, 1e6, 1e-6}) {
             const std::string what = describeVariant(GetParam(), variant) + format(", y·%g: ", factor);
@@ -342,9 +336,6 @@ TEST_P(Stability, hot_pixels_stay_local)
 
 TEST_P(Stability, float32_agrees_with_the_float64_reference)
 {
-    // NLMDenoiser works on 8-bit images in both precisions, so a float64 pnp-nlm is no reference.
-    if (GetParam() == "pnp-nlm")
-        GTEST_SKIP() << "pnp-nlm has no independent float64 path (doc/stability.md)";
     const Scene s = movingCard();
     Mat coded64;
     s.coded.convertTo(coded64, CV_64F);

@@ -51,10 +51,15 @@ public:
     CV_WRAP static Ptr<TVDenoiser> create(const TVDenoiser::Params& parameters = TVDenoiser::Params());
 };
 
-/** @brief Non-local means over neighbouring frames (cv::fastNlMeansDenoisingMulti).
+/** @brief Non-local means over neighbouring frames, in the frames' own float depth.
 
-Frames are brought to 8 bits over their own range for it, with the filter strength h scaled to
-match, so the result is quantised to 1/255 of that range.
+Each pixel becomes the weighted mean of the pixels in its search window, in the temporalWindow
+frames centred on its own; a candidate weighs exp(−d / h²), d being the mean squared difference
+of the templateWindow × templateWindow patches around the two, and h = hPerSigma·σ. This is the
+weighting of cv::fastNlMeansDenoisingMulti, computed on the values as they are rather than on
+8-bit copies, so the result scales with the input and a CV_64F call is a float64 reference for a
+CV_32F one. Frames are extended by reflection (BORDER_REFLECT_101) at their edges, and the
+temporal window narrows at the first and last frames so that it stays centred.
 */
 class CV_EXPORTS_W NLMDenoiser : public Denoiser
 {
