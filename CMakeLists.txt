@@ -1,6 +1,8 @@
 cmake_minimum_required(VERSION 3.16)
 project(cacti VERSION 0.1.0 DESCRIPTION "Compressive high-speed video" LANGUAGES CXX)
 
+include(GNUInstallDirs)
+
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -38,15 +40,30 @@ add_subdirectory(modules/cacti)
 if(CACTI_BUILD_SAMPLES)
   add_subdirectory(samples)
 endif()
-if(CACTI_BUILD_TESTS)
-  add_subdirectory(test)
-endif()
 if(CACTI_BUILD_PERF)
   add_subdirectory(perf)
 endif()
 if(CACTI_BUILD_GST_PLUGIN)
   add_subdirectory(gst-plugin)
 endif()
+# After the plugin: the install test needs to know whether it is built.
+if(CACTI_BUILD_TESTS)
+  add_subdirectory(test)
+endif()
 if(CACTI_BUILD_FUZZERS)
   add_subdirectory(fuzz)
 endif()
+
+# cpack -G DEB: one package with the library, its headers and CMake/pkg-config files, the samples
+# and the plugin. Its dependencies are what dpkg-shlibdeps finds the installed binaries link.
+# Configure with -DCMAKE_INSTALL_PREFIX=/usr for a package whose plugin lands in GStreamer's
+# system directory (lib/<multiarch>/gstreamer-1.0).
+set(CPACK_PACKAGE_NAME cacti)
+set(CPACK_PACKAGE_VENDOR "cacti")
+set(CPACK_PACKAGE_CONTACT "cacti developers <cacti@localhost>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "${PROJECT_DESCRIPTION}: the cv::cacti module, samples and GStreamer plugin")
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_PACKAGING_INSTALL_PREFIX ${CMAKE_INSTALL_PREFIX})
+include(CPack)

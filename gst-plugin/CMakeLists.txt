@@ -9,6 +9,12 @@ if(NOT GST_FOUND)
   return()
 endif()
 pkg_get_variable(GST_PLUGINS_DIR gstreamer-1.0 pluginsdir)
+# Where `cmake --install` puts the plugin: relative paths are inside the install prefix. The
+# default suits any prefix; GStreamer finds a plugin outside its system directory
+# (${GST_PLUGINS_DIR}) through GST_PLUGIN_PATH. The .deb built with prefix /usr lands in the
+# system directory.
+set(CACTI_GST_PLUGIN_DIR ${CMAKE_INSTALL_LIBDIR}/gstreamer-1.0 CACHE STRING
+    "Install directory of the GStreamer plugin (relative: inside the install prefix)")
 # The camera source needs Aravis 0.8 and libgpiod 1.x (scripts/install-deps.sh installs both).
 pkg_check_modules(CAMERA IMPORTED_TARGET aravis-0.8 libgpiod<2)
 if(NOT CAMERA_FOUND)
@@ -37,7 +43,16 @@ target_compile_definitions(gstcacti PRIVATE PACKAGE="cacti" VERSION="${PROJECT_V
 target_compile_options(gstcacti PRIVATE ${CACTI_WARNINGS})
 # Load from the build tree with GST_PLUGIN_PATH=<build>/gst-plugin.
 set_target_properties(gstcacti PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
-install(TARGETS gstcacti LIBRARY DESTINATION ${GST_PLUGINS_DIR})
+# Installed, the plugin finds libopencv_cacti in the prefix's library directory.
+if(IS_ABSOLUTE "${CACTI_GST_PLUGIN_DIR}")
+  set(cacti_plugin_rpath "${CMAKE_INSTALL_FULL_LIBDIR}")
+else()
+  file(RELATIVE_PATH cacti_plugin_to_lib /prefix/${CACTI_GST_PLUGIN_DIR} /prefix/${CMAKE_INSTALL_LIBDIR})
+  string(REGEX REPLACE "/$" "" cacti_plugin_to_lib "${cacti_plugin_to_lib}")
+  set(cacti_plugin_rpath "$ORIGIN/${cacti_plugin_to_lib}")
+endif()
+set_target_properties(gstcacti PROPERTIES INSTALL_RPATH "${cacti_plugin_rpath}")
+install(TARGETS gstcacti LIBRARY DESTINATION ${CACTI_GST_PLUGIN_DIR})
 
 if(CACTI_BUILD_TESTS)
   add_subdirectory(tests)

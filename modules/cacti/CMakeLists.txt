@@ -10,10 +10,39 @@ set(CACTI_DEPS opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio opencv
 include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_dictionaries.cmake)
 cacti_embed_dictionaries(cacti_embedded_sources)
 
+# What the library needs in both modes: its compile flags, Ceres for the calibration fit and
+# libmatio for the benchmark's .mat scenes. The link signature follows the mode's own
+# (ocv_target_link_libraries inside OpenCV's build).
+macro(cacti_configure_library target)
+  # sqrt must not set errno, or GCC will not vectorise the TV and norm loops. Nothing here reads errno.
+  target_compile_options(${target} PRIVATE -fno-math-errno)
+  # Ceres fits the mask geometry in calibration. It stays private: no public header includes it,
+  # and without it the calibration fit still exists and says that it needs Ceres.
+  find_package(Ceres QUIET)
+  find_package(PkgConfig REQUIRED)
+  # libmatio reads the video-SCI benchmark's MATLAB files (Scene::loadMat), level 5 and, through
+  # HDF5, 7.3.
+  pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
+  set(cacti_private_libs PkgConfig::MATIO)
+  if(Ceres_FOUND)
+    list(APPEND cacti_private_libs Ceres::ceres)
+    target_compile_definitions(${target} PRIVATE CACTI_HAVE_CERES)
+    message(STATUS "cacti: calibration fit with Ceres ${Ceres_VERSION}")
+  else()
+    message(STATUS "cacti: Ceres not found; fitMaskGeometry() will throw StsNotImplemented")
+  endif()
+  if(DEFINED OPENCV_INITIAL_PASS)
+    ocv_target_link_libraries(${target} PRIVATE ${cacti_private_libs})
+  else()
+    target_link_libraries(${target} PRIVATE ${cacti_private_libs})
+  endif()
+endmacro()
+
 if(DEFINED OPENCV_INITIAL_PASS)
   set(the_description "Coded aperture compressive temporal imaging (compressive high-speed video)")
   ocv_define_module(cacti ${CACTI_DEPS} WRAP python)
   target_sources(${the_module} PRIVATE ${cacti_embedded_sources})
+  cacti_configure_library(${the_module})
   return()
 endif()
 
@@ -33,24 +62,30 @@ set_target_properties(opencv_cacti PROPERTIES
   VISIBILITY_INLINES_HIDDEN ON
   VERSION ${PROJECT_VERSION}
   SOVERSION ${PROJECT_VERSION_MAJOR})
-# sqrt must not set errno, or GCC will not vectorise the TV and norm loops. Nothing here reads errno.
-target_compile_options(opencv_cacti PRIVATE ${CACTI_WARNINGS} -fno-math-errno)
-# Ceres fits the mask geometry in calibration. It stays private: no public header includes it, and
-# without it the calibration fit still exists and says that it needs Ceres.
-find_package(Ceres QUIET)
-if(Ceres_FOUND)
-  target_link_libraries(opencv_cacti PRIVATE Ceres::ceres)
-  target_compile_definitions(opencv_cacti PRIVATE CACTI_HAVE_CERES)
-  message(STATUS "cacti: calibration fit with Ceres ${Ceres_VERSION}")
-else()
-  message(STATUS "cacti: Ceres not found; fitMaskGeometry() will throw StsNotImplemented")
-endif()
-# libmatio reads the video-SCI benchmark's MATLAB files (Scene::loadMat), level 5 and, through HDF5, 7.3.
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
-target_link_libraries(opencv_cacti PRIVATE PkgConfig::MATIO)
-install(TARGETS opencv_cacti LIBRARY DESTINATION lib)
-install(DIRECTORY include/opencv2 DESTINATION include/opencv4)
+cacti_configure_library(opencv_cacti)
+target_compile_options(opencv_cacti PRIVATE ${CACTI_WARNINGS})
+
+# The installed package: the library and headers (beside OpenCV's own, under include/opencv4),
+# cactiConfig.cmake with the imported target cacti::opencv_cacti, and cacti.pc. Both files find
+# their prefix relative to where they are, so an installed tree can be moved.
+install(TARGETS opencv_cacti EXPORT cactiTargets
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/opencv4)
+install(DIRECTORY include/opencv2 DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/opencv4)
+set(cacti_cmake_dir ${CMAKE_INSTALL_LIBDIR}/cmake/cacti)
+install(EXPORT cactiTargets NAMESPACE cacti:: DESTINATION ${cacti_cmake_dir})
+include(CMakePackageConfigHelpers)
+string(REPLACE "opencv_" "" cacti_opencv_components "${CACTI_DEPS}")
+configure_package_config_file(cmake/cactiConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/cactiConfig.cmake
+                              INSTALL_DESTINATION ${cacti_cmake_dir})
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/cactiConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/cactiConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/cactiConfigVersion.cmake
+        DESTINATION ${cacti_cmake_dir})
+file(RELATIVE_PATH cacti_pc_to_prefix /prefix/${CMAKE_INSTALL_LIBDIR}/pkgconfig /prefix)
+string(REGEX REPLACE "/$" "" cacti_pc_to_prefix "${cacti_pc_to_prefix}")
+configure_file(cmake/cacti.pc.in ${CMAKE_CURRENT_BINARY_DIR}/cacti.pc @ONLY)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/cacti.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 
 if(CACTI_BUILD_TESTS)
   find_package(GTest REQUIRED)
