@@ -13,6 +13,7 @@ option(CACTI_BUILD_TESTS "Build the tests" ON)
 option(CACTI_BUILD_SAMPLES "Build the sample programs" ON)
 option(CACTI_BUILD_PERF "Build the performance harness (perf/, needs Google Benchmark)" ON)
 option(CACTI_BUILD_GST_PLUGIN "Build the GStreamer plugin (gst-plugin/)" ON)
+option(CACTI_BUILD_PYTHON "Build the Python module (python/, needs pybind11 and the python3 on PATH)" ON)
 set(CACTI_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefined")
 option(CACTI_BUILD_FUZZERS "Build the libFuzzer targets (fuzz/); needs clang" OFF)
 
@@ -45,6 +46,11 @@ if(CACTI_BUILD_PERF)
 endif()
 if(CACTI_BUILD_GST_PLUGIN)
   add_subdirectory(gst-plugin)
+endif()
+# Not under the sanitizers: the Python interpreter is not instrumented, so it cannot load a
+# sanitized extension.
+if(CACTI_BUILD_PYTHON AND NOT CACTI_SANITIZE)
+  add_subdirectory(python)
 endif()
 # After the plugin: the install test needs to know whether it is built.
 if(CACTI_BUILD_TESTS)

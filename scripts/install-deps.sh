@@ -27,6 +27,8 @@ packages=(
     libbenchmark-dev
     # the fuzz targets (fuzz/): clang with libFuzzer and the sanitizer runtimes
     clang libclang-rt-14-dev
+    # the Python module (python/): pybind11, and numpy, pytest and cv2 for Debian's python3
+    pybind11-dev python3-dev python3-numpy python3-pytest python3-opencv
 )
 
 missing=()
@@ -36,8 +38,24 @@ for p in "${packages[@]}"; do
     fi
 done
 
+# The Python module is built for the python3 on PATH. When that is not Debian's (a virtual
+# environment, pyenv), the modules its tests import come from pip, into that interpreter.
+python_modules() {
+    command -v python3 >/dev/null || return 0
+    [ "$(command -v python3)" = /usr/bin/python3 ] && return 0
+    local wanted=() module
+    for module in numpy:numpy pytest:pytest cv2:opencv-python-headless; do
+        python3 -c "import ${module%%:*}" 2>/dev/null || wanted+=("${module#*:}")
+    done
+    if [ ${#wanted[@]} -gt 0 ]; then
+        echo "install-deps: pip installing into $(command -v python3): ${wanted[*]}"
+        python3 -m pip install -q "${wanted[@]}"
+    fi
+}
+
 if [ ${#missing[@]} -eq 0 ]; then
     echo "install-deps: all ${#packages[@]} packages present"
+    python_modules
     exit 0
 fi
 
@@ -47,3 +65,4 @@ if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -q
 $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
+python_modules

@@ -1,0 +1,27 @@
+# The Python module cacti: the compiled part cacti/_cacti (pybind11) beside cacti/__init__.py, in
+# <build>/python, so that PYTHONPATH=<build>/python imports it from the build tree. See
+# python/README.md.
+# The python3 on PATH is the one the module is for (a virtual environment's, pyenv's or Debian's).
+find_program(CACTI_PYTHON3 python3 REQUIRED)
+set(Python3_EXECUTABLE ${CACTI_PYTHON3})
+find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
+find_package(pybind11 CONFIG REQUIRED)
+pybind11_add_module(_cacti src/cacti_python.cpp)
+target_link_libraries(_cacti PRIVATE opencv_cacti)
+target_compile_options(_cacti PRIVATE ${CACTI_WARNINGS})
+set(cacti_python_dir ${CMAKE_BINARY_DIR}/python/cacti)
+set_target_properties(_cacti PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${cacti_python_dir})
+add_custom_command(TARGET _cacti POST_BUILD
+                   COMMAND ${CMAKE_COMMAND} -E copy_if_different ${CMAKE_CURRENT_SOURCE_DIR}/cacti/__init__.py
+                           ${cacti_python_dir}/__init__.py)
+
+if(CACTI_BUILD_TESTS)
+  # The reference the round-trip tests compare with: the same solves in C++.
+  add_executable(cacti_python_reference tests/reference.cpp)
+  target_link_libraries(cacti_python_reference PRIVATE opencv_cacti)
+  target_compile_options(cacti_python_reference PRIVATE ${CACTI_WARNINGS})
+  add_test(NAME python.pytest
+           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+  set_tests_properties(python.pytest PROPERTIES LABELS python TIMEOUT 600
+                       ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;CACTI_PYTHON_REFERENCE=$<TARGET_FILE:cacti_python_reference>")
+endif()

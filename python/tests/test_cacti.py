@@ -1,0 +1,204 @@
+"""The Python module against the C++ library: the same results, numpy in and out, errors raised."""
+
+import os
+import subprocess
+
+import numpy as np
+import pytest
+
+import cacti
+
+SIZE = (48, 32)  # (width, height), as cv2 gives sizes
+T = 8
+
+
+def moving_bar():
+    """The scene of tests/reference.cpp: a bright bar moving 4 pixels a sub-frame."""
+    frames = []
+    for t in range(T):
+        f = np.full((SIZE[1], SIZE[0]), 40, np.float32)
+        f[8:22, 8 + 4 * t:18 + 4 * t] = 220
+        frames.append(f)
+    return frames, cacti.Mask.shiftedNormalized(SIZE, T, 2, 7)
+
+
+def cpp_reference(names):
+    """name -> (PSNR, iterations) from the same solves in C++."""
+    out = subprocess.run([os.environ["CACTI_PYTHON_REFERENCE"], *names], check=True, capture_output=True,
+                         text=True).stdout
+    rows = [line.split() for line in out.splitlines()]
+    return {name: (float(psnr), int(iterations)) for name, psnr, iterations in rows}
+
+
+def test_every_solver_gives_the_cpp_result():
+    frames, mask = moving_bar()
+    y = cacti.sense(frames, mask)
+    reference = cpp_reference(cacti.Solver.names())
+    assert set(reference) == set(cacti.Solver.names())
+    for name in cacti.Solver.names():
+        solver = cacti.Solver.create(name)
+        x = solver.reconstruct(y, mask)
+        assert len(x) == T and all(f.shape == (SIZE[1], SIZE[0]) and f.dtype == np.float32 for f in x)
+        psnr = cacti.videoPSNR(frames, x)
+        assert abs(psnr - reference[name][0]) <= 1e-6, name
+        assert solver.getLastReport().iterations == reference[name][1], name
+        # Better than the baseline, as the C++ tests ask of every solver.
+        assert psnr > cacti.videoPSNR(frames, cacti.normalizedAdjoint(y, mask)), name
+
+
+def test_psnr_against_its_definition():
+    """The benchmark convention: each frame's PSNR with peak 255, averaged over the frames."""
+    frames, mask = moving_bar()
+    x = cacti.Solver.create("gaptv").reconstruct(cacti.sense(frames, mask), mask)
+    per_frame = [10 * np.log10(255.0 ** 2 / np.mean((a.astype(np.float64) - b) ** 2)) for a, b in zip(frames, x)]
+    assert cacti.videoPSNR(frames, x) == pytest.approx(np.mean(per_frame), abs=1e-6)
+
+
+def test_sense_and_adjoint_are_the_operator_and_its_transpose():
+    _, mask = moving_bar()
+    rng = np.random.default_rng(3)
+    x = [rng.uniform(-1, 1, (SIZE[1], SIZE[0])).astype(np.float32) for _ in range(T)]
+    y = rng.uniform(-1, 1, (SIZE[1], SIZE[0])).astype(np.float32)
+    patterns = mask.patterns()
+    expected = sum(p.astype(np.float64) * f for p, f in zip(patterns, x))
+    np.testing.assert_allclose(cacti.sense(x, mask), expected, rtol=1e-5, atol=1e-5)
+    left = float(np.sum(cacti.sense(x, mask).astype(np.float64) * y))
+    right = sum(float(np.sum(a.astype(np.float64) * b)) for a, b in zip(x, cacti.senseAdjoint(y, mask)))
+    assert left == pytest.approx(right, rel=1e-5)
+
+
+def test_images_in_any_layout_numpy_and_cv2_use():
+    frames, mask = moving_bar()
+    y = cacti.sense(frames, mask)
+    as_stack = cacti.sense(np.stack(frames), mask)  # one T×H×W array
+    np.testing.assert_array_equal(as_stack, y)
+    as_float64 = cacti.sense([f.astype(np.float64) for f in frames], mask)  # the float64 reference
+    assert as_float64.dtype == np.float64
+    np.testing.assert_allclose(as_float64, y, rtol=1e-6)
+    with pytest.raises(cacti.error, match="CV_32FC1"):
+        cacti.sense([f.astype(np.uint8) for f in frames], mask)  # frames are float, as in C++
+    fortran = np.asfortranarray(y)  # not C-contiguous
+    np.testing.assert_array_equal(cacti.Solver.create("cls").reconstruct(fortran, mask)[0],
+                                  cacti.Solver.create("cls").reconstruct(y, mask)[0])
+    cv2 = pytest.importorskip("cv2")
+    np.testing.assert_array_equal(cacti.sense([cv2.UMat(f).get() for f in frames], mask), y)
+
+
+def test_masks_of_every_design_and_their_files(tmp_path):
+    for design in (cacti.Mask.SLM_RANDOM, cacti.Mask.SLM_NORMALIZED, cacti.Mask.SHIFTED_RANDOM,
+                   cacti.Mask.SHIFTED_NORMALIZED):
+        parameter = 0.0 if design in (cacti.Mask.SLM_RANDOM, cacti.Mask.SHIFTED_RANDOM) else 2
+        mask = cacti.Mask.design(design, SIZE, T, parameter, 5)
+        assert mask.frames() == T and mask.size() == SIZE
+        path = str(tmp_path / f"mask{int(design)}.yml")
+        mask.save(path)
+        again = cacti.Mask.load(path)
+        for a, b in zip(mask.patterns(), again.patterns()):
+            np.testing.assert_array_equal(a, b)
+    normalized = cacti.Mask.shiftedNormalized(SIZE, T, 2, 7)
+    # Each pixel open in exactly P = 2 of the T sub-frames.
+    np.testing.assert_array_equal(sum(normalized.patterns()), np.full((SIZE[1], SIZE[0]), 2, np.float32))
+    stack = cacti.Mask.fromPatterns(normalized.patterns())
+    assert stack.isShifted()  # a translated stack is stored as its one native pattern
+    np.testing.assert_array_equal(stack.pattern(3), normalized.pattern(3))
+
+
+def test_the_callback_sees_each_iteration_and_can_stop_the_solve():
+    frames, mask = moving_bar()
+    y = cacti.sense(frames, mask)
+    solver = cacti.Solver.create("gaptv")
+    solver.setGroundTruth(frames)
+    seen = []
+
+    def stop_after_three(info):
+        seen.append((info.iteration, info.psnr))
+        return info.iteration < 3
+
+    solver.setIterationCallback(stop_after_three)
+    solver.reconstruct(y, mask)
+    report = solver.getLastReport()
+    assert [i for i, _ in seen] == [1, 2, 3]
+    assert report.iterations == 3 and report.stopReason == cacti.STOP_CALLBACK
+    assert all(np.isfinite(p) for _, p in seen)
+    solver.setIterationCallback(None)
+    solver.reconstruct(y, mask)
+    assert solver.getLastReport().iterations > 3
+
+
+def test_an_exception_in_the_callback_reaches_the_caller():
+    frames, mask = moving_bar()
+    solver = cacti.Solver.create("cls")
+
+    def fail(info):
+        raise KeyError("from the callback")
+
+    solver.setIterationCallback(fail)
+    with pytest.raises(KeyError, match="from the callback"):
+        solver.reconstruct(cacti.sense(frames, mask), mask)
+
+
+def test_parameters_and_stop_criteria():
+    frames, mask = moving_bar()
+    y = cacti.sense(frames, mask)
+    solver = cacti.Solver.create("cls")
+    solver.setParameters("lambda=0.02,stop.max_iterations=7")
+    solver.reconstruct(y, mask)
+    assert solver.getLastReport().iterations == 7
+    solver.setStopCriteria(cacti.StopCriteria(4))
+    assert solver.getStopCriteria().maxIterations == 4
+    solver.reconstruct(y, mask)
+    assert solver.getLastReport().iterations == 4
+    assert cacti.Solver.create("gaptv").getWeightKey() == "tv_weight"
+
+
+def test_bad_arguments_raise_with_the_library_message():
+    frames, mask = moving_bar()
+    y = cacti.sense(frames, mask)
+    with pytest.raises(cacti.error, match="nope"):
+        cacti.Solver.create("nope")
+    with pytest.raises(cacti.error, match="tv_weight=abc: not a number"):
+        cacti.Solver.create("gaptv").setParameters("tv_weight=abc")
+    with pytest.raises(cacti.error):
+        cacti.sense(frames[:3], mask)  # 3 frames for a T = 8 mask
+    with pytest.raises(cacti.error):
+        cacti.Solver.create("gaptv").reconstruct(y[:10], mask)  # the wrong size
+    with pytest.raises(TypeError, match="coded must be a 2-D numpy array"):
+        cacti.Solver.create("gaptv").reconstruct("y.png", mask)
+    with pytest.raises(ValueError, match="2-D"):
+        cacti.Solver.create("gaptv").reconstruct(np.zeros((2, 3, 4), np.float32), mask)
+    assert issubclass(cacti.error, RuntimeError)
+
+
+def test_scene_folders_and_mat_scenes(tmp_path):
+    frames, mask = moving_bar()
+    scene = cacti.Scene.fromFrames(frames, mask, "bar")
+    assert scene.measurements() == 1 and scene.framesPerMeasurement() == T
+    scene.save(str(tmp_path / "bar"))
+    loaded = cacti.Scene.load(str(tmp_path / "bar"))
+    assert loaded.hasGroundTruth() and loaded.size() == SIZE
+    np.testing.assert_allclose(loaded.measurement(0), cacti.sense(frames, mask), rtol=0, atol=0.5)
+    with pytest.raises(cacti.error, match="scene"):
+        cacti.Scene.load(str(tmp_path / "missing"))
+    with pytest.raises(cacti.error):
+        cacti.Scene.load(str(tmp_path / "missing.mat"))
+
+
+def test_the_simulator_runs_only_the_effects_asked_for():
+    description = """%YAML:1.0
+---
+name: bar
+source: { type: playing_card, width: 64, height: 48 }
+measurements: 2
+frames_per_exposure: 8
+effects:
+   - { type: read_noise, sigma_e: 4 }
+"""
+    simulation = cacti.Simulation.parse(description)
+    assert simulation.effects() == ["read_noise"] and simulation.size() == (64, 48)
+    scene = simulation.run()
+    assert scene.measurements() == 2 and scene.hasGroundTruth()
+    x = cacti.Solver.create("gaptv").reconstruct(scene.measurement(0), scene.maskOf(0))
+    assert cacti.videoPSNR(scene.groundTruth(0), x) > cacti.videoPSNR(
+        scene.groundTruth(0), cacti.normalizedAdjoint(scene.measurement(0), scene.maskOf(0)))
+    with pytest.raises(cacti.error, match="no_such_effect"):
+        cacti.Simulation.parse(description.replace("read_noise", "no_such_effect"))
