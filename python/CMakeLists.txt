@@ -2,8 +2,11 @@
 # <build>/python, so that PYTHONPATH=<build>/python imports it from the build tree. See
 # python/README.md.
 # The python3 on PATH is the one the module is for (a virtual environment's, pyenv's or Debian's).
-find_program(CACTI_PYTHON3 python3 REQUIRED)
-set(Python3_EXECUTABLE ${CACTI_PYTHON3})
+# Under pip (scikit-build-core) the building interpreter is given.
+if(NOT Python3_EXECUTABLE)
+  find_program(CACTI_PYTHON3 python3 REQUIRED)
+  set(Python3_EXECUTABLE ${CACTI_PYTHON3})
+endif()
 find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(pybind11 CONFIG REQUIRED)
 pybind11_add_module(_cacti src/cacti_python.cpp)
@@ -14,6 +17,13 @@ set_target_properties(_cacti PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${cacti_python_
 add_custom_command(TARGET _cacti POST_BUILD
                    COMMAND ${CMAKE_COMMAND} -E copy_if_different ${CMAKE_CURRENT_SOURCE_DIR}/cacti/__init__.py
                            ${cacti_python_dir}/__init__.py)
+
+if(SKBUILD)
+  # A wheel: the extension and the library it links side by side in the package, found through
+  # the extension's RPATH; wheel.packages in pyproject.toml adds __init__.py.
+  set_target_properties(_cacti PROPERTIES INSTALL_RPATH "$ORIGIN")
+  install(TARGETS _cacti opencv_cacti LIBRARY DESTINATION cacti)
+endif()
 
 if(CACTI_BUILD_TESTS)
   # The reference the round-trip tests compare with: the same solves in C++.

@@ -22,6 +22,17 @@ bash scripts/install-deps.sh
 cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCACTI_BUILD_TESTS=ON
 cmake --build "$build" -j "$jobs"
 
+# `import cacti` in the python3 on PATH finds the module just built, through a cacti-build.pth in
+# that interpreter's site-packages (a virtual environment's own, else the user's), as an editable
+# install would; `pip install .` installs it for good (python/README.md).
+if [ -f "$build/python/cacti/__init__.py" ] && command -v python3 >/dev/null; then
+    site=$(python3 -c 'import site, sys, sysconfig
+print(sysconfig.get_paths()["purelib"] if sys.prefix != sys.base_prefix else site.getusersitepackages())')
+    mkdir -p "$site"
+    echo "$(cd "$build/python" && pwd)" >"$site/cacti-build.pth"
+    python3 -c "import cacti" || { echo "build-and-run: python3 cannot import the cacti just built" >&2; exit 1; }
+fi
+
 case "$what" in
     demo)
         "$build/samples/cacti_demo" --out out/demo

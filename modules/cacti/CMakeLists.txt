@@ -59,33 +59,38 @@ target_link_libraries(opencv_cacti PUBLIC ${CACTI_DEPS})
 target_compile_definitions(opencv_cacti PRIVATE CVAPI_EXPORTS)
 set_target_properties(opencv_cacti PROPERTIES
   CXX_VISIBILITY_PRESET hidden
-  VISIBILITY_INLINES_HIDDEN ON
-  VERSION ${PROJECT_VERSION}
-  SOVERSION ${PROJECT_VERSION_MAJOR})
+  VISIBILITY_INLINES_HIDDEN ON)
+# A wheel cannot hold symbolic links: there the library is one file, libopencv_cacti.so.
+if(NOT SKBUILD)
+  set_target_properties(opencv_cacti PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+endif()
 cacti_configure_library(opencv_cacti)
 target_compile_options(opencv_cacti PRIVATE ${CACTI_WARNINGS})
 
-# The installed package: the library and headers (beside OpenCV's own, under include/opencv4),
-# cactiConfig.cmake with the imported target cacti::opencv_cacti, and cacti.pc. Both files find
-# their prefix relative to where they are, so an installed tree can be moved.
-install(TARGETS opencv_cacti EXPORT cactiTargets
-        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
-        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/opencv4)
-install(DIRECTORY include/opencv2 DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/opencv4)
-set(cacti_cmake_dir ${CMAKE_INSTALL_LIBDIR}/cmake/cacti)
-install(EXPORT cactiTargets NAMESPACE cacti:: DESTINATION ${cacti_cmake_dir})
-include(CMakePackageConfigHelpers)
-string(REPLACE "opencv_" "" cacti_opencv_components "${CACTI_DEPS}")
-configure_package_config_file(cmake/cactiConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/cactiConfig.cmake
-                              INSTALL_DESTINATION ${cacti_cmake_dir})
-write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/cactiConfigVersion.cmake
-                                 COMPATIBILITY SameMinorVersion)
-install(FILES ${CMAKE_CURRENT_BINARY_DIR}/cactiConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/cactiConfigVersion.cmake
-        DESTINATION ${cacti_cmake_dir})
-file(RELATIVE_PATH cacti_pc_to_prefix /prefix/${CMAKE_INSTALL_LIBDIR}/pkgconfig /prefix)
-string(REGEX REPLACE "/$" "" cacti_pc_to_prefix "${cacti_pc_to_prefix}")
-configure_file(cmake/cacti.pc.in ${CMAKE_CURRENT_BINARY_DIR}/cacti.pc @ONLY)
-install(FILES ${CMAKE_CURRENT_BINARY_DIR}/cacti.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+# (In a wheel, python/CMakeLists.txt installs the library into the package instead.)
+if(NOT SKBUILD)
+  # The installed package: the library and headers (beside OpenCV's own, under include/opencv4),
+  # cactiConfig.cmake with the imported target cacti::opencv_cacti, and cacti.pc. Both files find
+  # their prefix relative to where they are, so an installed tree can be moved.
+  install(TARGETS opencv_cacti EXPORT cactiTargets
+          LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/opencv4)
+  install(DIRECTORY include/opencv2 DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/opencv4)
+  set(cacti_cmake_dir ${CMAKE_INSTALL_LIBDIR}/cmake/cacti)
+  install(EXPORT cactiTargets NAMESPACE cacti:: DESTINATION ${cacti_cmake_dir})
+  include(CMakePackageConfigHelpers)
+  string(REPLACE "opencv_" "" cacti_opencv_components "${CACTI_DEPS}")
+  configure_package_config_file(cmake/cactiConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/cactiConfig.cmake
+                                INSTALL_DESTINATION ${cacti_cmake_dir})
+  write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/cactiConfigVersion.cmake
+                                   COMPATIBILITY SameMinorVersion)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/cactiConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/cactiConfigVersion.cmake
+          DESTINATION ${cacti_cmake_dir})
+  file(RELATIVE_PATH cacti_pc_to_prefix /prefix/${CMAKE_INSTALL_LIBDIR}/pkgconfig /prefix)
+  string(REGEX REPLACE "/$" "" cacti_pc_to_prefix "${cacti_pc_to_prefix}")
+  configure_file(cmake/cacti.pc.in ${CMAKE_CURRENT_BINARY_DIR}/cacti.pc @ONLY)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/cacti.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+endif()
 
 if(CACTI_BUILD_TESTS)
   find_package(GTest REQUIRED)

@@ -111,7 +111,8 @@ const char* dtypeOf(int depth)
 py::object fromMat(const Mat& m)
 {
     py::object numpy = py::module_::import("numpy");
-    py::tuple shape = m.channels() == 1 ? py::make_tuple(m.rows, m.cols) : py::make_tuple(m.rows, m.cols, m.channels());
+    py::tuple shape = m.channels() == 1 ? py::tuple(py::make_tuple(m.rows, m.cols))
+                                        : py::tuple(py::make_tuple(m.rows, m.cols, m.channels()));
     py::object array = numpy.attr("empty")(shape, py::arg("dtype") = dtypeOf(m.depth()));
     py::buffer_info info = py::reinterpret_borrow<py::buffer>(array).request(true);
     const size_t rowBytes = (size_t)m.cols * m.elemSize();
@@ -175,13 +176,15 @@ PYBIND11_MODULE(_cacti, m)
 {
     m.doc() = "cv::cacti: coded-aperture compressive temporal imaging (compressive high-speed video)";
 
-    static py::exception<cv::Exception> error(m, "error", PyExc_RuntimeError);
+    // cacti.error, like cv2.error; the handle lives as long as the module.
+    static PyObject* error = PyErr_NewException("cacti.error", PyExc_RuntimeError, nullptr);
+    m.add_object("error", py::handle(error));
     py::register_exception_translator([](std::exception_ptr p) {
         try {
             if (p)
                 std::rethrow_exception(p);
         } catch (const cv::Exception& e) {
-            error(e.what());
+            PyErr_SetString(error, e.what());
         }
     });
 
@@ -495,12 +498,15 @@ PYBIND11_MODULE(_cacti, m)
 
     m.def(
         "projectMask",
-        [](const Mask& design, const py::tuple& sensorSize, const py::tuple& origin, const MaskGeometry& geometry) {
+        [](const Mask& design, const py::tuple& sensorSize, const py::tuple& origin, const MaskGeometry& geometry,
+           double edgeBlurSigma, int areaSamples) {
             const Point2d o = toPoint2d(origin);
             py::gil_scoped_release nogil;
-            return projectMask(design, toSize(sensorSize), Point((int)o.x, (int)o.y), geometry);
+            return projectMask(design, toSize(sensorSize), Point((int)o.x, (int)o.y), geometry, StageMotion(),
+                               edgeBlurSigma, areaSamples);
         },
         py::arg("design"), py::arg("sensorSize"), py::arg("origin"), py::arg("geometry") = MaskGeometry(),
+        py::arg("edgeBlurSigma") = 0.0, py::arg("areaSamples") = 4,
         "The design as the sensor sees it through a mask placed with this geometry.");
     m.def(
         "detectFiducials",

@@ -202,3 +202,25 @@ effects:
         scene.groundTruth(0), cacti.normalizedAdjoint(scene.measurement(0), scene.maskOf(0)))
     with pytest.raises(cacti.error, match="no_such_effect"):
         cacti.Simulation.parse(description.replace("read_noise", "no_such_effect"))
+
+
+def test_the_calibration_fit_recovers_a_known_misregistration():
+    """A printed design with fiducials, seen through a rotated, shifted and magnified mask."""
+    sensor, margin, spacing = (256, 256), 16, 64
+    design = cacti.Mask.shiftedNormalized((sensor[0] + 2 * margin, sensor[1] + 2 * margin), 8, 3, 11)
+    design = design.withFiducials(spacing, 2)
+    origin = (margin + 8 - 1, margin)
+    truth = cacti.MaskGeometry()
+    truth.rotation, truth.shift, truth.magnification = 0.41, (-2.6, 1.9), (1.017, 0.984)
+    seen = cacti.projectMask(design, sensor, origin, truth, areaSamples=8).pattern(0)
+    noise = np.random.default_rng(5).normal(0, 0.01, seen.shape)
+    capture = np.clip((seen + noise) * 4000 + 64, 0, 65535).astype(np.uint16)  # a 12-bit-like capture
+    detections = cacti.detectFiducials(capture, design, origin, spacing)
+    assert len(detections.positions) >= 9 and len(detections.positions) == len(detections.design)
+    fit = cacti.fitMaskGeometry(detections, sensor)
+    assert fit.usable and fit.rmsResidual < 0.1
+    assert fit.geometry.rotation == pytest.approx(truth.rotation, abs=0.02)
+    assert fit.geometry.shift == pytest.approx(truth.shift, abs=0.05)
+    assert fit.geometry.magnification == pytest.approx(truth.magnification, abs=5e-4)
+    with pytest.raises(cacti.error, match="no contrast"):
+        cacti.detectFiducials(np.zeros((256, 256), np.uint16), design, origin, spacing)
