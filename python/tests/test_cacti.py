@@ -224,3 +224,20 @@ def test_the_calibration_fit_recovers_a_known_misregistration():
     assert fit.geometry.magnification == pytest.approx(truth.magnification, abs=5e-4)
     with pytest.raises(cacti.error, match="no contrast"):
         cacti.detectFiducials(np.zeros((256, 256), np.uint16), design, origin, spacing)
+
+
+SHARED = os.path.join(os.path.dirname(__file__), "..", "..", "..", "shared", "data")
+
+
+@pytest.mark.skipif(not os.path.exists(os.path.join(SHARED, "drop40_cacti.mat")),
+                    reason="the drop40 benchmark files sit beside the checkout only on the project's machines")
+def test_the_benchmark_mat_file_reads_as_its_folder():
+    folder = cacti.Scene.load(os.path.join(SHARED, "drop40"))
+    mat = cacti.Scene.load(os.path.join(SHARED, "drop40_cacti.mat"))
+    assert mat.measurements() == folder.measurements() and mat.size() == folder.size()
+    np.testing.assert_array_equal(mat.measurement(0), folder.measurement(0))
+    solver = cacti.Solver.create("gaptv")
+    x_mat = solver.reconstruct(mat.measurement(0), mat.maskOf(0))
+    x_folder = solver.reconstruct(folder.measurement(0), folder.maskOf(0))
+    assert cacti.videoPSNR(mat.groundTruth(0), x_mat) == pytest.approx(
+        cacti.videoPSNR(folder.groundTruth(0), x_folder), abs=1e-6)
