@@ -280,30 +280,22 @@ PYBIND11_MODULE(_cacti, m)
             return fromMat(y);
         },
         py::arg("frames"), py::arg("mask"), "y = Σ_t M_t ⊙ x_t: the coded image of T frames.");
-    m.def(
-        "senseAdjoint",
-        [](py::handle coded, const Mask& mask) {
+    // The operators from one coded image to T frames.
+    typedef void (*CodedToFrames)(InputArray, const Mask&, OutputArrayOfArrays);
+    auto framesOf = [](CodedToFrames op) {
+        return [op](py::handle coded, const Mask& mask) {
             Mat y = toMat(coded, "coded");
             std::vector<Mat> x;
             {
                 py::gil_scoped_release nogil;
-                senseAdjoint(y, mask, x);
+                op(y, mask, x);
             }
             return fromMats(x);
-        },
-        py::arg("coded"), py::arg("mask"), "Φᵀy: x_t = M_t ⊙ y.");
-    m.def(
-        "normalizedAdjoint",
-        [](py::handle coded, const Mask& mask) {
-            Mat y = toMat(coded, "coded");
-            std::vector<Mat> x;
-            {
-                py::gil_scoped_release nogil;
-                normalizedAdjoint(y, mask, x);
-            }
-            return fromMats(x);
-        },
-        py::arg("coded"), py::arg("mask"), "The baseline estimate x_t = M_t ⊙ y / Σ_s M_s².");
+        };
+    };
+    m.def("senseAdjoint", framesOf(&senseAdjoint), py::arg("coded"), py::arg("mask"), "Φᵀy: x_t = M_t ⊙ y.");
+    m.def("normalizedAdjoint", framesOf(&normalizedAdjoint), py::arg("coded"), py::arg("mask"),
+          "The baseline estimate x_t = M_t ⊙ y / Σ_s M_s².");
 
     // ---- Solvers ---------------------------------------------------------------------------------
     py::enum_<StopReason>(m, "StopReason")
