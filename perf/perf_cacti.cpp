@@ -249,7 +249,9 @@ Traffic iterationTraffic(const cacti::Solver& solver, int iteration)
         t += gapProgress();
         return t;
     }
-    // omp.cpp: an iteration is one row of patch pursuits, bound by arithmetic on small matrices.
+    /* l1ls.cpp: an iteration is a Newton step of up to cgIterations conjugate-gradient steps, each
+       through Ψ and Φ both ways, in double; how many the step takes depends on the data.
+       omp.cpp: an iteration is one row of patch pursuits, bound by arithmetic on small matrices. */
     return notModelled();
 }
 
@@ -430,7 +432,7 @@ void memoryCase(benchmark::State& state, const Shape& shape, const String& name)
     }
 }
 
-/* The solvers whose cost is not traffic (patch pursuits, NLM) take minutes per solve at 1080p:
+/* The solvers whose cost is not traffic (patch pursuits, NLM, Newton steps) take minutes per solve at 1080p:
    they run at the two smaller shapes only, and their solves once per run. */
 bool patchBound(const String& name)
 {

@@ -28,6 +28,7 @@ const std::map<std::string, Expected> kExpected = {
     {"pnp-tv", {29.0, 15.0}},   // 31.7; 28.2
     {"omp", {33.0, 16.0}},      // 37.4; 29.5
     {"fista", {36.0, 14.0}},    // 40.6; 26.0
+    {"l1ls", {36.0, 14.0}},     // 40.6; 26.0: the same minimiser as fista
 };
 struct Case
 {
@@ -344,7 +345,7 @@ TEST_P(CactiAllSolvers, weight_key_sets_the_written_weight)
     // Which solvers have a single weight, from their documentation; a new solver fails until it is added.
     const std::map<std::string, std::string> documented = {
         {"cls", "lambda"}, {"fista", "lambda"}, {"gaptv", "tv_weight"}, {"admmtv", "tv_weight"},
-        {"omp", ""},       {"pnp-nlm", ""},     {"pnp-tv", ""},
+        {"omp", ""},       {"pnp-nlm", ""},     {"pnp-tv", ""},      {"l1ls", "lambda"},
     };
     Ptr<Solver> solver = Solver::create(GetParam());
     const String key = solver->getWeightKey();

@@ -14,6 +14,7 @@
 #include <opencv2/cacti/denoiser.hpp>
 #include <opencv2/cacti/fiducial_fit.hpp>
 #include <opencv2/cacti/fista.hpp>
+#include <opencv2/cacti/l1ls.hpp>
 #include <opencv2/cacti/mask.hpp>
 #include <opencv2/cacti/mask_design.hpp>
 #include <opencv2/cacti/mask_projection.hpp>
