@@ -147,10 +147,11 @@ const RegisteredSolver kSolvers[] = {
     {"gaptv", [] { return Ptr<Solver>(GAPTVSolver::create()); }},
     {"admmtv", [] { return Ptr<Solver>(ADMMTVSolver::create()); }},
     {"fista", [] { return Ptr<Solver>(FISTASolver::create()); }},
-    {"l1ls", [] { return Ptr<Solver>(L1LSSolver::create()); }},
     {"omp", [] { return Ptr<Solver>(OMPSolver::create()); }},
     {"pnp-nlm", [] { return detail::createPnPSolver(NLMDenoiser::create(), "pnp-nlm"); }},
     {"pnp-tv", [] { return detail::createPnPSolver(TVDenoiser::create(), "pnp-tv"); }},
+    // New solvers go last: cactidec's solver enum takes its values from these positions.
+    {"l1ls", [] { return Ptr<Solver>(L1LSSolver::create()); }},
 };
 
 }  // namespace
