@@ -275,6 +275,40 @@ inline void frameDCT(Mat f, int flags)
 }
 
 
+/* The DCT over the T frames of one interleaved row (frame t at src + t·W), src → dst, with C the
+   length-T matrix; in and out hold T pointers, so a caller's loop allocates nothing. */
+template <typename F>
+void temporalDCTRow(const F* src, F* dst, int T, int W, const F* C, bool inverse, std::vector<const F*>& in,
+                    std::vector<F*>& out)
+{
+    for (int t = 0; t < T; t++) {
+        in[t] = src + (size_t)t * W;
+        out[t] = dst + (size_t)t * W;
+    }
+    transformAcross<F>(in.data(), out.data(), T, W, C, inverse);
+}
+
+/* The scales of the ℓ1 objective ½‖y − Φx‖² + λ·L·s·‖Ψx‖₁ that FISTA and L1_LS minimise
+   (doc/solver_fista.md): L = max Σ_t M_t², the largest eigenvalue of ΦᵀΦ (ΦΦᵀ is diagonal), and
+   s = ‖y‖ / ‖Σ_t M_t‖, the intensity of the uniform scene whose coded image has y's energy. */
+struct L1Scales
+{
+    Mat gram;  // Σ_t M_t², CV_32F
+    Mat open;  // Σ_t M_t, CV_32F
+    double yNorm, lipschitz, intensity;
+
+    L1Scales(const Mat& y, const MaskRows& m, Size size) : gram(gramDiagonal(m, size)), open(Mat::zeros(size, CV_32F))
+    {
+        lipschitz = 0;
+        minMaxLoc(gram, nullptr, &lipschitz);
+        for (const Mat& p : m.patterns)
+            open += p;
+        const double openNorm = norm(open);
+        yNorm = norm(y);
+        intensity = openNorm > 0 ? yNorm / openNorm : 0.0;
+    }
+};
+
 /* Ψ, the orthonormal basis FISTASolver::Params describes (dctMode, blockSize, temporalDCT), applied
    to a whole Volume in place: forward() gives the coefficients Ψx, inverse() the frames Ψᵀc. FISTA
    fuses the same transforms into its iteration; this form is for solvers that need Ψ on its own. */
@@ -305,16 +339,9 @@ private:
             framewise(v, inverse);
     }
 
-    // The T frames of one interleaved row through the time DCT, src → dst.
-    void temporalRow(const F* src, F* dst, bool inverse) const
+    void temporalRow(const F* src, F* dst, bool inverse, std::vector<const F*>& in, std::vector<F*>& out) const
     {
-        std::vector<const F*> in(T_);
-        std::vector<F*> out(T_);
-        for (int t = 0; t < T_; t++) {
-            in[t] = src + (size_t)t * size_.width;
-            out[t] = dst + (size_t)t * size_.width;
-        }
-        transformAcross<F>(in.data(), out.data(), T_, size_.width, bank_(T_), inverse);
+        temporalDCTRow(src, dst, T_, size_.width, bank_(T_), inverse, in, out);
     }
 
     void blockwise(Volume& v, bool inverse) const
@@ -323,7 +350,8 @@ private:
         parallel_for_(Range(0, tilesY_.count), [&](const Range& range) {
             const int maxRows = std::max(tilesY_.block, tilesY_.size(tilesY_.count - 1));
             std::vector<F> buffer(maxRows * rowLen);
-            std::vector<F*> rows(maxRows), other(maxRows);
+            std::vector<F*> rows(maxRows), other(maxRows), out(T_);
+            std::vector<const F*> in(T_);
             RowWork<F> work(rowLen, tilesX_.block);
             for (int b = range.start; b < range.end; b++) {
                 const int r0 = tilesY_.start(b), n = tilesY_.size(b);
@@ -337,7 +365,7 @@ private:
                     transformAcross<F>(rows.data(), other.data(), n, (int)rowLen, Cy, false);
                     for (int j = 0; j < n; j++) {
                         if (temporal_)
-                            temporalRow(other[j], rows[j], false);
+                            temporalRow(other[j], rows[j], false, in, out);
                         else
                             std::copy(other[j], other[j] + rowLen, rows[j]);
                         transformAlong(rows[j], T_, size_.width, tilesX_, bank_, false, work);
@@ -346,7 +374,7 @@ private:
                     for (int j = 0; j < n; j++) {
                         transformAlong(rows[j], T_, size_.width, tilesX_, bank_, true, work);
                         if (temporal_)
-                            temporalRow(rows[j], other[j], true);
+                            temporalRow(rows[j], other[j], true, in, out);
                         else
                             std::copy(rows[j], rows[j] + rowLen, other[j]);
                     }
@@ -369,9 +397,11 @@ private:
                 return;
             forEachStripe(size_.height, [&](int, const Range& rows) {
                 std::vector<F> tmp((size_t)T_ * size_.width);
+                std::vector<const F*> in(T_);
+                std::vector<F*> out(T_);
                 for (int r = rows.start; r < rows.end; r++) {
                     F* row = v.row<F>(0, r);
-                    temporalRow(row, tmp.data(), inv);
+                    temporalRow(row, tmp.data(), inv, in, out);
                     std::copy(tmp.begin(), tmp.end(), row);
                 }
             });

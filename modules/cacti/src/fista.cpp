@@ -110,18 +110,11 @@ public:
             x_[i].create(T_, size_, depth);
             px_[i].create(size_, CV_MAKETYPE(depth, 1));
         }
-        Mat gram = detail::gramDiagonal(m_, size_);
-        double lipschitz = 0;
-        minMaxLoc(gram, nullptr, &lipschitz);
-        open_ = Mat::zeros(size_, CV_32F);
-        for (const Mat& p : m_.patterns)
-            open_ += p;
-        const double openNorm = norm(open_);
-        yNorm_ = norm(y_);
-        tau_ = lipschitz > 0 ? 1.0 / lipschitz : 0.0;
-        // The intensity of the uniform scene whose coded image has y's energy.
-        const double intensity = openNorm > 0 ? yNorm_ / openNorm : 0.0;
-        theta_ = params.lambda * intensity;
+        const detail::L1Scales scales(y_, m_, size_);
+        open_ = scales.open;
+        yNorm_ = scales.yNorm;
+        tau_ = scales.lipschitz > 0 ? 1.0 / scales.lipschitz : 0.0;
+        theta_ = params.lambda * scales.intensity;
         if (params.dctMode == FISTASolver::DCT_BLOCKWISE)
             for (const Tiling* t : {&tilesX_, &tilesY_})
                 for (int i = 0; i < t->count; i++)
@@ -292,12 +285,7 @@ private:
     void temporalRow(const F* src, F* dst, bool inverse, std::vector<const F*>& in,
                      std::vector<F*>& out) const
     {
-        const int W = size_.width;
-        for (int t = 0; t < T_; t++) {
-            in[t] = src + (size_t)t * W;
-            out[t] = dst + (size_t)t * W;
-        }
-        transformAcross<F>(in.data(), out.data(), T_, W, bank_(T_), inverse);
+        detail::temporalDCTRow(src, dst, T_, size_.width, bank_(T_), inverse, in, out);
     }
 
     /* One iteration with whole-frame DCTs, which need whole frames: a gradient pass into x_{k+1},

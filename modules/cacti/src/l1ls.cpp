@@ -59,12 +59,6 @@ void checkParams(const L1LSSolver::Params& p)
     detail::checkStopCriteria(p.stop);
 }
 
-// Σ over all elements of a ⊙ b, in double.
-double dot(const Mat& a, const Mat& b)
-{
-    return a.dot(b);
-}
-
 /* L1_LS (Kim et al. 2007) on ½‖y − Aα‖² + λ‖α‖₁, A = ΦΨᵀ, in double. The barrier problem
        minimise  φ(α, u) = t (½‖Aα − y‖² + λ Σu) − Σ log(u + α) − Σ log(u − α)
    is taken by Newton steps: eliminating Δu leaves (t AᵀA + d₁ − d₂²/d₁) Δα = −g_α + (d₂/d₁) g_u,
@@ -80,24 +74,17 @@ public:
           basis_(size_, T_, params.dctMode == FISTASolver::DCT_BLOCKWISE, params.blockSize, params.temporalDCT)
     {
         coded.convertTo(y_, CV_64F);
-        const Mat gram = detail::gramDiagonal(m_, size_);
-        double lipschitz = 0;
-        minMaxLoc(gram, nullptr, &lipschitz);
-        Mat open = Mat::zeros(size_, CV_32F);
-        for (const Mat& p : m_.patterns)
-            open += p;
-        const double openNorm = norm(open);
-        yNorm_ = norm(y_);
-        // FISTA's objective weight λ·L·s, s the intensity of the uniform scene with y's energy.
-        lambda_ = params.lambda * lipschitz * (openNorm > 0 ? yNorm_ / openNorm : 0.0);
-        tau_ = sum(gram)[0] / ((double)size_.area() * T_);
-        open.convertTo(open_, CV_64F);
+        const detail::L1Scales scales(y_, m_, size_);
+        yNorm_ = scales.yNorm;
+        lambda_ = params.lambda * scales.lipschitz * scales.intensity;
+        tau_ = sum(scales.gram)[0] / ((double)size_.area() * T_);
     }
 
     void solve(detail::IterationMonitor& monitor, Volume& x)
     {
         x.create(T_, size_, CV_64F);
-        stillScene(x);
+        // FISTA's start, and the λ = 0 answer.
+        detail::stillSceneEstimate(y_, m_, x);
         // y = 0, a shut mask, or λ = 0 (the still scene fits y exactly): nothing to iterate.
         if (!(yNorm_ > 0) || !(tau_ > 0) || !(lambda_ > 0)) {
             if (!(yNorm_ > 0) || !(tau_ > 0))
@@ -116,21 +103,18 @@ public:
         }
         double t = std::min(std::max(1.0, 1.0 / lambda_), 2 * n / 1e-3), stepLength = 0;
         Mat residual, aStep;
-        Volume previous = copy(x);
         for (;;) {
-            applyA(alpha, residual, work);
+            applyA(alpha, residual, x);  // x = Ψᵀα, the iterate's frames
             residual -= y_;
             applyAt(residual, grad);  // Aᵀ(Aα − y)
             double gradMax = 0;
             minMaxLoc(abs(grad.data), nullptr, &gradMax);
             const double s = gradMax > lambda_ ? lambda_ / gradMax : 1.0;
-            const double rr = dot(residual, residual);
+            const double rr = residual.dot(residual);
             const double primal = 0.5 * rr + lambda_ * norm(alpha.data, NORM_L1);
-            const double dual = -0.5 * s * s * rr - s * dot(residual, y_);
+            const double dual = -0.5 * s * s * rr - s * residual.dot(y_);
             const double gap = primal - dual;
             const double relativeGap = gap / std::max(std::abs(dual), 1e-300);
-            x.data = alpha.data.clone();
-            basis_.inverse(x);
             if (!monitor.next(std::sqrt(rr) / yNorm_, std::max(relativeGap, 0.0), x))
                 return;
             if (stepLength >= 0.5)
@@ -157,7 +141,7 @@ public:
 
             // Backtracking on φ along (Δα, Δu), inside |α| < u.
             applyA(step, aStep, work);
-            const double slope = dot(grad.data, step.data) + dot(gradU.data, stepU.data);
+            const double slope = grad.data.dot(step.data) + gradU.data.dot(stepU.data);
             const double phi0 = barrierObjective(residual, Mat(), 0, alpha, u, step, stepU, t);
             stepLength = 1;
             for (int tries = 0;; tries++) {
@@ -185,40 +169,19 @@ private:
         return c;
     }
 
-    // x_t = y / Σ_t M_t (0 where never open): FISTA's start, and the λ = 0 answer.
-    void stillScene(Volume& x) const
+    // out = ΦΨᵀα; frames holds Ψᵀα.
+    void applyA(const Volume& alpha, Mat& out, Volume& frames) const
     {
-        Mat still;
-        divide(y_, open_, still);
-        still.setTo(0, open_ <= 0);
-        for (int t = 0; t < T_; t++)
-            still.copyTo(x.frame(t));
-    }
-
-    // out = ΦΨᵀα (scratch holds Ψᵀα).
-    void applyA(const Volume& alpha, Mat& out, Volume& scratch) const
-    {
-        scratch.create(T_, size_, CV_64F);
-        alpha.data.copyTo(scratch.data);
-        basis_.inverse(scratch);
-        out = Mat::zeros(size_, CV_64F);
-        Mat p;
-        for (int t = 0; t < T_; t++) {
-            m_.patterns[t].convertTo(p, CV_64F);
-            out += p.mul(scratch.frame(t));
-        }
+        frames.create(T_, size_, CV_64F);
+        alpha.data.copyTo(frames.data);
+        basis_.inverse(frames);
+        detail::forward(frames, m_, out);
     }
 
     // out = ΨΦᵀr.
     void applyAt(const Mat& r, Volume& out) const
     {
-        out.create(T_, size_, CV_64F);
-        Mat p;
-        for (int t = 0; t < T_; t++) {
-            m_.patterns[t].convertTo(p, CV_64F);
-            Mat f = out.frame(t);
-            multiply(p, r, f);
-        }
+        detail::adjoint(r, m_, out);
         basis_.forward(out);
     }
 
@@ -230,7 +193,7 @@ private:
         const Mat a = alpha.data + s * step.data, b = u.data + s * stepU.data;
         Mat barrier;
         log(b.mul(b) - a.mul(a), barrier);
-        return t * (0.5 * dot(r, r) + lambda_ * sum(b)[0]) - sum(barrier)[0];
+        return t * (0.5 * r.dot(r) + lambda_ * sum(b)[0]) - sum(barrier)[0];
     }
 
     // (t AᵀA + diag(reduced)) x = rhs by preconditioned conjugate gradients, from x = 0.
@@ -242,7 +205,7 @@ private:
         Mat preconditioner;
         divide(1.0, reduced + t * tau_, preconditioner);
         Mat r = rhs.clone(), z = r.mul(preconditioner), p = z.clone();
-        double rz = dot(r, z);
+        double rz = r.dot(z);
         const double rhsNorm = norm(rhs);
         if (!(rhsNorm > 0))
             return;
@@ -253,14 +216,14 @@ private:
             applyA(pv, ap, scratch);
             applyAt(ap, hp);
             const Mat q = t * hp.data + reduced.mul(p);
-            const double pq = dot(p, q);
+            const double pq = p.dot(q);
             if (!(pq > 0))
                 break;
             const double a = rz / pq;
             x.data += a * p;
             r -= a * q;
             z = r.mul(preconditioner);
-            const double rzNext = dot(r, z);
+            const double rzNext = r.dot(z);
             p = z + (rzNext / rz) * p;
             rz = rzNext;
         }
@@ -271,7 +234,7 @@ private:
     const Size size_;
     const L1LSSolver::Params params_;
     const detail::DCTBasis<double> basis_;
-    Mat y_, open_;  // CV_64F
+    Mat y_;  // CV_64F
     double yNorm_, lambda_, tau_;
 };
 
