@@ -21,8 +21,8 @@ namespace cv {
 namespace cacti {
 
 CLSSolver::Params::Params()
-    : lambda(0.05), temporalWeight(0.5), stillWeight(0.5), regularizer(REGULARIZER_LAPLACIAN), workDepth(CV_32F),
-      stop(20, 1e-4, 0.0)
+    : lambda(0.05), temporalWeight(0.5), stillWeight(1.0), regularizer(REGULARIZER_LAPLACIAN), workDepth(CV_32F),
+      stop(11, 1e-4, 0.0)
 {
 }
 
@@ -257,6 +257,7 @@ struct Workspace
 {
     WorkVolume r, p, Ap;
     detail::PerPrecision<Buffer> halo;
+    Mat aggregateFactors, aggregateValues;  // AggregateCorrection's storage
 };
 
 /* The fused operator's shortest share of rows. Its working set is a few rows of rings whatever the
@@ -302,6 +303,260 @@ double relativeLambda(const CLSSolver::Params& params, int T, const Mat& gram)
     return meanGram > 0 ? params.lambda * thetaDiagonal(params, T) / meanGram : 0.0;
 }
 
+/* The regulariser's Galerkin block on a b×b aggregate of pixels away from the border: the T×T
+   matrix Sᵀ (λ ΘᵀΘ Q²) S, with S spreading a T-vector over the aggregate's pixels. With L_s the
+   spatial Laplacian and 1_B the aggregate's indicator, ||L_s 1_B||² = 8b + 8 and
+   1_Bᵀ L_s 1_B = −4b (b ≥ 2: 4b border edges, corners with two), and L_t 1 = 0 makes Q² drop out of
+   every term with an L_t. So, with L_t the T×T Neumann second difference:
+
+       Laplacian: λ ((8b + 8) Q² − 8wb L_t + w²b² L_t²)
+       gradient:  λ (4b Q² − wb² L_t)
+
+   Near the border the true block is a little smaller; the preconditioner only needs an SPD
+   approximation, and a smaller one there changes nothing but the convergence rate. */
+Mat aggregateRegularizerBlock(const CLSSolver::Params& params, int T, int b)
+{
+    const double w = params.temporalWeight, lambda = params.lambda;
+    Mat Lt = Mat::zeros(T, T, CV_64F);
+    for (int t = 0; t + 1 < T; t++) {
+        Lt.at<double>(t, t + 1) = Lt.at<double>(t + 1, t) = 1;
+        Lt.at<double>(t, t) -= 1;
+        Lt.at<double>(t + 1, t + 1) -= 1;
+    }
+    Mat Q2 = Mat::eye(T, T, CV_64F) - Mat::ones(T, T, CV_64F) * ((1.0 - params.stillWeight) / T);
+    if (params.regularizer == CLSSolver::REGULARIZER_LAPLACIAN)
+        return lambda * ((8.0 * b + 8) * Q2 - 8.0 * w * b * Lt + w * w * b * b * (Lt * Lt));
+    return lambda * (4.0 * b * Q2 - w * b * b * Lt);
+}
+
+/* The preconditioner's coarse part. P⁻¹ (below) inverts each pixel's own coupling, but what is
+   left is error that is smooth across pixels, which the regulariser moves about a stencil radius
+   per iteration: on drop40 four fifths of the error after 20 block-Jacobi iterations had
+   wavelengths over 10 pixels. An additive two-level (BPX) term corrects it on 4×4 aggregates:
+
+       M⁻¹ = P⁻¹ + Sᵀ D⁻¹ S
+
+   where S sums each aggregate's pixels (per frame) and D is the T×T diagonal block of S A Sᵀ:
+   the data term Σ_{pixels} m mᵀ plus the regulariser's block (aggregateRegularizerBlock()). Each
+   aggregate's D is factored once per solve (Cholesky, in double) and applied by two triangular
+   solves, T² multiply-adds per aggregate, a sixteenth of a pixel's share of an iteration.
+
+   Whatever the factor's values, the two solves compute FᵀF r for a lower-triangular F, so the term
+   is positive semi-definite and M stays SPD: a pivot that is not positive just drops that
+   direction. Values are laid out per aggregate row as [factor entry][aggregate], so that every loop
+   runs over the aggregates of a row. */
+template <typename F> class AggregateCorrection
+{
+public:
+    static const int kSide = 4;
+
+    AggregateCorrection(Mat& factors, Mat& values) : factors_(factors), values_(values) {}
+
+    bool active() const { return active_; }
+
+    //! Factors D for every aggregate; R is the regulariser's block (T×T, CV_64F).
+    void prepare(const MaskRows& m, int T, Size size, const Mat& R)
+    {
+        T_ = T;
+        W_ = size.width;
+        H_ = size.height;
+        Hc_ = (H_ + kSide - 1) / kSide;
+        Wc_ = (W_ + kSide - 1) / kSide;
+        const int entries = T * (T + 1) / 2;
+        factors_.create(Hc_, entries * Wc_, CV_MAKETYPE(cv::traits::Depth<F>::value, 1));
+        values_.create(Hc_, T * Wc_, CV_MAKETYPE(cv::traits::Depth<F>::value, 1));
+        dots_.assign(Hc_, 0.0);
+        detail::forEachStripe(
+            Hc_,
+            [&](int, const Range& rows) {
+                std::vector<double> G((size_t)entries * Wc_), diagonal(Wc_);
+                std::vector<float> products(W_), across(Wc_);
+                for (int i = rows.start; i < rows.end; i++)
+                    factorRow(m, R, i, G.data(), products.data(), across.data(), diagonal.data());
+            },
+            1);
+        active_ = true;
+    }
+
+    /* Adds row @p j of r (all T frames, @p rowOf(t) giving frame t's) into its aggregates. Rows are
+       summed into @p pending (T·W values) as they come, and each aggregate row's pending rows are
+       added across columns once, at its last row: the per-row work is then a vector add. A caller
+       gives each of its runs of rows its own @p pending, and starts them at an aggregate row. */
+    template <typename RowOf> void restrictRow(int j, const RowOf& rowOf, F* pending)
+    {
+        startRestriction(j, pending);
+        for (int t = 0; t < T_; t++) {
+            const F* r = rowOf(t);
+            F* acc = pending + (size_t)t * W_;
+            for (int c = 0; c < W_; c++)
+                acc[c] += r[c];
+        }
+        finishRestriction(j, pending);
+    }
+    //! restrictRow() in two halves, for a caller that adds row @p j into @p pending itself in between.
+    void startRestriction(int j, F* pending) const
+    {
+        if (j % kSide == 0)
+            std::fill(pending, pending + (size_t)T_ * W_, F(0));
+    }
+    void finishRestriction(int j, const F* pending)
+    {
+        if (j % kSide == kSide - 1 || j == H_ - 1)
+            for (int t = 0; t < T_; t++)
+                sumAcross(pending + (size_t)t * W_, values_.ptr<F>(j / kSide) + (size_t)t * Wc_);
+    }
+
+    //! The restricted r becomes D⁻¹ r, in place; returns <r, D⁻¹ r> summed in row order.
+    double solve()
+    {
+        detail::forEachStripe(
+            Hc_,
+            [&](int, const Range& rows) {
+                std::vector<F> r((size_t)T_ * Wc_);
+                for (int i = rows.start; i < rows.end; i++)
+                    dots_[i] = solveRow(i, r.data());
+            },
+            1);
+        double dot = 0;
+        for (double d : dots_)
+            dot += d;
+        return dot;
+    }
+
+    /* The correction on row @p j, all T frames (T·W values): @p spread, filled from the aggregates
+       when @p spreadRow (−1 at first) says it holds another aggregate row's. */
+    const F* spreadFor(int j, F* spread, int& spreadRow) const
+    {
+        const int i = j / kSide;
+        if (spreadRow != i) {
+            for (int t = 0; t < T_; t++)
+                spreadAcross(values_.ptr<F>(i) + (size_t)t * Wc_, spread + (size_t)t * W_);
+            spreadRow = i;
+        }
+        return spread;
+    }
+
+private:
+    static int entry(int t, int s) { return t * (t + 1) / 2 + s; }  // (t, s), s ≤ t, of the lower triangle
+
+    // out[k] = the sum of row[c] over aggregate k's columns.
+    template <typename V> void sumAcross(const V* row, V* out) const
+    {
+        const int full = W_ / kSide;
+        for (int k = 0; k < full; k++) {
+            const V* rk = row + kSide * k;
+            out[k] = (rk[0] + rk[1]) + (rk[2] + rk[3]);
+        }
+        if (full < Wc_) {
+            V sum = 0;
+            for (int c = kSide * full; c < W_; c++)
+                sum += row[c];
+            out[full] = sum;
+        }
+    }
+
+    // row[c] = v[the aggregate of column c].
+    void spreadAcross(const F* v, F* row) const
+    {
+        for (int c = 0; c < W_; c++)
+            row[c] = v[c / kSide];
+    }
+
+    /* Row i of aggregates: D into G (double), then its Cholesky factor, stored with the reciprocal
+       diagonal. The data term is summed in float (exact for a binary mask), the factor in double.
+       @p products and @p across are W and Wc floats of scratch, @p diagonal Wc doubles. */
+    CACTI_ROW_KERNEL void factorRow(const MaskRows& m, const Mat& R, int i, double* G, float* products, float* across,
+                                    double* diagonal) const
+    {
+        const int T = T_, Wc = Wc_, W = W_;
+        const int j0 = i * kSide, j1 = std::min(j0 + kSide, H_);
+        for (int t = 0; t < T; t++)
+            for (int s = 0; s <= t; s++) {
+                const float* m0 = m.row(t, j0);
+                const float* n0 = m.row(s, j0);
+                for (int c = 0; c < W; c++)
+                    products[c] = m0[c] * n0[c];
+                for (int j = j0 + 1; j < j1; j++) {
+                    const float* mt = m.row(t, j);
+                    const float* ms = m.row(s, j);
+                    for (int c = 0; c < W; c++)
+                        products[c] += mt[c] * ms[c];
+                }
+                sumAcross(products, across);
+                double* g = G + (size_t)entry(t, s) * Wc;
+                const double rts = R.at<double>(t, s);
+                for (int k = 0; k < Wc; k++)
+                    g[k] = rts + across[k];
+            }
+        for (int j = 0; j < T; j++) {
+            double* d = G + (size_t)entry(j, j) * Wc;
+            std::copy(d, d + Wc, diagonal);
+            for (int l = 0; l < j; l++) {
+                const double* a = G + (size_t)entry(j, l) * Wc;
+                for (int k = 0; k < Wc; k++)
+                    d[k] -= a[k] * a[k];
+            }
+            // A pivot lost to cancellation drops its direction (see above) rather than blow up.
+            for (int k = 0; k < Wc; k++)
+                d[k] = d[k] > 1e-12 * diagonal[k] ? 1.0 / std::sqrt(d[k]) : 0.0;
+            for (int r = j + 1; r < T; r++) {
+                double* e = G + (size_t)entry(r, j) * Wc;
+                for (int l = 0; l < j; l++) {
+                    const double* a = G + (size_t)entry(r, l) * Wc;
+                    const double* b = G + (size_t)entry(j, l) * Wc;
+                    for (int k = 0; k < Wc; k++)
+                        e[k] -= a[k] * b[k];
+                }
+                for (int k = 0; k < Wc; k++)
+                    e[k] *= d[k];
+            }
+        }
+        F* out = factors_.ptr<F>(i);
+        for (size_t n = 0; n < (size_t)T * (T + 1) / 2 * Wc; n++)
+            out[n] = (F)G[n];
+    }
+
+    // Row i: forward and back substitution through its aggregates' factors; @p r is T·Wc scratch.
+    CACTI_ROW_KERNEL double solveRow(int i, F* r) const
+    {
+        const int T = T_, Wc = Wc_;
+        F* v = values_.ptr<F>(i);
+        const F* L = factors_.ptr<F>(i);
+        std::copy(v, v + (size_t)T * Wc, r);
+        for (int t = 0; t < T; t++) {
+            F* u = v + (size_t)t * Wc;
+            for (int l = 0; l < t; l++) {
+                const F* a = L + (size_t)entry(t, l) * Wc;
+                const F* ul = v + (size_t)l * Wc;
+                for (int k = 0; k < Wc; k++)
+                    u[k] -= a[k] * ul[k];
+            }
+            const F* d = L + (size_t)entry(t, t) * Wc;
+            for (int k = 0; k < Wc; k++)
+                u[k] *= d[k];
+        }
+        for (int t = T - 1; t >= 0; t--) {
+            F* z = v + (size_t)t * Wc;
+            for (int l = t + 1; l < T; l++) {
+                const F* a = L + (size_t)entry(l, t) * Wc;
+                const F* zl = v + (size_t)l * Wc;
+                for (int k = 0; k < Wc; k++)
+                    z[k] -= a[k] * zl[k];
+            }
+            const F* d = L + (size_t)entry(t, t) * Wc;
+            for (int k = 0; k < Wc; k++)
+                z[k] *= d[k];
+        }
+        return detail::dotRow(r, (const F*)v, T * Wc);
+    }
+
+    Mat& factors_;
+    Mat& values_;  // per aggregate row, T·Wc values: S r, then D⁻¹ S r
+    std::vector<double> dots_;
+    int T_ = 0, W_ = 0, H_ = 0, Hc_ = 0, Wc_ = 0;
+    bool active_ = false;
+};
+
 /* Preconditioned conjugate gradients on the normal equations (ΦᵀΦ + λ ΘᵀΘ) x = Φᵀy.
 
    ΘᵀΘ is Q²L² for the Laplacian regulariser and −Q²L for the gradient one, where Q² keeps each
@@ -309,8 +564,9 @@ double relativeLambda(const CLSSolver::Params& params, int T, const Mat& gram)
    Both are written as μ·Q²L(s) with s = L·v (μ = λ) or s = v (μ = −λ), so one fused kernel
    applies either.
 
-   The preconditioner is P = m mᵀ + δ I per pixel (m: the pixel's T mask values, δ = λ·diag ΘᵀΘ
-   with a floor), inverted by Sherman-Morrison: P⁻¹v = (v − m (mᵀv) / (δ + mᵀm)) / δ. */
+   The preconditioner is M⁻¹ = P⁻¹ + the aggregates' correction (AggregateCorrection), with
+   P = m mᵀ + δ I per pixel (m: the pixel's T mask values, δ = λ·diag ΘᵀΘ with a floor), inverted
+   by Sherman-Morrison: P⁻¹v = (v − m (mᵀv) / (δ + mᵀm)) / δ. */
 template <typename F> class ConjugateGradients
 {
 public:
@@ -320,7 +576,7 @@ public:
                        Workspace& work, Volume& x)
         : y_(coded), m_(mask), T_(mask.frames()), size_(mask.size()), w_((F)params.temporalWeight),
           laplacianSquared_(params.regularizer == CLSSolver::REGULARIZER_LAPLACIAN), x_(x), r_(work.r), p_(work.p),
-          Ap_(work.Ap), halo_(work.halo.get<F>())
+          Ap_(work.Ap), halo_(work.halo.get<F>()), coarse_(work.aggregateFactors, work.aggregateValues)
     {
         const int depth = coded.depth();
         const double lambda = params.lambda;
@@ -339,6 +595,9 @@ public:
         for (WorkVolume* v : {&r_, &p_, &Ap_})
             v->create(T_, size_, depth, half);
         yNorm_ = norm(y_);
+        if (lambda > 0)
+            coarse_.prepare(m_, T_, size_,
+                            aggregateRegularizerBlock(params, T_, AggregateCorrection<F>::kSide));
     }
 
     void solve(detail::IterationMonitor& monitor)
@@ -410,6 +669,8 @@ private:
             // Rows converted from float16 work vectors.
             std::vector<F> srcRows(block), oldRows(block);
             std::vector<const F*> srcRow(T);
+            std::vector<F> spread(coarse_.active() ? block : 0);  // the coarse correction, spread
+            int spreadRow = -1;
             auto P = [&](int j) { return pRing.data() + (size_t)(j % 4) * block; };
             auto L = [&](int j) { return lRing.data() + (size_t)(j % 3) * block; };
             auto clampRow = [&](int j) { return std::min(std::max(j, 0), H - 1); };
@@ -435,11 +696,11 @@ private:
                 const bool own = dst && j >= rows.start && j < rows.end;
                 for (int t = 0; t < T; t++)
                     srcRow[t] = src.load(t, j, srcRows.data() + (size_t)t * W);
-                if (preconditioned)
+                if (preconditioned) {
                     preconditionRow(
                         j, [&](int t) { return srcRow[t]; }, [&](int t) { return pj + (size_t)t * W; },
-                        scratch.data());
-                else
+                        scratch.data(), coarse_.active() ? coarse_.spreadFor(j, spread.data(), spreadRow) : nullptr);
+                } else
                     for (int t = 0; t < T; t++)
                         std::copy(srcRow[t], srcRow[t] + W, pj + (size_t)t * W);
                 const F* old = readOld ? oldRow(j) : nullptr;
@@ -510,13 +771,15 @@ private:
     {
         const int W = size_.width;
         std::fill(still, still + W, F(0));
-        for (int t = 0; t < T_; t++) {
-            const F* lt = lap + (size_t)t * W;
+        if (stillDiscount_ != 0) {  // stillWeight < 1
+            for (int t = 0; t < T_; t++) {
+                const F* lt = lap + (size_t)t * W;
+                for (int c = 0; c < W; c++)
+                    still[c] += lt[c];
+            }
             for (int c = 0; c < W; c++)
-                still[c] += lt[c];
+                still[c] *= stillDiscount_;
         }
-        for (int c = 0; c < W; c++)
-            still[c] *= stillDiscount_;
         const F* yr = y_.ptr<F>(r);
         double dot = 0;
         for (int t = 0; t < T_; t++) {
@@ -534,9 +797,11 @@ private:
         return dot;
     }
 
-    // Row r of z = P⁻¹ v, with vRow(t) / zRow(t) giving row r of frame t; returns <v, z> over the row.
+    /* Row r of z = P⁻¹ v (+ @p coarse, T·W values, when given), with vRow(t) / zRow(t) giving row r
+       of frame t; returns <v, z> over the row. */
     template <typename VRow, typename ZRow>
-    CACTI_ROW_KERNEL double preconditionRow(int r, const VRow& vRow, const ZRow& zRow, F* scratch) const
+    CACTI_ROW_KERNEL double preconditionRow(int r, const VRow& vRow, const ZRow& zRow, F* scratch,
+                                            const F* coarse = nullptr) const
     {
         const int W = size_.width;
         const F* g = invDenominator_.ptr<F>(r);
@@ -549,55 +814,72 @@ private:
             const float* mt = m_.row(t, r);
             const F* vt = vRow(t);
             F* zt = zRow(t);
-            for (int c = 0; c < W; c++)
-                zt[c] = (vt[c] - mt[c] * scratch[c]) * invDelta;
+            if (coarse) {
+                const F* ct = coarse + (size_t)t * W;
+                for (int c = 0; c < W; c++)
+                    zt[c] = (vt[c] - mt[c] * scratch[c]) * invDelta + ct[c];
+            } else
+                for (int c = 0; c < W; c++)
+                    zt[c] = (vt[c] - mt[c] * scratch[c]) * invDelta;
             dot += detail::dotRow(vt, zt, W);
         }
         return dot;
     }
 
-    // <r, P⁻¹r> of the initial residual.
+    // <r, M⁻¹r> of the initial residual.
     double initialResidual()
     {
         const int W = size_.width;
-        return detail::sumOverStripes<1>(size_.height, [&](const Range& rows) {
+        const double fine = detail::sumOverStripes<1>(size_.height, [&](const Range& rows) {
             std::vector<F> scratch(W), z((size_t)T_ * W), rows16((size_t)T_ * W);
+            std::vector<F> pending(coarse_.active() ? (size_t)T_ * W : 0);
             std::vector<const F*> rRow(T_);
             double dot = 0;
             for (int r = rows.start; r < rows.end; r++) {
                 for (int t = 0; t < T_; t++)
                     rRow[t] = r_.load(t, r, rows16.data() + (size_t)t * W);
+                if (coarse_.active())
+                    coarse_.restrictRow(
+                        r, [&](int t) { return rRow[t]; }, pending.data());
                 dot += preconditionRow(
                     r, [&](int t) { return rRow[t]; }, [&](int t) { return z.data() + (size_t)t * W; },
                     scratch.data());
             }
             return Vec<double, 1>(dot);
         })[0];
+        return fine + (coarse_.active() ? coarse_.solve() : 0.0);
     }
 
-    /* x += αp, r −= α·Ap, in one pass. Returns <r, P⁻¹r>, ||αp||², ||x||² and ||y − Φx||².
+    /* x += αp, r −= α·Ap, in one pass. Returns <r, M⁻¹r>, ||αp||², ||x||² and ||y − Φx||².
        Per row, one loop over t updates x and r and gathers Φx, mᵀr, ||p||² and ||x||²; a second
        one gathers <r, P⁻¹r>. z = P⁻¹r is never stored: the operator pass recomputes it from r,
        which saves a volume write (and its write-allocate read) per iteration. */
     Vec4d update(F alpha)
     {
-        return detail::sumOverStripes<4>(size_.height, [&](const Range& rows) {
+        Vec4d sums = detail::sumOverStripes<4>(size_.height, [&](const Range& rows) {
             const size_t block = (size_t)T_ * size_.width;
             std::vector<F> coded(size_.width), mr(size_.width), rows16(3 * block);
+            std::vector<F> pending(coarse_.active() ? block : 0);
             std::vector<F*> rRow(T_);
             Vec4d s;
             for (int r = rows.start; r < rows.end; r++)
-                s += updateRow(r, alpha, coded.data(), mr.data(), rows16.data(), rRow.data());
+                s += updateRow(r, alpha, coded.data(), mr.data(), rows16.data(), rRow.data(), pending.data());
             return s;
         });
+        // The stripes hold whole aggregate rows (kStripeRows is a multiple of kSide), so each
+        // restricted row was written by one thread.
+        if (coarse_.active())
+            sums[0] += coarse_.solve();
+        return sums;
     }
 
     /* One frame's share of a row of update(): x += αp, r −= α·Ap, and the sums over t that the
        row needs. Pointers that GCC is told do not alias (through the solver's members it must
        assume they might, and then it does not vectorise). */
+    template <bool Restrict>
     static void updateFrameRow(int W, F alpha, F* __restrict x, F* __restrict r, const F* __restrict p,
                                const F* __restrict ap, const float* __restrict m, F* __restrict coded,
-                               F* __restrict mr, F* __restrict pp, F* __restrict xx)
+                               F* __restrict mr, F* __restrict pp, F* __restrict xx, F* __restrict pending)
     {
         // forEachInLanes() written out, with lanes of its own: through a lambda's captures, or
         // through the caller's arrays, GCC 12 leaves this loop scalar.
@@ -611,6 +893,8 @@ private:
                 r[c + k] = rc;
                 coded[c + k] += m[c + k] * xc;
                 mr[c + k] += m[c + k] * rc;
+                if (Restrict)
+                    pending[c + k] += rc;
                 ppLane[k] += p[c + k] * p[c + k];
                 xxLane[k] += xc * xc;
             }
@@ -621,6 +905,8 @@ private:
             r[c] = rc;
             coded[c] += m[c] * xc;
             mr[c] += m[c] * rc;
+            if (Restrict)
+                pending[c] += rc;
             ppLane[0] += p[c] * p[c];
             xxLane[0] += xc * xc;
         }
@@ -631,13 +917,16 @@ private:
     }
 
     /* Row r of update(); @p coded and @p mr are W floats of scratch, @p rows16 3·T·W for the rows of
-       float16 work vectors, @p rRow T pointers. */
-    CACTI_ROW_KERNEL Vec4d updateRow(int r, F alpha, F* coded, F* mr, F* rows16, F** rRow)
+       float16 work vectors, @p rRow T pointers, @p pending T·W for the restriction. */
+    CACTI_ROW_KERNEL Vec4d updateRow(int r, F alpha, F* coded, F* mr, F* rows16, F** rRow, F* pending)
     {
         const int W = size_.width;
         const size_t block = (size_t)T_ * W;
         const F invDelta = (F)(1.0 / delta_);
         const bool half = r_.half();
+        const bool restricting = coarse_.active();
+        if (restricting)
+            coarse_.startRestriction(r, pending);
         std::fill(coded, coded + W, F(0));
         std::fill(mr, mr + W, F(0));
         F pp[8] = {0, 0, 0, 0, 0, 0, 0, 0}, xx[8] = {0, 0, 0, 0, 0, 0, 0, 0};
@@ -647,11 +936,18 @@ private:
                 r_.load(t, r, rt);
             const F* pt = p_.load(t, r, rows16 + block + (size_t)t * W);
             const F* apt = Ap_.load(t, r, rows16 + 2 * block + (size_t)t * W);
-            updateFrameRow(W, alpha, x_.row<F>(t, r), rt, pt, apt, m_.row(t, r), coded, mr, pp, xx);
+            if (restricting)
+                updateFrameRow<true>(W, alpha, x_.row<F>(t, r), rt, pt, apt, m_.row(t, r), coded, mr, pp, xx,
+                                     pending + (size_t)t * W);
+            else
+                updateFrameRow<false>(W, alpha, x_.row<F>(t, r), rt, pt, apt, m_.row(t, r), coded, mr, pp, xx,
+                                      nullptr);
             if (half)
                 r_.store(t, r, rt);
             rRow[t] = rt;
         }
+        if (restricting)
+            coarse_.finishRestriction(r, pending);
         const F* yr = y_.ptr<F>(r);
         const F* g = invDenominator_.ptr<F>(r);
         F ee[8] = {0, 0, 0, 0, 0, 0, 0, 0}, rz[8] = {0, 0, 0, 0, 0, 0, 0, 0};
@@ -683,6 +979,7 @@ private:
     Volume& x_;  // the caller's estimate
     WorkVolume &r_, &p_, &Ap_;
     std::vector<F>& halo_;
+    AggregateCorrection<F> coarse_;
 };
 
 class CLSSolverImpl CV_FINAL : public detail::ParametrizedSolver<CLSSolver, checkParams>

@@ -4,6 +4,7 @@
 
 #include "precomp.hpp"
 
+#include "kernels.hpp"
 #include "prepared_input.hpp"
 #include "volume.hpp"
 
@@ -139,13 +140,14 @@ double maskGain(const Mask& mask)
         for (int t = 0; t < T; t++)
             for (int r = rr.start; r < rr.end; r++) {
                 const float* mt = m.row(t, r);
-                float sum = 0, squares = 0;  // one row of transmissions in 0..1: float is exact enough
-                for (int c = 0; c < cols; c++) {
-                    sum += mt[c];
-                    squares += mt[c] * mt[c];
-                }
-                acc[0] += sum;
-                acc[1] += squares;
+                // One row of transmissions in 0..1: float lanes are exact enough, and vectorise.
+                float sum[8] = {0, 0, 0, 0, 0, 0, 0, 0}, squares[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+                forEachInLanes(cols, [&](int c, int k) {
+                    sum[k] += mt[c];
+                    squares[k] += mt[c] * mt[c];
+                });
+                acc[0] += sumLanes(sum);
+                acc[1] += sumLanes(squares);
             }
         return acc;
     });

@@ -15,6 +15,10 @@ TEST(CactiCLS, recovers_a_static_scene_to_40dB)
     // small stillWeight stops the prior from smoothing that texture away.
     CLSSolver::Params still;
     still.stillWeight = 0.05;
+    /* Static texture is what the start already has right; iterating trades a little of it for the
+       prior's minimiser (about 40.2 dB on the random mask, whose never-open pixels only the prior
+       fills), so the bar is set at 20 iterations rather than at the default 11. */
+    still.stop.maxIterations = 20;
     for (const Mask& mask :
          {Mask::shiftedNormalized(Size(96, 80), 10, 4, 1), Mask::slmNormalized(Size(96, 80), 10, 4, 2),
           Mask::shiftedRandom(Size(96, 80), 10, 0.0, 3)}) {

@@ -361,7 +361,8 @@ TEST_P(Stability, float32_agrees_with_the_float64_reference)
 
 /* CLS with a tiny λ: the regulariser's pull is far below the data term. float32 and float64 must
    still agree, and the tolerance stop must not mistake CG's slow start for convergence: with the
-   default tolerance the estimate is that of the solve without one, to 0.05 dB. */
+   default tolerance (and room to iterate) the estimate is that of the solve without one, to
+   0.05 dB. */
 TEST(Stability, cls_with_a_tiny_lambda_agrees_with_float64_and_does_not_stop_early)
 {
     const Scene s = movingCard();
@@ -371,14 +372,15 @@ TEST(Stability, cls_with_a_tiny_lambda_agrees_with_float64_and_does_not_stop_ear
         const String p = String("lambda=") + lambda;
         const SolveRun x32 = runSolver("cls", s.coded, s.mask, p);
         const SolveRun x64 = runSolver("cls", coded64, s.mask, p);
+        const SolveRun stopped = runSolver("cls", s.coded, s.mask, p + ",stop.max_iterations=200");
         const SolveRun full = runSolver("cls", coded64, s.mask, p + ",stop.tolerance=0,stop.max_iterations=200");
         const double d = relativeDifference(x32.x, x64.x, 1.0);
         EXPECT_LE(d, 1e-3) << "λ = " << lambda << ": float32 and float64 differ by " << d << " of the range; float32 "
                            << condition(s.mask, s.coded, x32) << "; float64 " << condition(s.mask, coded64, x64);
-        const double psnr = videoPSNR(s.truth, x32.x), limit = videoPSNR(s.truth, full.x);
-        EXPECT_NEAR(psnr, limit, 0.05) << "λ = " << lambda << ": " << psnr << " dB after " << x32.report.iterations
-                                       << " iterations, " << limit << " dB after 200 without the tolerance; "
-                                       << condition(s.mask, s.coded, x32);
+        const double psnr = videoPSNR(s.truth, stopped.x), limit = videoPSNR(s.truth, full.x);
+        EXPECT_NEAR(psnr, limit, 0.05) << "λ = " << lambda << ": " << psnr << " dB when the tolerance stopped it after "
+                                       << stopped.report.iterations << " iterations, " << limit
+                                       << " dB after 200 without the tolerance; " << condition(s.mask, s.coded, stopped);
     }
 }
 

@@ -20,9 +20,11 @@ where Θ = D·Q: D is a discrete Laplacian (or gradient) over (rows, columns, ti
 axis weighted by Params::temporalWeight, and Q scales each pixel's temporal mean by
 √Params::stillWeight and leaves the rest of its time series as it is.
 
-The preconditioner inverts, per pixel, the T×T block \f$m m^T + \delta I\f$ (m: the pixel's mask
-values over t; δ = λ times the diagonal of ΘᵀΘ, at least 10⁻³ of the mean of ΣM² so that λ = 0
-works) by the Sherman-Morrison formula, at O(T) per pixel. The iteration starts from the
+The preconditioner has two parts. One inverts, per pixel, the T×T block \f$m m^T + \delta I\f$
+(m: the pixel's mask values over t; δ = λ times the diagonal of ΘᵀΘ, at least 10⁻³ of the mean of
+ΣM² so that λ = 0 works) by the Sherman-Morrison formula, at O(T) per pixel. The other (for
+λ > 0) corrects the error that is smooth across pixels on 4×4 aggregates of pixels, whose T×T
+blocks of the normal operator are factored once per solve. The iteration starts from the
 still-scene estimate y / Σ_t M_t in every frame.
 
 One iteration is two passes over the T frames: a fused operator pass (Φ, Φᵀ and both stencils)
@@ -49,9 +51,10 @@ public:
         //! Weight ≥ 0 of the time axis in Θ relative to each spatial axis.
         CV_PROP_RW double temporalWeight;
         /** @brief Weight in [0, 1] of the still part of the scene (each pixel's temporal mean) in
-        the regulariser, relative to its moving part. A still pixel is seen through its whole mask
-        sum, so the data pin it down; only motion needs the prior. 1 is the plain spatio-temporal
-        high-pass, which also smooths static texture away. */
+        the regulariser, relative to its moving part. 1 (the default) is the plain
+        spatio-temporal high-pass. A still pixel is seen through its whole mask sum, so the data
+        pin it down and only motion needs the prior: below 1, static texture is smoothed less,
+        at the price of slower convergence (doc/solver_cls.md). */
         CV_PROP_RW double stillWeight;
         //! A CLSSolver::Regularizer.
         CV_PROP_RW int regularizer;
