@@ -183,13 +183,6 @@ public:
         if (half)
             scale_.assign((size_t)T * size.height, 1.f);
     }
-    //! Shares @p v's data, held as its own type, for a source that is not a work vector.
-    static WorkVolume sharing(const Volume& v)
-    {
-        WorkVolume w;
-        w.data_ = v;
-        return w;
-    }
     bool half() const { return half_; }
 
     //! Row @p j of frame @p t as F: a pointer into the volume, or @p buf (W values) filled from it.
@@ -604,17 +597,16 @@ public:
     {
         /* x0: every frame y / Σ_t m_t, the still-scene estimate. CG is slowest on smooth error, and
            this start has none where the scene is static, unlike the normalised adjoint, which is 0
-           wherever the mask is shut. r0 = Φᵀy − A x0. */
+           wherever the mask is shut. */
         detail::stillSceneEstimate(y_, m_, x_);
-        applyNormal(WorkVolume::sharing(x_), false, 0, false, nullptr, r_, true);
-        double rz = initialResidual();
-        if (!(rz > 0)) {  // y = 0, or x0 is already exact
+        double rz = startResidual();
+        if (!(rz > 0)) {  // y = 0, or x0 is already a minimiser (λ = 0, stillWeight = 0 or a flat image)
             monitor.converged();
             return;
         }
         F beta = 0;  // the first direction is P⁻¹r itself
         for (;;) {
-            const double pAp = applyNormal(r_, true, beta, true, &p_, Ap_, false);
+            const double pAp = applyNormal(r_, true, beta, true, &p_, Ap_);
             if (!(pAp > 0) || !std::isfinite(pAp)) {  // p in the null space: nothing left to gain
                 monitor.converged();
                 return;
@@ -636,8 +628,8 @@ public:
 
 private:
     /* dst = S(src) + β·dst (the old direction, updated in place when @p update, else overwritten;
-       left alone when null), out = A·dst, or Φᵀy − A·dst when @p residual; returns <dst, out>. S is
-       P⁻¹ when @p preconditioned, else the identity.
+       left alone when null), out = A·dst; returns <dst, out>. S is M⁻¹ when @p preconditioned,
+       else the identity.
 
        One pass over the volume, in one share of rows per thread: each share keeps its last rows of
        dst, and of L·dst, in small rings, recomputing the two halo rows it shares with each
@@ -647,7 +639,7 @@ private:
        still needs them; the dot products are kept per row and added in row order, the same
        whatever the split. */
     double applyNormal(const WorkVolume& src, bool preconditioned, F beta, bool update, WorkVolume* dst,
-                       WorkVolume& out, bool residual)
+                       WorkVolume& out)
     {
         const int W = size_.width, H = size_.height, T = T_;
         const size_t block = (size_t)T * W;  // one row of all T frames
@@ -739,7 +731,7 @@ private:
                     else
                         stencil(P, r, t, lt);
                 }
-                dots[r] = outputRow(r, pr, coded.data(), lap.data(), residual, still.data(), scratch.data(), out);
+                dots[r] = outputRow(r, pr, coded.data(), lap.data(), still.data(), scratch.data(), out);
             }
             detail::streamFence();
         });
@@ -762,12 +754,11 @@ private:
             d[c] += beta * old[c];
     }
 
-    /* Row r of out = Φᵀ(coded) + μ (lap − its down-weighted temporal mean), or Φᵀy less that when
-       @p residual, from the row's T frames of the direction (@p p), of Φ applied to it (@p coded)
-       and of the regulariser's stencil (@p lap); returns <p, out> over the row. @p still and
-       @p row are W floats of scratch. */
-    CACTI_ROW_KERNEL double outputRow(int r, const F* p, const F* coded, const F* lap, bool residual, F* still,
-                                      F* row, WorkVolume& out) const
+    /* Row r of out = Φᵀ(coded) + μ (lap − its down-weighted temporal mean), from the row's T frames
+       of the direction (@p p), of Φ applied to it (@p coded) and of the regulariser's stencil
+       (@p lap); returns <p, out> over the row. @p still and @p row are W floats of scratch. */
+    CACTI_ROW_KERNEL double outputRow(int r, const F* p, const F* coded, const F* lap, F* still, F* row,
+                                      WorkVolume& out) const
     {
         const int W = size_.width;
         std::fill(still, still + W, F(0));
@@ -780,17 +771,12 @@ private:
             for (int c = 0; c < W; c++)
                 still[c] *= stillDiscount_;
         }
-        const F* yr = y_.ptr<F>(r);
         double dot = 0;
         for (int t = 0; t < T_; t++) {
             const F* lt = lap + (size_t)t * W;
             const float* mt = m_.row(t, r);
-            if (residual)
-                for (int c = 0; c < W; c++)
-                    row[c] = mt[c] * (yr[c] - coded[c]) - mu_ * (lt[c] - still[c]);
-            else
-                for (int c = 0; c < W; c++)
-                    row[c] = mt[c] * coded[c] + mu_ * (lt[c] - still[c]);
+            for (int c = 0; c < W; c++)
+                row[c] = mt[c] * coded[c] + mu_ * (lt[c] - still[c]);
             dot += detail::dotRow(p + (size_t)t * W, row, W);
             out.store(t, r, row);
         }
@@ -826,25 +812,51 @@ private:
         return dot;
     }
 
-    // <r, M⁻¹r> of the initial residual.
-    double initialResidual()
+    /* r0 = Φᵀy − A x0 for the still-scene start, and <r0, M⁻¹r0>. Φx0 = y wherever a pixel is ever
+       open, and where it never is its mask is 0 at every t, so the data term drops out. x0 is the
+       same image x̂ in every frame, so L x0 = L_s x̂ (the spatial Laplacian) and the still-part
+       discount scales it by s = stillWeight. What is left is one image in every frame:
+       r0_t = −μ s L_s^k x̂, k = 2 for the Laplacian regulariser and 1 for the gradient (μ = −λ
+       there). It is computed on one plane, which saves the full operator pass over T frames. */
+    double startResidual()
     {
-        const int W = size_.width;
-        const double fine = detail::sumOverStripes<1>(size_.height, [&](const Range& rows) {
-            std::vector<F> scratch(W), z((size_t)T_ * W), rows16((size_t)T_ * W);
+        const int W = size_.width, H = size_.height;
+        const int type = CV_MAKETYPE(cv::traits::Depth<F>::value, 1);
+        const F stillWeight = (F)(1 - (double)stillDiscount_ * T_);
+        Mat once(H, W, type), twice;
+        auto planeLaplacian = [&](const Mat& src, Mat& dst, auto rowOf) {
+            dst.create(H, W, type);
+            detail::forEachStripe(H, [&](int, const Range& rows) {
+                for (int j = rows.start; j < rows.end; j++) {
+                    const F* c = rowOf(src, j);
+                    detail::laplacianRow<F>(c, rowOf(src, std::max(j - 1, 0)), rowOf(src, std::min(j + 1, H - 1)), c, c,
+                                            W, F(0), dst.ptr<F>(j));
+                }
+            });
+        };
+        planeLaplacian(Mat(), once, [&](const Mat&, int j) { return (const F*)x_.row<F>(0, j); });
+        if (laplacianSquared_)
+            planeLaplacian(once, twice, [](const Mat& m, int j) { return m.ptr<F>(j); });
+        else
+            twice = once;
+        const F factor = -mu_ * stillWeight;
+        const double fine = detail::sumOverStripes<1>(H, [&](const Range& rows) {
+            std::vector<F> r0(W), scratch(W), z((size_t)T_ * W);
             std::vector<F> pending(coarse_.active() ? (size_t)T_ * W : 0);
-            std::vector<const F*> rRow(T_);
+            auto rRow = [&](int) { return (const F*)r0.data(); };
             double dot = 0;
             for (int r = rows.start; r < rows.end; r++) {
+                const F* l = twice.ptr<F>(r);
+                for (int c = 0; c < W; c++)
+                    r0[c] = factor * l[c];
                 for (int t = 0; t < T_; t++)
-                    rRow[t] = r_.load(t, r, rows16.data() + (size_t)t * W);
+                    r_.store(t, r, r0.data());
                 if (coarse_.active())
-                    coarse_.restrictRow(
-                        r, [&](int t) { return rRow[t]; }, pending.data());
+                    coarse_.restrictRow(r, rRow, pending.data());
                 dot += preconditionRow(
-                    r, [&](int t) { return rRow[t]; }, [&](int t) { return z.data() + (size_t)t * W; },
-                    scratch.data());
+                    r, rRow, [&](int t) { return z.data() + (size_t)t * W; }, scratch.data());
             }
+            detail::streamFence();
             return Vec<double, 1>(dot);
         })[0];
         return fine + (coarse_.active() ? coarse_.solve() : 0.0);
