@@ -688,21 +688,21 @@ private:
                 const bool own = dst && j >= rows.start && j < rows.end;
                 for (int t = 0; t < T; t++)
                     srcRow[t] = src.load(t, j, srcRows.data() + (size_t)t * W);
+                const F* old = readOld ? oldRow(j) : nullptr;
                 if (preconditioned) {
                     preconditionRow(
                         j, [&](int t) { return srcRow[t]; }, [&](int t) { return pj + (size_t)t * W; },
-                        scratch.data(), coarse_.active() ? coarse_.spreadFor(j, spread.data(), spreadRow) : nullptr);
+                        scratch.data(), coarse_.active() ? coarse_.spreadFor(j, spread.data(), spreadRow) : nullptr,
+                        old, beta);
                 } else
-                    for (int t = 0; t < T; t++)
+                    for (int t = 0; t < T; t++) {
                         std::copy(srcRow[t], srcRow[t] + W, pj + (size_t)t * W);
-                const F* old = readOld ? oldRow(j) : nullptr;
-                for (int t = 0; t < T; t++) {
-                    F* d = pj + (size_t)t * W;
-                    if (old)
-                        addScaled(W, beta, old + (size_t)t * W, d);
-                    if (own)
-                        dst->store(t, j, d);
-                }
+                        if (old)
+                            addScaled(W, beta, old + (size_t)t * W, pj + (size_t)t * W);
+                    }
+                if (own)
+                    for (int t = 0; t < T; t++)
+                        dst->store(t, j, pj + (size_t)t * W);
             };
             int pNext = std::max(rows.start - (lapSq ? 2 : 1), 0), lNext = std::max(rows.start - 1, 0);
             auto ensureP = [&](int j) {
@@ -773,21 +773,38 @@ private:
         }
         double dot = 0;
         for (int t = 0; t < T_; t++) {
-            const F* lt = lap + (size_t)t * W;
-            const float* mt = m_.row(t, r);
-            for (int c = 0; c < W; c++)
-                row[c] = mt[c] * coded[c] + mu_ * (lt[c] - still[c]);
-            dot += detail::dotRow(p + (size_t)t * W, row, W);
+            dot += outputFrameRow(W, m_.row(t, r), coded, lap + (size_t)t * W, still, mu_, p + (size_t)t * W, row);
             out.store(t, r, row);
         }
         return dot;
     }
 
-    /* Row r of z = P⁻¹ v (+ @p coarse, T·W values, when given), with vRow(t) / zRow(t) giving row r
-       of frame t; returns <v, z> over the row. */
+    // row = m·coded + μ(lap − still), returning <p, row>, in one loop (lanes as in updateFrameRow()).
+    static double outputFrameRow(int W, const float* __restrict m, const F* __restrict coded, const F* __restrict lap,
+                                 const F* __restrict still, F mu, const F* __restrict p, F* __restrict row)
+    {
+        F lane[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+        int c = 0;
+        for (; c + 8 <= W; c += 8)
+            for (int k = 0; k < 8; k++) {
+                const F v = m[c + k] * coded[c + k] + mu * (lap[c + k] - still[c + k]);
+                row[c + k] = v;
+                lane[k] += p[c + k] * v;
+            }
+        for (; c < W; c++) {
+            const F v = m[c] * coded[c] + mu * (lap[c] - still[c]);
+            row[c] = v;
+            lane[0] += p[c] * v;
+        }
+        return detail::sumLanes(lane);
+    }
+
+    /* Row r of z = P⁻¹ v, plus @p coarse (T·W values) and β·@p old where given, with vRow(t) /
+       zRow(t) giving row r of frame t. Returns <v, z> over the row where there is no @p old (the
+       direction update does not need it). */
     template <typename VRow, typename ZRow>
     CACTI_ROW_KERNEL double preconditionRow(int r, const VRow& vRow, const ZRow& zRow, F* scratch,
-                                            const F* coarse = nullptr) const
+                                            const F* coarse = nullptr, const F* old = nullptr, F beta = 0) const
     {
         const int W = size_.width;
         const F* g = invDenominator_.ptr<F>(r);
@@ -800,16 +817,35 @@ private:
             const float* mt = m_.row(t, r);
             const F* vt = vRow(t);
             F* zt = zRow(t);
-            if (coarse) {
-                const F* ct = coarse + (size_t)t * W;
-                for (int c = 0; c < W; c++)
-                    zt[c] = (vt[c] - mt[c] * scratch[c]) * invDelta + ct[c];
-            } else
-                for (int c = 0; c < W; c++)
-                    zt[c] = (vt[c] - mt[c] * scratch[c]) * invDelta;
-            dot += detail::dotRow(vt, zt, W);
+            const size_t at = (size_t)t * W;
+            if (coarse && old)
+                directionRow<true, true>(W, invDelta, vt, mt, scratch, coarse + at, old + at, beta, zt);
+            else if (coarse)
+                directionRow<true, false>(W, invDelta, vt, mt, scratch, coarse + at, nullptr, beta, zt);
+            else if (old)
+                directionRow<false, true>(W, invDelta, vt, mt, scratch, nullptr, old + at, beta, zt);
+            else
+                directionRow<false, false>(W, invDelta, vt, mt, scratch, nullptr, nullptr, beta, zt);
+            if (!old)
+                dot += detail::dotRow(vt, zt, W);
         }
         return dot;
+    }
+
+    // z = (v − m·s)·invDelta (+ coarse) (+ β·old), in one loop over the row.
+    template <bool Coarse, bool Old>
+    static void directionRow(int W, F invDelta, const F* __restrict v, const float* __restrict m,
+                             const F* __restrict s, const F* __restrict coarse, const F* __restrict old, F beta,
+                             F* __restrict z)
+    {
+        for (int c = 0; c < W; c++) {
+            F zc = (v[c] - m[c] * s[c]) * invDelta;
+            if (Coarse)
+                zc += coarse[c];
+            if (Old)
+                zc += beta * old[c];
+            z[c] = zc;
+        }
     }
 
     /* r0 = Φᵀy − A x0 for the still-scene start, and <r0, M⁻¹r0>. Φx0 = y wherever a pixel is ever
