@@ -857,34 +857,32 @@ private:
     double startResidual()
     {
         const int W = size_.width, H = size_.height;
-        const int type = CV_MAKETYPE(cv::traits::Depth<F>::value, 1);
         const F stillWeight = (F)(1 - (double)stillDiscount_ * T_);
-        Mat once(H, W, type), twice;
-        auto planeLaplacian = [&](const Mat& src, Mat& dst, auto rowOf) {
-            dst.create(H, W, type);
-            detail::forEachStripe(H, [&](int, const Range& rows) {
-                for (int j = rows.start; j < rows.end; j++) {
-                    const F* c = rowOf(src, j);
-                    detail::laplacianRow<F>(c, rowOf(src, std::max(j - 1, 0)), rowOf(src, std::min(j + 1, H - 1)), c, c,
-                                            W, F(0), dst.ptr<F>(j));
-                }
-            });
+        auto clampRow = [&](int j) { return std::min(std::max(j, 0), H - 1); };
+        auto still = [&](int j) { return (const F*)x_.row<F>(0, clampRow(j)); };
+        // Row j of L_s x̂ into @p out (w = 0: x̂ is the same in every frame).
+        auto once = [&](int j, F* out) {
+            j = clampRow(j);
+            detail::laplacianRow<F>(still(j), still(j - 1), still(j + 1), still(j), still(j), W, F(0), out);
         };
-        planeLaplacian(Mat(), once, [&](const Mat&, int j) { return (const F*)x_.row<F>(0, j); });
-        if (laplacianSquared_)
-            planeLaplacian(once, twice, [](const Mat& m, int j) { return m.ptr<F>(j); });
-        else
-            twice = once;
         const F factor = -mu_ * stillWeight;
         const double fine = detail::sumOverStripes<1>(H, [&](const Range& rows) {
-            std::vector<F> r0(W), scratch(W), z((size_t)T_ * W);
+            std::vector<F> r0(W), scratch(W), z((size_t)T_ * W), up(W), mid(W), down(W);
             std::vector<F> pending(coarse_.active() ? (size_t)T_ * W : 0);
             auto rRow = [&](int) { return (const F*)r0.data(); };
             double dot = 0;
             for (int r = rows.start; r < rows.end; r++) {
-                const F* l = twice.ptr<F>(r);
+                // The rows of L_s x̂ are recomputed for each row: on one plane that costs less than storing them.
+                once(r, mid.data());
+                if (laplacianSquared_) {
+                    once(r - 1, up.data());
+                    once(r + 1, down.data());
+                    detail::laplacianRow<F>(mid.data(), up.data(), down.data(), mid.data(), mid.data(), W, F(0),
+                                            scratch.data());
+                    std::swap(mid, scratch);
+                }
                 for (int c = 0; c < W; c++)
-                    r0[c] = factor * l[c];
+                    r0[c] = factor * mid[c];
                 for (int t = 0; t < T_; t++)
                     r_.store(t, r, r0.data());
                 if (coarse_.active())
