@@ -606,7 +606,7 @@ public:
         }
         F beta = 0;  // the first direction is P⁻¹r itself
         for (;;) {
-            const double pAp = applyNormal(r_, true, beta, true, &p_, Ap_);
+            const double pAp = applyNormal(beta);
             if (!(pAp > 0) || !std::isfinite(pAp)) {  // p in the null space: nothing left to gain
                 monitor.converged();
                 return;
@@ -627,27 +627,26 @@ public:
     }
 
 private:
-    /* dst = S(src) + β·dst (the old direction, updated in place when @p update, else overwritten;
-       left alone when null), out = A·dst; returns <dst, out>. S is M⁻¹ when @p preconditioned,
-       else the identity.
+    /* The direction p = M⁻¹r + β·p (updated in place) and Ap; returns <p, Ap>.
 
        One pass over the volume, in one share of rows per thread: each share keeps its last rows of
-       dst, and of L·dst, in small rings, recomputing the two halo rows it shares with each
-       neighbour. Neither L·dst nor a separate direction update then makes its own trip through
-       memory, which at 1080p is what bounds the solve. The old direction's rows next to each share
+       p, and of L·p, in small rings, recomputing the two halo rows it shares with each neighbour.
+       Neither L·p nor a separate direction update then makes its own trip through memory. The old direction's rows next to each share
        boundary are copied aside first, since the neighbour overwrites them in place while this share
        still needs them; the dot products are kept per row and added in row order, the same
        whatever the split. */
-    double applyNormal(const WorkVolume& src, bool preconditioned, F beta, bool update, WorkVolume* dst,
-                       WorkVolume& out)
+    double applyNormal(F beta)
     {
+        const WorkVolume& src = r_;
+        WorkVolume* dst = &p_;
+        WorkVolume& out = Ap_;
         const int W = size_.width, H = size_.height, T = T_;
         const size_t block = (size_t)T * W;  // one row of all T frames
         const bool lapSq = laplacianSquared_;
         const int shares = detail::shareCount(H, kFusedShareRows);
         auto shareStart = [&](int w) { return (int)((int64)w * H / shares); };
         // The old direction's rows [b − 2, b + 2) around each boundary b, 4 rows per boundary.
-        const bool readOld = dst && update && beta != 0;
+        const bool readOld = beta != 0;
         if (readOld) {
             halo_.resize(std::max(halo_.size(), (size_t)std::max(shares - 1, 1) * 2 * kHaloRows * block));
             for (int w = 1; w < shares; w++)
@@ -685,21 +684,13 @@ private:
             };
             auto computeP = [&](int j) {
                 F* pj = P(j);
-                const bool own = dst && j >= rows.start && j < rows.end;
+                const bool own = j >= rows.start && j < rows.end;
                 for (int t = 0; t < T; t++)
                     srcRow[t] = src.load(t, j, srcRows.data() + (size_t)t * W);
                 const F* old = readOld ? oldRow(j) : nullptr;
-                if (preconditioned) {
-                    preconditionRow(
-                        j, [&](int t) { return srcRow[t]; }, [&](int t) { return pj + (size_t)t * W; },
-                        scratch.data(), coarse_.active() ? coarse_.spreadFor(j, spread.data(), spreadRow) : nullptr,
-                        old, beta);
-                } else
-                    for (int t = 0; t < T; t++) {
-                        std::copy(srcRow[t], srcRow[t] + W, pj + (size_t)t * W);
-                        if (old)
-                            addScaled(W, beta, old + (size_t)t * W, pj + (size_t)t * W);
-                    }
+                preconditionRow(
+                    j, [&](int t) { return srcRow[t]; }, [&](int t) { return pj + (size_t)t * W; }, scratch.data(),
+                    coarse_.active() ? coarse_.spreadFor(j, spread.data(), spreadRow) : nullptr, old, beta);
                 if (own)
                     for (int t = 0; t < T; t++)
                         dst->store(t, j, pj + (size_t)t * W);
@@ -745,13 +736,6 @@ private:
     F* haloRow(int w, int j, int b, size_t block)
     {
         return halo_.data() + ((size_t)(w - 1) * 2 * kHaloRows + (j - (b - kHaloRows))) * block;
-    }
-
-    // d += β·old
-    static CACTI_ROW_KERNEL void addScaled(int W, F beta, const F* __restrict old, F* __restrict d)
-    {
-        for (int c = 0; c < W; c++)
-            d[c] += beta * old[c];
     }
 
     /* Row r of out = Φᵀ(coded) + μ (lap − its down-weighted temporal mean), from the row's T frames
