@@ -31,6 +31,78 @@ TEST(CactiCLS, recovers_a_static_scene_to_40dB)
     }
 }
 
+/* The minimiser of the documented objective, from a dense normal matrix built here from the
+   definitions (Φ from the mask, L as the weighted graph Laplacian with reflecting borders, Q² as
+   I − (1 − s)·the temporal mean), solved by Cholesky. CLS's preconditioner, with its 4×4
+   aggregates, must not change where CG ends up, at sizes that are not multiples of 4 and down to
+   one row or column. */
+TEST(CactiCLS, reaches_the_minimiser_of_its_objective_at_any_size)
+{
+    const double lambda = 0.05, w = 0.5;
+    RNG rng(11);
+    for (const Size size : {Size(9, 7), Size(6, 5), Size(1, 6), Size(13, 2), Size(4, 4)})
+        for (const int T : {2, 5})
+            for (const int regularizer : {CLSSolver::REGULARIZER_LAPLACIAN, CLSSolver::REGULARIZER_GRADIENT})
+                for (const double still : {1.0, 0.5}) {
+                    const Mask mask = Mask::slmRandom(size, T, 0.0, rng.next());
+                    std::vector<Mat> truth(T);
+                    for (Mat& f : truth) {
+                        f.create(size, CV_64F);
+                        rng.fill(f, RNG::UNIFORM, 0.2, 1.0);
+                    }
+                    Mat coded;
+                    sense(truth, mask, coded);
+
+                    const int H = size.height, W = size.width, n = T * H * W;
+                    auto at = [&](int t, int j, int c) { return (t * H + j) * W + c; };
+                    Mat Phi = Mat::zeros(H * W, n, CV_64F), L = Mat::zeros(n, n, CV_64F);
+                    Mat Q2 = Mat::eye(n, n, CV_64F);
+                    for (int t = 0; t < T; t++)
+                        for (int j = 0; j < H; j++)
+                            for (int c = 0; c < W; c++) {
+                                const int v = at(t, j, c);
+                                Phi.at<double>(j * W + c, v) = mask.pattern(t).at<float>(j, c);
+                                auto link = [&](int u, double weight) {
+                                    L.at<double>(v, u) += weight;
+                                    L.at<double>(v, v) -= weight;
+                                };
+                                if (j > 0) link(at(t, j - 1, c), 1);
+                                if (j + 1 < H) link(at(t, j + 1, c), 1);
+                                if (c > 0) link(at(t, j, c - 1), 1);
+                                if (c + 1 < W) link(at(t, j, c + 1), 1);
+                                if (t > 0) link(at(t - 1, j, c), w);
+                                if (t + 1 < T) link(at(t + 1, j, c), w);
+                                for (int u = 0; u < T; u++)
+                                    Q2.at<double>(v, at(u, j, c)) -= (1 - still) / T;
+                            }
+                    const Mat ThetaT = regularizer == CLSSolver::REGULARIZER_LAPLACIAN ? Mat(L * L) : Mat(-L);
+                    const Mat normal = Phi.t() * Phi + lambda * ThetaT * Q2;
+                    Mat y = coded.reshape(1, H * W), expected;
+                    ASSERT_TRUE(solve(normal, Phi.t() * y, expected, DECOMP_CHOLESKY));
+
+                    CLSSolver::Params p;
+                    p.lambda = lambda;
+                    p.temporalWeight = w;
+                    p.regularizer = regularizer;
+                    p.stillWeight = still;
+                    p.stop = StopCriteria(4 * n, 0.0, 0.0);
+                    std::vector<Mat> x;
+                    CLSSolver::create(p)->reconstruct(coded, mask, x);
+                    ASSERT_EQ((int)x.size(), T);
+                    double worst = 0, largest = 0;
+                    for (int t = 0; t < T; t++)
+                        for (int j = 0; j < H; j++)
+                            for (int c = 0; c < W; c++) {
+                                const double e = expected.at<double>(at(t, j, c));
+                                worst = std::max(worst, std::abs(x[t].at<double>(j, c) - e));
+                                largest = std::max(largest, std::abs(e));
+                            }
+                    EXPECT_LE(worst, 1e-6 * largest)
+                        << size << " T = " << T << (regularizer ? " gradient" : " laplacian") << " stillWeight "
+                        << still << ": " << worst << " from the minimiser, whose largest value is " << largest;
+                }
+}
+
 TEST(CactiCLS, moving_card_beats_the_normalized_adjoint)
 {
     const Mask mask = Mask::shiftedNormalized(Size(128, 96), 10, 4, 5);
