@@ -516,30 +516,25 @@ private:
         F* v = values_.ptr<F>(i);
         const F* L = factors_.ptr<F>(i);
         std::copy(v, v + (size_t)T * Wc, r);
-        for (int t = 0; t < T; t++) {
-            F* u = v + (size_t)t * Wc;
-            for (int l = 0; l < t; l++) {
-                const F* a = L + (size_t)entry(t, l) * Wc;
-                const F* ul = v + (size_t)l * Wc;
+        auto frame = [&](int t) { return v + (size_t)t * Wc; };
+        auto factor = [&](int t, int s) { return L + (size_t)entry(t, s) * Wc; };
+        // v_t = (v_t − Σ_l a_l v_l) · d over the aggregates of the row.
+        auto eliminate = [&](int t, int l0, int l1, bool lower) {
+            F* vt = frame(t);
+            for (int l = l0; l < l1; l++) {
+                const F* a = lower ? factor(t, l) : factor(l, t);
+                const F* vl = frame(l);
                 for (int k = 0; k < Wc; k++)
-                    u[k] -= a[k] * ul[k];
+                    vt[k] -= a[k] * vl[k];
             }
-            const F* d = L + (size_t)entry(t, t) * Wc;
+            const F* d = factor(t, t);
             for (int k = 0; k < Wc; k++)
-                u[k] *= d[k];
-        }
-        for (int t = T - 1; t >= 0; t--) {
-            F* z = v + (size_t)t * Wc;
-            for (int l = t + 1; l < T; l++) {
-                const F* a = L + (size_t)entry(l, t) * Wc;
-                const F* zl = v + (size_t)l * Wc;
-                for (int k = 0; k < Wc; k++)
-                    z[k] -= a[k] * zl[k];
-            }
-            const F* d = L + (size_t)entry(t, t) * Wc;
-            for (int k = 0; k < Wc; k++)
-                z[k] *= d[k];
-        }
+                vt[k] *= d[k];
+        };
+        for (int t = 0; t < T; t++)  // L u = S r
+            eliminate(t, 0, t, true);
+        for (int t = T - 1; t >= 0; t--)  // Lᵀ z = u
+            eliminate(t, t + 1, T, false);
         return detail::dotRow(r, (const F*)v, T * Wc);
     }
 
