@@ -435,6 +435,7 @@ private:
     // out[k] = the sum of row[c] over aggregate k's columns.
     template <typename V> void sumAcross(const V* row, V* out) const
     {
+        static_assert(kSide == 4, "the full aggregates are summed as four columns");
         const int full = W_ / kSide;
         for (int k = 0; k < full; k++) {
             const V* rk = row + kSide * k;
@@ -626,15 +627,12 @@ private:
 
        One pass over the volume, in one share of rows per thread: each share keeps its last rows of
        p, and of L·p, in small rings, recomputing the two halo rows it shares with each neighbour.
-       Neither L·p nor a separate direction update then makes its own trip through memory. The old direction's rows next to each share
-       boundary are copied aside first, since the neighbour overwrites them in place while this share
-       still needs them; the dot products are kept per row and added in row order, the same
-       whatever the split. */
+       Neither L·p nor a separate direction update then makes its own trip through memory. The old
+       direction's rows next to each share boundary are copied aside first, since the neighbour
+       overwrites them in place while this share still needs them; the dot products are kept per
+       row and added in row order, the same whatever the split. */
     double applyNormal(F beta)
     {
-        const WorkVolume& src = r_;
-        WorkVolume* dst = &p_;
-        WorkVolume& out = Ap_;
         const int W = size_.width, H = size_.height, T = T_;
         const size_t block = (size_t)T * W;  // one row of all T frames
         const bool lapSq = laplacianSquared_;
@@ -647,7 +645,7 @@ private:
             for (int w = 1; w < shares; w++)
                 for (int j = shareStart(w) - kHaloRows; j < shareStart(w) + kHaloRows; j++)
                     if (j >= 0 && j < H)
-                        dst->copyBlock(j, haloRow(w, j, shareStart(w), block));
+                        p_.copyBlock(j, haloRow(w, j, shareStart(w), block));
         }
         std::vector<double> dots(H);
         detail::forEachShare(H, kFusedShareRows, [&](int share, const Range& rows) {
@@ -672,23 +670,23 @@ private:
                     return haloRow(share, j, rows.start, block);
                 if (j >= rows.end)
                     return haloRow(share + 1, j, rows.end, block);
-                if (!dst->half())
-                    return dst->template row<F>(0, j);
-                dst->copyBlock(j, oldRows.data());
+                if (!p_.half())
+                    return p_.template row<F>(0, j);
+                p_.copyBlock(j, oldRows.data());
                 return oldRows.data();
             };
             auto computeP = [&](int j) {
                 F* pj = P(j);
                 const bool own = j >= rows.start && j < rows.end;
                 for (int t = 0; t < T; t++)
-                    srcRow[t] = src.load(t, j, srcRows.data() + (size_t)t * W);
+                    srcRow[t] = r_.load(t, j, srcRows.data() + (size_t)t * W);
                 const F* old = readOld ? oldRow(j) : nullptr;
                 preconditionRow(
                     j, [&](int t) { return srcRow[t]; }, [&](int t) { return pj + (size_t)t * W; }, scratch.data(),
                     coarse_.active() ? coarse_.spreadFor(j, spread.data(), spreadRow) : nullptr, old, beta);
                 if (own)
                     for (int t = 0; t < T; t++)
-                        dst->store(t, j, pj + (size_t)t * W);
+                        p_.store(t, j, pj + (size_t)t * W);
             };
             int pNext = std::max(rows.start - (lapSq ? 2 : 1), 0), lNext = std::max(rows.start - 1, 0);
             auto ensureP = [&](int j) {
@@ -717,7 +715,7 @@ private:
                     else
                         stencil(P, r, t, lt);
                 }
-                dots[r] = outputRow(r, pr, coded.data(), lap.data(), still.data(), scratch.data(), out);
+                dots[r] = outputRow(r, pr, coded.data(), lap.data(), still.data(), scratch.data(), Ap_);
             }
             detail::streamFence();
         });
@@ -891,8 +889,9 @@ private:
                 s += updateRow(r, alpha, coded.data(), mr.data(), rows16.data(), rRow.data(), pending.data());
             return s;
         });
-        // The stripes hold whole aggregate rows (kStripeRows is a multiple of kSide), so each
-        // restricted row was written by one thread.
+        // The stripes hold whole aggregate rows, so each restricted row was written by one thread.
+        static_assert(detail::kStripeRows % AggregateCorrection<F>::kSide == 0,
+                      "update()'s stripes must hold whole aggregate rows");
         if (coarse_.active())
             sums[0] += coarse_.solve();
         return sums;
