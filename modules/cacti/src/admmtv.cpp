@@ -76,11 +76,11 @@ private:
         const int T = mask.frames(), depth = y.depth();
         const Size size = mask.size();
         // ρ in units of the mask's gain squared, like diag(ΦΦᵀ): a mask in any unit acts alike.
-        const double gain = detail::maskGain(mask);
-        detail::MeasurementProjection<F> admm(y, mask, params_.rho * gain * gain);
+        const detail::MaskSums& sums = maskSums();
+        detail::MeasurementProjection<F> admm(y, mask, sums.squares, params_.rho * sums.gain * sums.gain);
         detail::Volume x(T, size, depth), dual(T, size, depth);
         theta.create(T, size, depth);
-        detail::stillSceneEstimate(y, detail::MaskRows(mask), theta);
+        detail::stillSceneEstimate(y, sums.open, theta);
         dual.setTo(0);
         const double weight = params_.tvWeight * admm.intensityScale(theta);
         for (int iteration = 0;; iteration++) {

@@ -251,6 +251,9 @@ struct Workspace
     WorkVolume r, p, Ap;
     detail::PerPrecision<Buffer> halo;
     Mat aggregateFactors, aggregateValues;  // AggregateCorrection's storage
+    // What aggregateFactors were factored for: MaskSums::id (0: nothing kept) and the regulariser's block.
+    uint64 factoredMask = 0;
+    Mat factoredBlock;
 };
 
 /* The fused operator's shortest share of rows. Its working set is a few rows of rings whatever the
@@ -347,8 +350,9 @@ public:
 
     bool active() const { return active_; }
 
-    //! Factors D for every aggregate; R is the regulariser's block (T×T, CV_64F).
-    void prepare(const MaskRows& m, int T, Size size, const Mat& R)
+    /* Factors D for every aggregate; R is the regulariser's block (T×T, CV_64F). With @p factored
+       the storage already holds the factors of this mask and R, and they are kept. */
+    void prepare(const MaskRows& m, int T, Size size, const Mat& R, bool factored)
     {
         T_ = T;
         W_ = size.width;
@@ -359,6 +363,9 @@ public:
         factors_.create(Hc_, entries * Wc_, CV_MAKETYPE(cv::traits::Depth<F>::value, 1));
         values_.create(Hc_, T * Wc_, CV_MAKETYPE(cv::traits::Depth<F>::value, 1));
         dots_.assign(Hc_, 0.0);
+        active_ = true;
+        if (factored)
+            return;
         detail::forEachStripe(
             Hc_,
             [&](int, const Range& rows) {
@@ -368,8 +375,7 @@ public:
                     factorRow(m, R, i, G.data(), products.data(), across.data(), diagonal.data());
             },
             1);
-        active_ = true;
-    }
+            }
 
     /* Adds row @p j of r (all T frames, @p rowOf(t) giving frame t's) into its aggregates. Rows are
        summed into @p pending (T·W values) as they come, and each aggregate row's pending rows are
@@ -559,11 +565,11 @@ private:
 template <typename F> class ConjugateGradients
 {
 public:
-    /* @p params has λ already in the mask's units (see relativeLambda()); @p gram is Σ_t M_t². The
+    /* @p params has λ already in the mask's units (see relativeLambda()); @p sums are the mask's. The
        estimate goes to @p x. */
-    ConjugateGradients(const Mat& coded, const Mask& mask, const CLSSolver::Params& params, const Mat& gram,
-                       Workspace& work, Volume& x)
-        : y_(coded), m_(mask), T_(mask.frames()), size_(mask.size()), w_((F)params.temporalWeight),
+    ConjugateGradients(const Mat& coded, const Mask& mask, const CLSSolver::Params& params,
+                       const detail::MaskSums& sums, Workspace& work, Volume& x)
+        : y_(coded), m_(mask), T_(mask.frames()), size_(mask.size()), open_(sums.open), w_((F)params.temporalWeight),
           laplacianSquared_(params.regularizer == CLSSolver::REGULARIZER_LAPLACIAN), x_(x), r_(work.r), p_(work.p),
           Ap_(work.Ap), halo_(work.halo.get<F>()), coarse_(work.aggregateFactors, work.aggregateValues)
     {
@@ -576,6 +582,7 @@ public:
            see by the regulariser's own weight, and CG moves along them at the speed λ allows
            instead of stalling (a floor tied to ΣM² made tiny λ look converged after one step).
            Only λ = 0 needs a floor, to keep P invertible; its size then only affects the rate. */
+        const Mat& gram = sums.squares;
         delta_ = lambda > 0 ? lambda * diagonal : 1e-3 * std::max(mean(gram)[0], 1e-12);
         gram.convertTo(invDenominator_, CV_MAKETYPE(depth, 1));
         invDenominator_ = 1.0 / (invDenominator_ + delta_);
@@ -584,9 +591,17 @@ public:
         for (WorkVolume* v : {&r_, &p_, &Ap_})
             v->create(T_, size_, depth, half);
         yNorm_ = norm(y_);
-        if (lambda > 0)
-            coarse_.prepare(m_, T_, size_,
-                            aggregateRegularizerBlock(params, T_, AggregateCorrection<F>::kSide));
+        if (lambda > 0) {
+            const Mat block = aggregateRegularizerBlock(params, T_, AggregateCorrection<F>::kSide);
+            /* A camera codes every image with one mask: its factors are kept for as long as the mask,
+               the parameters and the precision are. */
+            const bool factored = sums.id != 0 && work.factoredMask == sums.id &&
+                                  work.aggregateFactors.depth() == depth && work.factoredBlock.size() == block.size() &&
+                                  norm(work.factoredBlock, block, NORM_INF) == 0;
+            coarse_.prepare(m_, T_, size_, block, factored);
+            work.factoredMask = sums.id;
+            work.factoredBlock = block;
+        }
     }
 
     void solve(detail::IterationMonitor& monitor)
@@ -594,7 +609,7 @@ public:
         /* x0: every frame y / Σ_t m_t, the still-scene estimate. CG is slowest on smooth error, and
            this start has none where the scene is static, unlike the normalised adjoint, which is 0
            wherever the mask is shut. */
-        detail::stillSceneEstimate(y_, m_, x_);
+        detail::stillSceneEstimate(y_, open_, x_);
         double rz = startResidual();
         if (!(rz > 0)) {  // y = 0, or x0 is already a minimiser (λ = 0, stillWeight = 0 or a flat image)
             monitor.converged();
@@ -993,6 +1008,7 @@ private:
     const MaskRows m_;
     const int T_;
     const Size size_;
+    const Mat open_;  // Σ_t M_t
     const F w_;
     const bool laplacianSquared_;
     F mu_;
@@ -1028,27 +1044,26 @@ private:
     {
         // λ in units of the mask's gain squared, like ΦᵀΦ: a mask in any unit gives the same estimate.
         CLSSolver::Params params = params_;
-        const double gain = detail::maskGain(mask);
-        params.lambda *= gain * gain;
-        const Mat gram = detail::gramDiagonal(detail::MaskRows(mask), mask.size());
+        const detail::MaskSums& sums = maskSums();
+        params.lambda *= sums.gain * sums.gain;
         if (std::is_same<F, float>::value && params.lambda > 0 &&
-            relativeLambda(params, mask.frames(), gram) < kSmallestFloat32Lambda) {
+            relativeLambda(params, mask.frames(), sums.squares) < kSmallestFloat32Lambda) {
             Mat y64;
             y.convertTo(y64, CV_64F);
-            solve<double>(y64, mask, params, gram, monitor, x);
+            solve<double>(y64, mask, params, sums, monitor, x);
             Mat x32;
             x.data.convertTo(x32, CV_32F);
             x.data = x32;
             return;
         }
-        solve<F>(y, mask, params, gram, monitor, x);
+        solve<F>(y, mask, params, sums, monitor, x);
     }
 
     template <typename F>
-    void solve(const Mat& y, const Mask& mask, const CLSSolver::Params& params, const Mat& gram,
+    void solve(const Mat& y, const Mask& mask, const CLSSolver::Params& params, const detail::MaskSums& sums,
                detail::IterationMonitor& monitor, Volume& x)
     {
-        ConjugateGradients<F> cg(y, mask, params, gram, workspace_, x);
+        ConjugateGradients<F> cg(y, mask, params, sums, workspace_, x);
         cg.solve(monitor);
     }
 

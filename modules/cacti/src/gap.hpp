@@ -19,12 +19,12 @@ namespace detail {
 template <typename F> class MeasurementProjection
 {
 public:
-    /* ρ = 0 gives GAP's projection, ρ > 0 ADMM's x-update (see project()). */
-    MeasurementProjection(const Mat& y, const Mask& mask, double rho = 0)
+    /* ρ = 0 gives GAP's projection, ρ > 0 ADMM's x-update (see project()); @p gram is Σ_t M_t²
+       (MaskSums::squares). */
+    MeasurementProjection(const Mat& y, const Mask& mask, const Mat& gram, double rho = 0)
         : y_(y), m_(mask), T_(mask.frames()), size_(mask.size()), yNorm_(norm(y))
     {
         // 1 / (Σ_t M_t² + ρ), with 0 where that is 0 (a pixel never open, ρ = 0): no update there.
-        const Mat gram = gramDiagonal(m_, size_);
         invDenominator_.create(size_, y.type());
         forEachStripe(size_.height, [&](int, const Range& rows) {
             for (int r = rows.start; r < rows.end; r++) {

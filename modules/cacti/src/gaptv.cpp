@@ -71,10 +71,11 @@ private:
     void run(const Mat& y, const Mask& mask, detail::IterationMonitor& monitor, detail::Volume& x)
     {
         const int T = mask.frames(), depth = y.depth();
-        detail::MeasurementProjection<F> gap(y, mask);
+        const detail::MaskSums& sums = maskSums();
+        detail::MeasurementProjection<F> gap(y, mask, sums.squares);
         detail::Volume& next = workspace_.next;
         x.create(T, mask.size(), depth);
-        detail::stillSceneEstimate(y, detail::MaskRows(mask), x);
+        detail::stillSceneEstimate(y, sums.open, x);
         const double weight = params_.tvWeight * gap.intensityScale(x);
         for (;;) {
             /* Each TV step starts its dual from zero, as in the reference GAP-TV. A few dual steps

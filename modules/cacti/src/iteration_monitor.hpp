@@ -131,6 +131,7 @@ protected:
     /* What every reconstruct() does around the solver's own work, so that each solver file holds
        only its own arithmetic:
        - validates the input;
+       - sums the mask, unless it is the mask of the last solve (maskSums(), MaskMemo);
        - leaves hot pixels out (excludeHotPixels());
        - answers a mask that codes nothing in time with the exact temporal mean, without iterating;
        - divides y by its largest magnitude and multiplies the estimate back, so that float32
@@ -148,14 +149,23 @@ protected:
         checkCoded(input, mask);
         IterationMonitor monitor(stop ? *stop : params_.stop, this->callback_, this->groundTruthFor(mask),
                                  this->peak_);
+        if (!memo_.holds(mask)) {
+            keptSums_ = detail::maskSums(mask);
+            keptSums_.id = ++maskGeneration_;
+        }
         Mat y;
         Mask used;
-        monitor.setHotPixels(excludeHotPixels(input, mask, y, used));
+        const int hot = excludeHotPixels(input, mask, keptSums_.open, y, used);
+        monitor.setHotPixels(hot);
+        MaskSums usedSums;
+        if (hot > 0)
+            usedSums = detail::maskSums(used);
+        sums_ = hot > 0 ? &usedSums : &keptSums_;
         Volume& x = estimate_;
         double outputScale = 1.0;
         if (codesNoTime(used)) {
             x.create(used.frames(), used.size(), y.depth());
-            stillSceneEstimate(y, MaskRows(used), x);
+            stillSceneEstimate(y, sums_->open, x);
             monitor.converged();
         } else {
             const double scale = norm(y, NORM_INF);
@@ -168,14 +178,29 @@ protected:
             if (scale > 0)
                 outputScale = scale;
         }
+        sums_ = nullptr;
         this->report_ = monitor.report();
         fromVolume(x, frames, outputScale);
+    }
+
+    //! The sums of the mask that the solve in progress uses (hot pixels left out), for its body.
+    const MaskSums& maskSums() const
+    {
+        CV_Assert(sums_);
+        return *sums_;
     }
 
     Params params_;
     /* The estimate, kept between solves: at 1080p a fresh one is 83 MB to page-fault in for every
        coded image. Nothing outside a solve sees it; the frames handed out are copies. */
     Volume estimate_;
+
+private:
+    // The last mask solved with, and its sums: a camera's coded images share one mask.
+    MaskMemo memo_;
+    MaskSums keptSums_;
+    uint64 maskGeneration_ = 0;
+    const MaskSums* sums_ = nullptr;
 };
 
 }  // namespace detail

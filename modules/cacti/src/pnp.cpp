@@ -79,10 +79,11 @@ private:
     void run(const Mat& y, const Mask& mask, detail::IterationMonitor& monitor, detail::Volume& x)
     {
         const int T = mask.frames(), depth = y.depth();
-        detail::MeasurementProjection<F> gap(y, mask);
+        const detail::MaskSums& sums = maskSums();
+        detail::MeasurementProjection<F> gap(y, mask, sums.squares);
         detail::Volume projected(T, mask.size(), depth);
         x.create(T, mask.size(), depth);
-        detail::stillSceneEstimate(y, detail::MaskRows(mask), x);
+        detail::stillSceneEstimate(y, sums.open, x);
         const double scale = gap.intensityScale(x);
         gap.progress(x);
         /* The first iterations are GAP-TV's (default settings): TV removes the mask's imprint, which

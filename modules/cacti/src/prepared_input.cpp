@@ -4,6 +4,8 @@
 
 #include "precomp.hpp"
 
+#include <cstring>
+
 #include "kernels.hpp"
 #include "prepared_input.hpp"
 #include "volume.hpp"
@@ -12,30 +14,24 @@ namespace cv {
 namespace cacti {
 namespace detail {
 
-int excludeHotPixels(const Mat& coded, const Mask& mask, Mat& codedOut, Mask& maskOut)
+int excludeHotPixels(const Mat& coded, const Mask& mask, const Mat& open, Mat& codedOut, Mask& maskOut)
 {
     codedOut = coded;
     maskOut = mask;
-    const MaskRows m(mask);
     const int T = mask.frames(), rows = coded.rows, cols = coded.cols;
     // The still-scene value of each pixel (float is plenty to compare factors of 16); −1 where never open.
     Mat still(coded.size(), CV_32F);
     forEachStripe(rows, [&](int, const Range& rr) {
-        std::vector<float> open(cols), y(cols);
+        std::vector<float> y(cols);
         for (int r = rr.start; r < rr.end; r++) {
-            std::fill(open.begin(), open.end(), 0.f);
-            for (int t = 0; t < T; t++) {
-                const float* mt = m.row(t, r);
-                for (int c = 0; c < cols; c++)
-                    open[c] += mt[c];
-            }
+            const float* o = open.ptr<float>(r);
             if (coded.depth() == CV_64F)
                 coded.row(r).convertTo(Mat(1, cols, CV_32F, y.data()), CV_32F);
             else
                 std::copy(coded.ptr<float>(r), coded.ptr<float>(r) + cols, y.begin());
             float* s = still.ptr<float>(r);
             for (int c = 0; c < cols; c++)
-                s[c] = open[c] > 0 ? std::abs(y[c]) / open[c] : -1.f;
+                s[c] = o[c] > 0 ? std::abs(y[c]) / o[c] : -1.f;
         }
     });
     /* Candidates: far above the largest of the 8 neighbours, of which at least one is open (the
@@ -131,27 +127,104 @@ bool codesNoTime(const Mask& mask)
     return true;
 }
 
-double maskGain(const Mask& mask)
+MaskSums maskSums(const Mask& mask)
 {
     const MaskRows m(mask);
-    const int T = mask.frames(), cols = mask.size().width;
-    const Vec2d total = sumOverStripes<2>(mask.size().height, [&](const Range& rr) {
+    const int T = mask.frames();
+    const Size size = mask.size();
+    MaskSums sums;
+    sums.open.create(size, CV_32F);
+    sums.squares.create(size, CV_32F);
+    // Transmissions are in 0..1 and T is small: float sums are exact for a binary mask, and vectorise.
+    const Vec2d total = sumOverStripes<2>(size.height, [&](const Range& rr) {
         Vec2d acc;
-        for (int t = 0; t < T; t++)
-            for (int r = rr.start; r < rr.end; r++) {
+        for (int r = rr.start; r < rr.end; r++) {
+            float* open = sums.open.ptr<float>(r);
+            float* squares = sums.squares.ptr<float>(r);
+            std::fill(open, open + size.width, 0.f);
+            std::fill(squares, squares + size.width, 0.f);
+            for (int t = 0; t < T; t++) {
                 const float* mt = m.row(t, r);
-                // One row of transmissions in 0..1: float lanes are exact enough, and vectorise.
-                float sum[8] = {0, 0, 0, 0, 0, 0, 0, 0}, squares[8] = {0, 0, 0, 0, 0, 0, 0, 0};
-                forEachInLanes(cols, [&](int c, int k) {
-                    sum[k] += mt[c];
-                    squares[k] += mt[c] * mt[c];
-                });
-                acc[0] += sumLanes(sum);
-                acc[1] += sumLanes(squares);
+                for (int c = 0; c < size.width; c++) {
+                    open[c] += mt[c];
+                    squares[c] += mt[c] * mt[c];
+                }
             }
+            float sum[8] = {0, 0, 0, 0, 0, 0, 0, 0}, sumSquares[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+            forEachInLanes(size.width, [&](int c, int k) {
+                sum[k] += open[c];
+                sumSquares[k] += squares[c];
+            });
+            acc[0] += sumLanes(sum);
+            acc[1] += sumLanes(sumSquares);
+        }
         return acc;
     });
-    return total[0] > 0 ? total[1] / total[0] : 1.0;
+    sums.gain = total[0] > 0 ? total[1] / total[0] : 1.0;
+    return sums;
+}
+
+namespace {
+
+/* A 64-bit digest of a Mat's bytes, row by row: each row in four interleaved lanes (so that the
+   multiplies do not wait on each other) of the round acc = rotl(acc + word·P₂, 31)·P₁, then the
+   lanes, the row's tail bytes and the rows folded in order. Rows are hashed in stripes, in
+   parallel, and the stripes combined in order, so the digest does not depend on the threads. */
+const uint64 kPrime1 = 0x9E3779B185EBCA87ULL, kPrime2 = 0xC2B2AE3D27D4EB4FULL;
+
+inline uint64 rotl(uint64 v, int k)
+{
+    return (v << k) | (v >> (64 - k));
+}
+
+inline uint64 hashRound(uint64 acc, uint64 word)
+{
+    return rotl(acc + word * kPrime2, 31) * kPrime1;
+}
+
+uint64 hashRow(const uchar* p, size_t bytes, uint64 seed)
+{
+    uint64 lane[4] = {seed + kPrime1, seed + kPrime2, seed, seed - kPrime1};
+    size_t i = 0;
+    for (; i + 32 <= bytes; i += 32)
+        for (int k = 0; k < 4; k++) {
+            uint64 w;
+            std::memcpy(&w, p + i + 8 * k, 8);
+            lane[k] = hashRound(lane[k], w);
+        }
+    uint64 h = rotl(lane[0], 1) + rotl(lane[1], 7) + rotl(lane[2], 12) + rotl(lane[3], 18);
+    for (; i < bytes; i++)
+        h = hashRound(h, p[i]);
+    return hashRound(h, bytes);
+}
+
+uint64 contentDigest(const Mat& data)
+{
+    const size_t rowBytes = data.cols * data.elemSize();
+    std::vector<uint64> stripes(stripeCount(data.rows, kStripeRows));
+    forEachStripe(data.rows, [&](int stripe, const Range& rows) {
+        uint64 h = (uint64)stripe;
+        for (int r = rows.start; r < rows.end; r++)
+            h = hashRound(h, hashRow(data.ptr(r), rowBytes, (uint64)r));
+        stripes[stripe] = h;
+    });
+    uint64 digest = hashRound((uint64)data.rows, (uint64)data.cols * 131 + (uint64)data.type());
+    for (uint64 h : stripes)
+        digest = hashRound(digest, h);
+    return digest;
+}
+
+}  // namespace
+
+bool MaskMemo::holds(const Mask& mask)
+{
+    const uint64 digest = contentDigest(mask.data());
+    const bool same = remembered_ && digest_ == digest && frames_ == mask.frames() && shifted_ == mask.isShifted();
+    remembered_ = true;
+    digest_ = digest;
+    frames_ = mask.frames();
+    shifted_ = mask.isShifted();
+    return same;
 }
 
 }  // namespace detail

@@ -126,35 +126,38 @@ template <typename F> void normalizedAdjointT(const Mat& y, const MaskRows& m, V
     });
 }
 
-template <typename F> void stillSceneEstimateT(const Mat& y, const MaskRows& m, Volume& x)
+template <typename F> void stillSceneEstimateT(const Mat& y, const Mat& open, Volume& x)
 {
     const int W = x.size.width;
     forEachStripe(x.size.height, [&](int, const Range& rows) {
-        std::vector<F> open(W);
+        std::vector<F> still(W);
         for (int r = rows.start; r < rows.end; r++) {
-            std::fill(open.begin(), open.end(), F(0));
-            for (int t = 0; t < x.frames; t++) {
-                const float* mt = m.row(t, r);
-                for (int c = 0; c < W; c++)
-                    open[c] += mt[c];
-            }
+            const float* o = open.ptr<float>(r);
             const F* yr = y.ptr<F>(r);
             for (int c = 0; c < W; c++)
-                open[c] = open[c] > 0 ? yr[c] / open[c] : F(0);
+                still[c] = o[c] > 0 ? yr[c] / (F)o[c] : F(0);
             for (int t = 0; t < x.frames; t++)
-                std::copy(open.begin(), open.end(), x.row<F>(t, r));
+                std::copy(still.begin(), still.end(), x.row<F>(t, r));
         }
     });
 }
 
 }  // namespace
 
-void stillSceneEstimate(const Mat& y, const MaskRows& m, Volume& x)
+void stillSceneEstimate(const Mat& y, const Mat& open, Volume& x)
 {
     if (y.depth() == CV_64F)
-        stillSceneEstimateT<double>(y, m, x);
+        stillSceneEstimateT<double>(y, open, x);
     else
-        stillSceneEstimateT<float>(y, m, x);
+        stillSceneEstimateT<float>(y, open, x);
+}
+
+void stillSceneEstimate(const Mat& y, const MaskRows& m, Volume& x)
+{
+    Mat open = Mat::zeros(y.size(), CV_32F);
+    for (const Mat& pattern : m.patterns)
+        open += pattern;
+    stillSceneEstimate(y, open, x);
 }
 
 void forward(const Volume& x, const MaskRows& m, Mat& y)

@@ -137,6 +137,8 @@ void normalizedAdjoint(const Mat& y, const MaskRows& m, Volume& x);
    does not move, and agrees with y (Φx = y). Iterative solvers start from it, since their slowest
    error is the smooth one and this start has none where the scene is static. x must be created. */
 void stillSceneEstimate(const Mat& y, const MaskRows& m, Volume& x);
+//! The same, given the mask's Σ_t M_t as H×W CV_32F (MaskSums::open).
+void stillSceneEstimate(const Mat& y, const Mat& open, Volume& x);
 //! Σ_t M_t² as H×W CV_32F.
 Mat gramDiagonal(const MaskRows& m, Size size);
 

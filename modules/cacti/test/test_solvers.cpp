@@ -140,6 +140,49 @@ TEST_P(CactiAllSolvers, results_do_not_depend_on_the_thread_count)
     }
 }
 
+
+/* Solvers keep what they derive from a mask (and their parameters) for the next image. One kept
+   solver must give what a fresh one gives: for another image with the same mask, after the mask was
+   written in place through a pattern header (its buffer stays where it was), and after its
+   parameters changed. */
+TEST_P(CactiAllSolvers, a_kept_solver_answers_like_a_fresh_one_when_the_mask_changes_in_place)
+{
+    const Case moving = cardCase(8.0, Size(72, 56)), still = cardCase(0.0, Size(72, 56));
+    Ptr<Solver> kept = Solver::create(GetParam());
+    Mask mask = Mask::slmNormalized(Size(72, 56), 8, 3, 11);  // a stack, which the test writes into
+    ASSERT_FALSE(mask.isShifted());
+    int changes = 0;
+    for (const String& variant : solverVariants(GetParam())) {
+        Ptr<Solver> fresh = Solver::create(GetParam());
+        setSolverParameters(*fresh, variant);
+        {  // the kept solver takes the variant's parameters whole, not on top of the last variant's
+            FileStorage out(".yml", FileStorage::WRITE | FileStorage::MEMORY);
+            fresh->write(out);
+            FileStorage in(out.releaseAndGetString(), FileStorage::READ | FileStorage::MEMORY);
+            kept->read(in.root());
+        }
+        auto expectFresh = [&](const Case& scene, const std::string& when) {
+            Mat coded;
+            sense(scene.truth, mask, coded);
+            std::vector<Mat> fromKept, fromFresh;
+            kept->reconstruct(coded, mask, fromKept);
+            fresh = Solver::create(GetParam());
+            setSolverParameters(*fresh, variant);
+            fresh->reconstruct(coded, mask, fromFresh);
+            ASSERT_EQ(fromKept.size(), fromFresh.size());
+            for (size_t t = 0; t < fromKept.size(); t++)
+                EXPECT_EQ(norm(fromKept[t], fromFresh[t], NORM_INF), 0.0)
+                    << describeVariant(GetParam(), variant) << ", " << when << ", frame " << t;
+        };
+        expectFresh(moving, changes == 0 ? "first image" : "same mask, parameters changed");
+        expectFresh(still, "another image, same mask and parameters");
+        changes++;
+        mask.pattern(changes % 8)(Rect(4 * changes, 8, 24, 16)).setTo(1.0);
+        mask.pattern((changes + 3) % 8)(Rect(30, 4 * changes, 20, 20)).setTo(0.0);
+        expectFresh(moving, "mask written in place");
+    }
+}
+
 TEST_P(CactiAllSolvers, parameters_round_trip_through_FileStorage)
 {
     Ptr<Solver> solver = Solver::create(GetParam());
