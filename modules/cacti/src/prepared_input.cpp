@@ -161,6 +161,9 @@ MaskSums maskSums(const Mask& mask)
         return acc;
     });
     sums.gain = total[0] > 0 ? total[1] / total[0] : 1.0;
+    // A binary mask has Σ M² = Σ M: one image then serves as both, which a solver keeps (8 MB at 1080p).
+    if (norm(sums.open, sums.squares, NORM_INF) == 0)
+        sums.squares = sums.open;
     return sums;
 }
 
