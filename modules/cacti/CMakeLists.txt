@@ -6,7 +6,8 @@
 #  - standalone (the default here), a plain library against an installed OpenCV (Debian's 4.6),
 #    tested with GoogleTest directly, since Debian ships no opencv_ts.
 
-set(CACTI_DEPS opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio opencv_quality)
+# dnn runs DnnDenoiser's networks.
+set(CACTI_DEPS opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio opencv_quality opencv_dnn)
 include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_dictionaries.cmake)
 cacti_embed_dictionaries(cacti_embedded_sources)
 
@@ -46,7 +47,7 @@ if(DEFINED OPENCV_INITIAL_PASS)
   return()
 endif()
 
-find_package(OpenCV 4.5 REQUIRED COMPONENTS core imgproc imgcodecs videoio quality)
+find_package(OpenCV 4.5 REQUIRED COMPONENTS core imgproc imgcodecs videoio quality dnn)
 
 file(GLOB cacti_sources CONFIGURE_DEPENDS src/*.cpp)
 file(GLOB cacti_headers CONFIGURE_DEPENDS include/opencv2/*.hpp include/opencv2/cacti/*.hpp)
@@ -99,6 +100,8 @@ if(CACTI_BUILD_TESTS)
   # The .mat tests write their files with libmatio itself.
   target_link_libraries(opencv_test_cacti PRIVATE opencv_cacti GTest::gtest GTest::gtest_main PkgConfig::MATIO)
   target_compile_options(opencv_test_cacti PRIVATE ${CACTI_WARNINGS})
+  # The small networks DnnDenoiser's tests load (test/models/make_test_models.py writes them).
+  target_compile_definitions(opencv_test_cacti PRIVATE CACTI_TEST_MODELS="${CMAKE_CURRENT_SOURCE_DIR}/test/models")
   if(Ceres_FOUND)
     # The tests check the fit with Ceres, and its clear refusal without.
     target_compile_definitions(opencv_test_cacti PRIVATE CACTI_HAVE_CERES)

@@ -18,30 +18,6 @@ PnPGAPSolver::Params::Params()
 {
 }
 
-void PnPGAPSolver::Params::read(const FileNode& node)
-{
-    detail::checkParameters(node, *this, "solver pnp-nlm or pnp-tv");
-    if (!node["tv_iterations"].empty())
-        node["tv_iterations"] >> tvIterations;
-    if (!node["sigma_start"].empty())
-        node["sigma_start"] >> sigmaStart;
-    if (!node["sigma_end"].empty())
-        node["sigma_end"] >> sigmaEnd;
-    if (!node["sigma_decay"].empty())
-        node["sigma_decay"] >> sigmaDecay;
-    if (!node["accelerated"].empty())
-        accelerated = (int)node["accelerated"] != 0;
-    cacti::read(node["stop"], stop, stop);
-}
-
-void PnPGAPSolver::Params::write(FileStorage& fs) const
-{
-    fs << "tv_iterations" << tvIterations;
-    fs << "sigma_start" << sigmaStart << "sigma_end" << sigmaEnd << "sigma_decay" << sigmaDecay;
-    fs << "accelerated" << (int)accelerated;
-    fs << "stop" << stop;
-}
-
 namespace {
 
 void checkParams(const PnPGAPSolver::Params& p)
@@ -54,6 +30,48 @@ void checkParams(const PnPGAPSolver::Params& p)
     CV_Check(p.sigmaDecay, p.sigmaDecay > 0 && p.sigmaDecay <= 1, "PnP-GAP sigmaDecay must be in (0, 1] (key sigma_decay)");
     detail::checkStopCriteria(p.stop);
 }
+
+}  // namespace
+
+void PnPGAPSolver::Params::read(const FileNode& node)
+{
+    detail::checkParameters(node, *this, "solver pnp-nlm or pnp-tv");
+    /* The solver's own keys are read into a copy and checked first, and the denoiser (which reads
+       all of its keys or none) last: a rejected file then changes nothing, although the denoiser
+       is shared with every copy of these Params. */
+    Params next = *this;
+    if (!node["tv_iterations"].empty())
+        node["tv_iterations"] >> next.tvIterations;
+    if (!node["sigma_start"].empty())
+        node["sigma_start"] >> next.sigmaStart;
+    if (!node["sigma_end"].empty())
+        node["sigma_end"] >> next.sigmaEnd;
+    if (!node["sigma_decay"].empty())
+        node["sigma_decay"] >> next.sigmaDecay;
+    if (!node["accelerated"].empty())
+        next.accelerated = (int)node["accelerated"] != 0;
+    cacti::read(node["stop"], next.stop, next.stop);
+    checkParams(next);
+    if (!node["denoiser"].empty())
+        denoiser->read(node["denoiser"]);
+    *this = next;
+}
+
+void PnPGAPSolver::Params::write(FileStorage& fs) const
+{
+    fs << "tv_iterations" << tvIterations;
+    fs << "sigma_start" << sigmaStart << "sigma_end" << sigmaEnd << "sigma_decay" << sigmaDecay;
+    fs << "accelerated" << (int)accelerated;
+    fs << "stop" << stop;
+    // The denoiser's own keys, e.g. denoiser.h_per_sigma for NLMDenoiser.
+    if (!denoiser.empty()) {
+        fs.startWriteStruct("denoiser", FileNode::MAP);
+        denoiser->write(fs);
+        fs.endWriteStruct();
+    }
+}
+
+namespace {
 
 class PnPGAPSolverImpl CV_FINAL : public detail::ParametrizedSolver<PnPGAPSolver, checkParams>
 {

@@ -8,6 +8,7 @@
 #include <opencv2/cacti/calibration_file.hpp>
 #include <opencv2/cacti/cls.hpp>
 #include <opencv2/cacti/dictionary.hpp>
+#include <opencv2/cacti/dnn_denoiser.hpp>
 #include <opencv2/cacti/gaptv.hpp>
 #include <opencv2/cacti/admmtv.hpp>
 #include <opencv2/cacti/pnp.hpp>
