@@ -27,8 +27,9 @@ packages=(
     libbenchmark-dev
     # the fuzz targets (fuzz/): clang with libFuzzer and the sanitizer runtimes
     clang libclang-rt-14-dev
-    # the Python module (python/): pybind11, and numpy, pytest and cv2 for Debian's python3
-    pybind11-dev python3-dev python3-numpy python3-pytest python3-opencv
+    # the Python module (python/): pybind11, and numpy, pytest and cv2 for Debian's python3;
+    # onnx writes the small networks DnnDenoiser's tests load (modules/cacti/test/models)
+    pybind11-dev python3-dev python3-numpy python3-pytest python3-opencv python3-onnx
 )
 
 missing=()
@@ -44,7 +45,7 @@ python_modules() {
     command -v python3 >/dev/null || return 0
     [ "$(command -v python3)" = /usr/bin/python3 ] && return 0
     local wanted=() module
-    for module in numpy:numpy pytest:pytest cv2:opencv-python-headless; do
+    for module in numpy:numpy pytest:pytest cv2:opencv-python-headless onnx:onnx; do
         python3 -c "import ${module%%:*}" 2>/dev/null || wanted+=("${module#*:}")
     done
     if [ ${#wanted[@]} -gt 0 ]; then

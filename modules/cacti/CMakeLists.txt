@@ -108,6 +108,12 @@ if(CACTI_BUILD_TESTS)
   endif()
   include(GoogleTest)
   gtest_discover_tests(opencv_test_cacti DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+  # The networks in test/models are what their script writes, byte for byte.
+  find_package(Python3 COMPONENTS Interpreter REQUIRED)
+  add_test(NAME unit.test-models-regenerate
+           COMMAND bash -c "d=$(mktemp -d) && \"$0\" \"$1/make_test_models.py\" \"$d\" && for f in \"$1\"/*.onnx; do cmp \"$f\" \"$d/$(basename \"$f\")\" || exit 1; done; rm -rf \"$d\""
+                   ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test/models)
+  set_tests_properties(unit.test-models-regenerate PROPERTIES LABELS unit)
   # The stability suite: every registered solver on the hard cases of doc/stability.md.
   add_executable(opencv_test_cacti_stability test/stability/test_stability.cpp)
   target_link_libraries(opencv_test_cacti_stability PRIVATE opencv_cacti GTest::gtest GTest::gtest_main)

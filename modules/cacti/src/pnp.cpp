@@ -86,9 +86,9 @@ public:
     }
 
     String getName() const CV_OVERRIDE { return name_; }
-    /* The prior's strength per unit of σ is the Denoiser's (TVDenoiser::Params::weightPerSigma,
-       NLMDenoiser's hPerSigma), set in code; text sets the σ schedule, three keys of which none is
-       the weight on its own. */
+    /* The prior's strength per unit of σ is the Denoiser's (denoiser.weight_per_sigma for
+       TVDenoiser, denoiser.h_per_sigma for NLMDenoiser, none for a network), and the solver's own
+       keys are the σ schedule, none of them the weight on its own. */
     String getWeightKey() const CV_OVERRIDE { return String(); }
     String getDefaultName() const CV_OVERRIDE { return "cacti_PnPGAPSolver"; }
 

@@ -29,7 +29,9 @@ public:
     {
         CV_WRAP Params();
 
-        //! The prior; by default an NLMDenoiser with its default parameters.
+        /** @brief The prior; by default an NLMDenoiser with its default parameters. Its own
+        parameters are read and written under the key `denoiser` (in text `denoiser.KEY=value`),
+        in the denoiser itself: every copy of these Params shares it. */
         CV_PROP_RW Ptr<Denoiser> denoiser;
         /** @brief Iterations of GAP-TV (its default TV settings) before the denoiser takes over
         (≥ 0): TV removes the mask's imprint, which a patch-based denoiser would keep as texture. */
@@ -44,7 +46,8 @@ public:
         CV_PROP_RW bool accelerated;
         CV_PROP_RW StopCriteria stop;
 
-        //! Reads and writes the schedule and stop criteria; the denoiser is set in code.
+        /** @brief Reads and writes the schedule, the stop criteria and the denoiser's own keys
+        (the denoiser itself is chosen in code). A rejected file changes nothing. */
         void read(const FileNode& node);
         void write(FileStorage& fs) const;
     };
