@@ -40,10 +40,42 @@ void checkSigma(double sigma)
     CV_Check(sigma, sigma > 0 && std::isfinite(sigma), "the denoiser's sigma must be finite and > 0");
 }
 
-class TVDenoiserImpl CV_FINAL : public TVDenoiser
+/* The parameters of a denoiser whose public class has Params: kept, written, and read whole
+   (a copy is read and checked before it replaces them). @p Check throws for a bad Params. */
+template <class Interface, void (*Check)(const typename Interface::Params&)>
+class ParametrizedDenoiser : public Interface
 {
 public:
-    explicit TVDenoiserImpl(const Params& p) : params_(checked(p)) {}
+    using Params = typename Interface::Params;
+
+    explicit ParametrizedDenoiser(const Params& p) : params_(p) { Check(p); }
+
+    void write(FileStorage& fs) const CV_OVERRIDE { params_.write(fs); }
+    void read(const FileNode& node) CV_OVERRIDE
+    {
+        Params p = params_;
+        p.read(node);
+        Check(p);
+        params_ = p;
+    }
+
+protected:
+    Params params_;
+};
+
+void checkTV(const TVDenoiser::Params& p)
+{
+    CV_Check(p.weightPerSigma, p.weightPerSigma > 0 && std::isfinite(p.weightPerSigma),
+             "TVDenoiser weightPerSigma must be finite and > 0 (key weight_per_sigma)");
+    CV_CheckGE(p.iterations, 1, "TVDenoiser iterations must be at least 1");
+    CV_Check(p.temporalWeight, p.temporalWeight >= 0 && std::isfinite(p.temporalWeight),
+             "TVDenoiser temporalWeight must be finite and >= 0 (key temporal_weight)");
+}
+
+class TVDenoiserImpl CV_FINAL : public ParametrizedDenoiser<TVDenoiser, checkTV>
+{
+public:
+    using ParametrizedDenoiser::ParametrizedDenoiser;
 
     void denoise(InputArrayOfArrays noisy, OutputArrayOfArrays clean, double sigma) CV_OVERRIDE
     {
@@ -55,33 +87,19 @@ public:
     }
 
     String getDefaultName() const CV_OVERRIDE { return "cacti_TVDenoiser"; }
-
-    void write(FileStorage& fs) const CV_OVERRIDE { params_.write(fs); }
-    void read(const FileNode& node) CV_OVERRIDE
-    {
-        Params p = params_;
-        p.read(node);
-        params_ = checked(p);
-    }
-
-private:
-    static const Params& checked(const Params& p)
-    {
-        CV_Check(p.weightPerSigma, p.weightPerSigma > 0 && std::isfinite(p.weightPerSigma),
-                 "TVDenoiser weightPerSigma must be finite and > 0 (key weight_per_sigma)");
-        CV_CheckGE(p.iterations, 1, "TVDenoiser iterations must be at least 1");
-        CV_Check(p.temporalWeight, p.temporalWeight >= 0 && std::isfinite(p.temporalWeight),
-                 "TVDenoiser temporalWeight must be finite and >= 0 (key temporal_weight)");
-        return p;
-    }
-
-    Params params_;
 };
 
-class NLMDenoiserImpl CV_FINAL : public NLMDenoiser
+void checkNLM(const NLMDenoiser::Params& p)
+{
+    CV_Check(p.hPerSigma, p.hPerSigma > 0 && std::isfinite(p.hPerSigma), "NLMDenoiser hPerSigma must be finite and > 0 (key h_per_sigma)");
+    for (int w : {p.temporalWindow, p.templateWindow, p.searchWindow})
+        CV_Check(w, w >= 1 && w % 2 == 1, "NLMDenoiser windows must be odd and >= 1 (keys temporal_window, template_window, search_window)");
+}
+
+class NLMDenoiserImpl CV_FINAL : public ParametrizedDenoiser<NLMDenoiser, checkNLM>
 {
 public:
-    explicit NLMDenoiserImpl(const Params& p) : params_(checked(p)) {}
+    using ParametrizedDenoiser::ParametrizedDenoiser;
 
     void denoise(InputArrayOfArrays noisy, OutputArrayOfArrays clean, double sigma) CV_OVERRIDE
     {
@@ -94,25 +112,6 @@ public:
     }
 
     String getDefaultName() const CV_OVERRIDE { return "cacti_NLMDenoiser"; }
-
-    void write(FileStorage& fs) const CV_OVERRIDE { params_.write(fs); }
-    void read(const FileNode& node) CV_OVERRIDE
-    {
-        Params p = params_;
-        p.read(node);
-        params_ = checked(p);
-    }
-
-private:
-    static const Params& checked(const Params& p)
-    {
-        CV_Check(p.hPerSigma, p.hPerSigma > 0 && std::isfinite(p.hPerSigma), "NLMDenoiser hPerSigma must be finite and > 0 (key h_per_sigma)");
-        for (int w : {p.temporalWindow, p.templateWindow, p.searchWindow})
-            CV_Check(w, w >= 1 && w % 2 == 1, "NLMDenoiser windows must be odd and >= 1 (keys temporal_window, template_window, search_window)");
-        return p;
-    }
-
-    Params params_;
 };
 
 class DnnDenoiserImpl CV_FINAL : public DnnDenoiser
