@@ -287,6 +287,11 @@ static gboolean build_solver(GstCactiDec* self)
         }
         if (!parameters.empty())
             cv::cacti::setSolverParameters(*solver, parameters);
+        // Refused here, before any buffer, rather than on the first coded frame.
+        const cv::String missing = solver->getMissingKey();
+        if (!missing.empty())
+            CV_Error_(cv::Error::StsBadArg, ("%s needs %s: give it in parameters, e.g. parameters=%s=FILE",
+                                             name.c_str(), missing.c_str(), missing.c_str()));
         cv::cacti::StopCriteria stop = solver->getStopCriteria();
         if (iterations > 0)
             stop.maxIterations = iterations;

@@ -257,11 +257,15 @@ Traffic iterationTraffic(const cacti::Solver& solver, int iteration)
 
 // ---- Cases. ----
 
-/* The solvers the cases cover: each of Solver::names() at its defaults, and the settings that
-   change what an iteration moves, as "name:key=value" (setSolverParameters()). */
+/* The solvers the cases cover: each of Solver::names() that runs at its defaults (pnp-dnn's time is
+   its network's), and the settings that change what an iteration moves, as "name:key=value"
+   (setSolverParameters()). */
 std::vector<String> solverCases()
 {
-    std::vector<String> cases = cacti::Solver::names();
+    std::vector<String> cases;
+    for (const String& name : cacti::Solver::names())
+        if (cacti::Solver::create(name)->getMissingKey().empty())
+            cases.push_back(name);
     cases.push_back("cls:work_depth=float16");
     return cases;
 }

@@ -33,5 +33,5 @@ if(CACTI_BUILD_TESTS)
   add_test(NAME python.pytest
            COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
   set_tests_properties(python.pytest PROPERTIES LABELS python TIMEOUT 600
-                       ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;CACTI_PYTHON_REFERENCE=$<TARGET_FILE:cacti_python_reference>")
+                       ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;CACTI_PYTHON_REFERENCE=$<TARGET_FILE:cacti_python_reference>;CACTI_TEST_MODELS=${PROJECT_SOURCE_DIR}/modules/cacti/test/models")
 endif()

@@ -18,7 +18,8 @@ static const char* const keys =
     "{help h usage ? |           | print this help}"
     "{scene          |           | scene folder or benchmark .mat file with ground truth (doc/scene_format.md); "
         "repeat the option or separate them with commas}"
-    "{solvers        |           | comma-separated solver names (default: all of Solver::names())}"
+    "{solvers        |           | comma-separated solver names (default: every solver of Solver::names() that "
+        "runs at its defaults)}"
     "{iterations     |           | comma-separated iteration budgets "
         "(default 5,10,20,40 unless --time-budgets is given)}"
     "{time-budgets   |           | comma-separated time budgets in seconds per measurement, e.g. 0.01,0.05}"
@@ -98,10 +99,8 @@ Options readOptions(const CommandLineParser& parser)
 
     if (parser.has("solvers"))
         o.solvers = parseSolverNames("solvers", parser.get<String>("solvers"));
-    else {
-        const std::vector<String> known = cacti::Solver::names();
-        o.solvers.assign(known.begin(), known.end());
-    }
+    else
+        o.solvers = solversReadyAtDefaults();
 
     const bool iterationsGiven = parser.has("iterations"), budgetsGiven = parser.has("time-budgets");
     const std::string iterations =

@@ -48,7 +48,25 @@ inline std::vector<std::string> parseSolverNames(const std::string& option, cons
     for (size_t i = 0; i < solvers.size(); i++)
         if (std::find(solvers.begin(), solvers.begin() + i, solvers[i]) != solvers.begin() + i)
             CV_Error_(cv::Error::StsBadArg, ("--%s lists '%s' twice", option.c_str(), solvers[i].c_str()));
+    // These programs run solvers as Solver::create makes them, and set no other parameter.
+    for (const std::string& s : solvers) {
+        const cv::String missing = cv::cacti::Solver::create(s)->getMissingKey();
+        if (!missing.empty())
+            CV_Error_(cv::Error::StsBadArg, ("--%s: %s needs %s, which this program does not set "
+                                             "(cacti_reconstruct --params %s=FILE does)",
+                                             option.c_str(), s.c_str(), missing.c_str(), missing.c_str()));
+    }
     return solvers;
+}
+
+//! The solvers of Solver::names() that run as Solver::create makes them (not pnp-dnn, which needs a network).
+inline std::vector<std::string> solversReadyAtDefaults()
+{
+    std::vector<std::string> ready;
+    for (const cv::String& n : cv::cacti::Solver::names())
+        if (cv::cacti::Solver::create(n)->getMissingKey().empty())
+            ready.push_back(n);
+    return ready;
 }
 
 //! @p name if renderSyntheticScene knows it, else an error that names the option and lists the scenes.

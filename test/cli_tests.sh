@@ -450,6 +450,22 @@ params-file)
     expect_error "a missing dictionary" "cannot open dictionary file '$work/none.yml'" "$bin/cacti_reconstruct" \
         --scene "$s" --solver omp --params "dictionary=$work/none.yml"
     ;;
+network)
+    # pnp-dnn names the network it needs, and runs end to end once --params gives one (a test
+    # network, the 3x3 mean of each frame, that modules/cacti/test/models/make_test_models.py writes).
+    tiny_scene
+    s="$work/tiny/scene"
+    models="$(cd "$(dirname "$0")/../modules/cacti/test/models" && pwd)"
+    expect_error "no network" "needs denoiser.model" "$bin/cacti_reconstruct" --scene "$s" --solver pnp-dnn
+    expect_error "no such network" "$work/none.onnx" "$bin/cacti_reconstruct" --scene "$s" --solver pnp-dnn \
+        --params "denoiser.model=$work/none.onnx"
+    "$bin/cacti_reconstruct" --scene "$s" --solver pnp-dnn --params "denoiser.model=$models/box_mean.onnx" \
+        >"$work/dnn.log" 2>&1 || { cat "$work/dnn.log" >&2; fail "pnp-dnn with --params denoiser.model=FILE"; }
+    psnr=$(psnr_of "$work/dnn.log")
+    at_least "$psnr" 15 || fail "pnp-dnn with the 3x3-mean network: PSNR '$psnr' below 15 dB"
+    expect_error "benchmark cannot set it" "pnp-dnn needs denoiser.model, which this program does not set" \
+        "$bin/cacti_benchmark" --scene "$s" --solvers pnp-dnn --out "$work/bench"
+    ;;
 open-count)
     # Normalized designs take 1 <= P <= T; P = T, the open aperture, leaves every cell open.
     dm="$bin/cacti_design_mask"

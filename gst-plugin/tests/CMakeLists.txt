@@ -10,11 +10,13 @@ if(GST_CHECK_FOUND)
   add_executable(test_gst_cactidec test_cactidec.cpp)
   target_link_libraries(test_gst_cactidec PRIVATE PkgConfig::GST PkgConfig::GST_CHECK gstcacti_camera opencv_cacti)
   add_dependencies(test_gst_cactidec gstcacti)
+  # pnp-dnn's test network (modules/cacti/test/models).
+  target_compile_definitions(test_gst_cactidec PRIVATE CACTI_TEST_MODELS="${PROJECT_SOURCE_DIR}/modules/cacti/test/models")
   foreach(case caps-downstream caps-upstream timestamps values calibration missing-mask size-mismatch latency qos
                eos-flush caps-change corrupt-file unsupported-format properties-playing metadata live
                reverse-sweep meta-bit-depth meta-frames-mismatch calibration-measured
                ready-latched timestamps-exact timestamps-no-duration short-buffer
-               lambda-negative lambda-each-solver pool-downstream pool-own residual-none stop-interrupts
+               lambda-negative lambda-each-solver network pool-downstream pool-own residual-none stop-interrupts
                live-latency live-stop)
     add_test(NAME gst.cactidec.${case} COMMAND test_gst_cactidec ${case})
     # The test program ends with gst_deinit(), which frees GStreamer's global allocations, so

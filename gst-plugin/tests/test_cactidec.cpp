@@ -1146,6 +1146,33 @@ static int lambda_each_solver()
 
 /* Two coded frames through @p h: appends their sub-frames to @p frames and checks that each comes
    from @p pool, or with @p pool NULL from a GstVideoBufferPool. */
+/* pnp-dnn: refused at start without its network, named in the error; with one (a test network, the
+   3×3 mean of each frame) it decodes, and the network's output reaches the frames: they differ
+   from those of the same solver whose iterations are all TV, which never calls the network. */
+static int network()
+{
+    const std::string text = start_error(small_decoder("pnp-dnn"));
+    CHECK(text.find("Cannot set up the pnp-dnn solver.") != std::string::npos);
+    CHECK(text.find("pnp-dnn needs denoiser.model") != std::string::npos);
+    const std::string model = std::string(CACTI_TEST_MODELS) + "/box_mean.onnx";
+    auto decode = [&](int tvIterations) {
+        GstElement* e = small_decoder("pnp-dnn");
+        g_object_set(e, "parameters",
+                     ("denoiser.model=" + model + ", tv_iterations=" + std::to_string(tvIterations)).c_str(), NULL);
+        return decode_one(e);
+    };
+    const std::vector<cv::Mat> withNetwork = decode(1), tvOnly = decode(3);
+    CHECK(withNetwork.size() == 4 && tvOnly.size() == 4);
+    double difference = 0;
+    for (int t = 0; t < 4; ++t) {
+        CHECK(withNetwork[t].size() == cv::Size(32, 24));
+        difference = std::max(difference, cv::norm(withNetwork[t], tvOnly[t], cv::NORM_INF));
+    }
+    std::printf("largest difference from TV only: %g\n", difference);
+    CHECK(difference > 0);
+    return 0;
+}
+
 static int decode_two_from(GstHarness* h, GstBufferPool* pool, std::vector<cv::Mat>& frames)
 {
     const GstClockTime D = GST_SECOND / 30;
@@ -1512,6 +1539,7 @@ int main(int argc, char** argv)
                      {"short-buffer", short_buffer},
                      {"lambda-negative", lambda_negative},
                      {"lambda-each-solver", lambda_each_solver},
+                     {"network", network},
                      {"pool-downstream", pool_downstream},
                      {"pool-own", pool_own},
                      {"residual-none", residual_none},

@@ -118,6 +118,7 @@ if(CACTI_BUILD_TESTS)
   add_executable(opencv_test_cacti_stability test/stability/test_stability.cpp)
   target_link_libraries(opencv_test_cacti_stability PRIVATE opencv_cacti GTest::gtest GTest::gtest_main)
   target_compile_options(opencv_test_cacti_stability PRIVATE ${CACTI_WARNINGS})
+  target_compile_definitions(opencv_test_cacti_stability PRIVATE CACTI_TEST_MODELS="${CMAKE_CURRENT_SOURCE_DIR}/test/models")
   gtest_discover_tests(opencv_test_cacti_stability DISCOVERY_TIMEOUT 60 TEST_PREFIX "stab."
                        PROPERTIES LABELS stability)
 endif()

@@ -371,6 +371,7 @@ PYBIND11_MODULE(_cacti, m)
         .def("getLastReport", &Solver::getLastReport)
         .def("getName", &Solver::getName)
         .def("getWeightKey", &Solver::getWeightKey)
+        .def("getMissingKey", &Solver::getMissingKey)
         .def("__repr__", [](const Solver& self) { return "<cacti.Solver " + self.getName() + ">"; });
 
     // ---- Quality -------------------------------------------------------------------------------

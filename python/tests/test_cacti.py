@@ -30,12 +30,17 @@ def cpp_reference(names):
     return {name: (float(psnr), int(iterations)) for name, psnr, iterations in rows}
 
 
+def ready_names():
+    """The solvers that run as Solver.create makes them (pnp-dnn needs a network first)."""
+    return [n for n in cacti.Solver.names() if not cacti.Solver.create(n).getMissingKey()]
+
+
 def test_every_solver_gives_the_cpp_result():
     frames, mask = moving_bar()
     y = cacti.sense(frames, mask)
-    reference = cpp_reference(cacti.Solver.names())
-    assert set(reference) == set(cacti.Solver.names())
-    for name in cacti.Solver.names():
+    reference = cpp_reference(ready_names())
+    assert set(reference) == set(ready_names())
+    for name in ready_names():
         solver = cacti.Solver.create(name)
         x = solver.reconstruct(y, mask)
         assert len(x) == T and all(f.shape == (SIZE[1], SIZE[0]) and f.dtype == np.float32 for f in x)
@@ -44,6 +49,19 @@ def test_every_solver_gives_the_cpp_result():
         assert solver.getLastReport().iterations == reference[name][1], name
         # Better than the baseline, as the C++ tests ask of every solver.
         assert psnr > cacti.videoPSNR(frames, cacti.normalizedAdjoint(y, mask)), name
+
+
+def test_a_network_solver_names_what_it_needs_and_runs_once_given_it():
+    frames, mask = moving_bar()
+    y = cacti.sense(frames, mask)
+    solver = cacti.Solver.create("pnp-dnn")
+    assert solver.getMissingKey() == "denoiser.model"
+    with pytest.raises(cacti.error, match="needs denoiser.model"):
+        solver.reconstruct(y, mask)
+    solver.setParameters("denoiser.model=" + os.path.join(os.environ["CACTI_TEST_MODELS"], "box_mean.onnx"))
+    assert solver.getMissingKey() == ""
+    x = solver.reconstruct(y, mask)
+    assert cacti.videoPSNR(frames, x) > cacti.videoPSNR(frames, cacti.normalizedAdjoint(y, mask)) + 5
 
 
 def test_psnr_against_its_definition():

@@ -129,7 +129,11 @@ public:
         const int channels = K + (params_.noiseMap ? 1 : 0);
         double peak = 0;
         minMaxLoc(abs(f.data), nullptr, &peak);
-        const double scale = peak > 0 ? params_.range / peak : 1.0;
+        if (!(peak > 0)) {  // nothing to scale to the range, and nothing to denoise
+            detail::fromVolume(f, clean);
+            return;
+        }
+        const double scale = params_.range / peak;
 
         const int inShape[] = {T, channels, H, W};
         Mat input(4, inShape, CV_32F);
@@ -174,6 +178,8 @@ public:
     }
 
     Params getParams() const CV_OVERRIDE { return params_; }
+
+    String getMissingKey() const CV_OVERRIDE { return net_.empty() ? "model" : ""; }
 
     void setParams(const Params& p) CV_OVERRIDE
     {

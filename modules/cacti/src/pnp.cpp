@@ -35,7 +35,7 @@ void checkParams(const PnPGAPSolver::Params& p)
 
 void PnPGAPSolver::Params::read(const FileNode& node)
 {
-    detail::checkParameters(node, *this, "solver pnp-nlm or pnp-tv");
+    detail::checkParameters(node, *this, "solver pnp-nlm, pnp-tv or pnp-dnn");
     /* The solver's own keys are read into a copy and checked first, and the denoiser (which reads
        all of its keys or none) last: a rejected file then changes nothing, although the denoiser
        is shared with every copy of these Params. */
@@ -80,12 +80,21 @@ public:
 
     void reconstruct(InputArray coded, const Mask& mask, OutputArrayOfArrays frames) CV_OVERRIDE
     {
+        const String missing = getMissingKey();
+        if (!missing.empty())
+            CV_Error_(Error::StsError, ("solver %s needs %s to be set first (setSolverParameters, --params, cactidec params=)",
+                                        name_.c_str(), missing.c_str()));
         solveChecked(coded, mask, frames,
                      [&](auto precision, const Mat& y, const Mask& used, detail::IterationMonitor& monitor,
                          detail::Volume& x) { run<decltype(precision)>(y, used, monitor, x); });
     }
 
     String getName() const CV_OVERRIDE { return name_; }
+    String getMissingKey() const CV_OVERRIDE
+    {
+        const String key = params_.denoiser->getMissingKey();
+        return key.empty() ? key : "denoiser." + key;
+    }
     /* The prior's strength per unit of σ is the Denoiser's (denoiser.weight_per_sigma for
        TVDenoiser, denoiser.h_per_sigma for NLMDenoiser, none for a network), and the solver's own
        keys are the σ schedule, none of them the weight on its own. */

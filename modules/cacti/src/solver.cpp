@@ -4,6 +4,8 @@
 
 #include "precomp.hpp"
 
+#include <opencv2/cacti/dnn_denoiser.hpp>
+
 #include <cctype>
 #include <cerrno>
 #include <cstdlib>
@@ -152,6 +154,8 @@ const RegisteredSolver kSolvers[] = {
     {"pnp-tv", [] { return detail::createPnPSolver(TVDenoiser::create(), "pnp-tv"); }},
     // New solvers go last: cactidec's solver enum takes its values from these positions.
     {"l1ls", [] { return Ptr<Solver>(L1LSSolver::create()); }},
+    // Needs its network first (getMissingKey() is "denoiser.model").
+    {"pnp-dnn", [] { return detail::createPnPSolver(DnnDenoiser::create(), "pnp-dnn"); }},
 };
 
 }  // namespace

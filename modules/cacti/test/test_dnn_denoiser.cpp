@@ -12,7 +12,7 @@ namespace {
 
 std::string modelPath(const std::string& name)
 {
-    return std::string(CACTI_TEST_MODELS) + "/" + name + ".onnx";
+    return testModelPath(name);
 }
 
 Ptr<DnnDenoiser> denoiserFor(const std::string& name, int window, bool noiseMap, double range = 1.0)
@@ -125,6 +125,17 @@ TEST(CactiDnnDenoiser, the_result_scales_with_the_input)
     d->denoise(scaledIn, scaled, 2000.0);
     for (size_t t = 0; t < noisy.size(); t++)
         EXPECT_LE(norm(scaled[t], once[t] * 1000.0, NORM_INF), 1e-3 * 200 * 1000.0) << "frame " << t;
+}
+
+// All-zero frames have no peak to scale to the range: they come back as they are, unlike what the
+// network (which adds half the map) would make of them.
+TEST(CactiDnnDenoiser, all_zero_frames_come_back_zero)
+{
+    std::vector<Mat> zeros(3, Mat::zeros(6, 7, CV_32F)), clean;
+    denoiserFor("box_with_noise_map", 1, true)->denoise(zeros, clean, 5.0);
+    ASSERT_EQ(clean.size(), zeros.size());
+    for (const Mat& c : clean)
+        EXPECT_EQ(norm(c, NORM_INF), 0.0);
 }
 
 TEST(CactiDnnDenoiser, a_float64_call_returns_float64_frames)
@@ -248,8 +259,10 @@ TEST(CactiPnPDenoiserKeys, a_network_denoises_inside_plug_and_play)
     p.stop = StopCriteria(8);
     Ptr<Solver> solver = PnPGAPSolver::create(p);
     std::vector<Mat> x;
-    EXPECT_TRUE(throwsWith([&] { solver->reconstruct(c.coded, c.mask, x); }, "has no network"));
+    EXPECT_EQ(solver->getMissingKey(), "denoiser.model");
+    EXPECT_TRUE(throwsWith([&] { solver->reconstruct(c.coded, c.mask, x); }, "needs denoiser.model to be set first"));
     setSolverParameters(*solver, "denoiser.model=" + modelPath("box_with_noise_map"));
+    EXPECT_EQ(solver->getMissingKey(), "");
     solver->reconstruct(c.coded, c.mask, x);
     ASSERT_EQ(x.size(), c.truth.size());
     EXPECT_TRUE(allFinite(x));

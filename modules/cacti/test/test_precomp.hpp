@@ -115,6 +115,24 @@ inline std::vector<Mat> solve(Ptr<Solver> solver, const Mat& coded, const Mask& 
 /* The parameter settings of solver @p name that the per-solver property suites (CactiAllSolvers,
    Stability) run besides its defaults, the first entry (""): each takes a code path that the
    defaults do not reach. */
+//! One of the small networks in test/models (make_test_models.py writes them).
+inline std::string testModelPath(const std::string& name)
+{
+    return std::string(CACTI_TEST_MODELS) + "/" + name + ".onnx";
+}
+
+/* Solver::create(@p name), given what it needs before it can reconstruct (getMissingKey()): for
+   pnp-dnn, the test network that takes the 3×3 mean of each frame (and ignores its σ map). */
+inline Ptr<Solver> createReadySolver(const std::string& name)
+{
+    Ptr<Solver> solver = Solver::create(name);
+    const String missing = solver->getMissingKey();
+    if (missing == "denoiser.model")
+        setSolverParameters(*solver, "denoiser.model=" + testModelPath("box_mean"));
+    CV_Assert(solver->getMissingKey().empty());
+    return solver;
+}
+
 inline std::vector<String> solverVariants(const std::string& name)
 {
     if (name == "cls")

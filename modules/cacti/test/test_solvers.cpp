@@ -29,6 +29,7 @@ const std::map<std::string, Expected> kExpected = {
     {"omp", {33.0, 16.0}},      // 37.4; 29.5
     {"fista", {36.0, 14.0}},    // 40.6; 26.0
     {"l1ls", {36.0, 14.0}},     // 40.6; 26.0: the same minimiser as fista
+    {"pnp-dnn", {23.0, 13.0}},  // 26.0; 25.5, with the 3×3-mean test network (createReadySolver()), not a trained one
 };
 struct Case
 {
@@ -61,7 +62,7 @@ TEST_P(CactiAllSolvers, recovers_a_static_scene)
         GTEST_SKIP();
     const Case c = cardCase(0.0);
     std::vector<Mat> x;
-    Solver::create(GetParam())->reconstruct(c.coded, c.mask, x);
+    createReadySolver(GetParam())->reconstruct(c.coded, c.mask, x);
     const double psnr = videoPSNR(c.truth, x);
     std::cout << GetParam() << ": still scene " << psnr << " dB" << std::endl;
     EXPECT_GE(psnr, kExpected.at(GetParam()).staticPsnr);
@@ -73,7 +74,7 @@ TEST_P(CactiAllSolvers, beats_the_normalized_adjoint_on_a_moving_scene)
         GTEST_SKIP();
     const Case c = cardCase(8.0);
     std::vector<Mat> x, baseline;
-    Solver::create(GetParam())->reconstruct(c.coded, c.mask, x);
+    createReadySolver(GetParam())->reconstruct(c.coded, c.mask, x);
     normalizedAdjoint(c.coded, c.mask, baseline);
     const double psnr = videoPSNR(c.truth, x), base = videoPSNR(c.truth, baseline);
     std::cout << GetParam() << ": moving scene " << psnr << " dB, adjoint " << base << " dB" << std::endl;
@@ -83,7 +84,7 @@ TEST_P(CactiAllSolvers, beats_the_normalized_adjoint_on_a_moving_scene)
 TEST_P(CactiAllSolvers, time_budget_stops_within_one_iteration_of_the_budget)
 {
     const Case c = cardCase(8.0, Size(128, 128));
-    Ptr<Solver> solver = Solver::create(GetParam());
+    Ptr<Solver> solver = createReadySolver(GetParam());
     const double budget = 0.02;
     solver->setStopCriteria(StopCriteria(0, 0.0, budget));
     std::vector<double> elapsed;
@@ -123,7 +124,7 @@ TEST_P(CactiAllSolvers, results_do_not_depend_on_the_thread_count)
     for (const String& variant : solverVariants(GetParam())) {
         auto solveAt = [&](int threads) {
             const ThreadCount count(threads);
-            Ptr<Solver> solver = Solver::create(GetParam());
+            Ptr<Solver> solver = createReadySolver(GetParam());
             setSolverParameters(*solver, variant);
             std::vector<Mat> x;
             solver->reconstruct(c.coded, c.mask, x);
@@ -148,12 +149,12 @@ TEST_P(CactiAllSolvers, results_do_not_depend_on_the_thread_count)
 TEST_P(CactiAllSolvers, a_kept_solver_answers_like_a_fresh_one_when_the_mask_changes_in_place)
 {
     const Case moving = cardCase(8.0, Size(72, 56)), still = cardCase(0.0, Size(72, 56));
-    Ptr<Solver> kept = Solver::create(GetParam());
+    Ptr<Solver> kept = createReadySolver(GetParam());
     Mask mask = Mask::slmNormalized(Size(72, 56), 8, 3, 11);  // a stack, which the test writes into
     ASSERT_FALSE(mask.isShifted());
     int changes = 0;
     for (const String& variant : solverVariants(GetParam())) {
-        Ptr<Solver> fresh = Solver::create(GetParam());
+        Ptr<Solver> fresh = createReadySolver(GetParam());
         setSolverParameters(*fresh, variant);
         {  // the kept solver takes the variant's parameters whole, not on top of the last variant's
             FileStorage out(".yml", FileStorage::WRITE | FileStorage::MEMORY);
@@ -166,7 +167,7 @@ TEST_P(CactiAllSolvers, a_kept_solver_answers_like_a_fresh_one_when_the_mask_cha
             sense(scene.truth, mask, coded);
             std::vector<Mat> fromKept, fromFresh;
             kept->reconstruct(coded, mask, fromKept);
-            fresh = Solver::create(GetParam());
+            fresh = createReadySolver(GetParam());
             setSolverParameters(*fresh, variant);
             fresh->reconstruct(coded, mask, fromFresh);
             ASSERT_EQ(fromKept.size(), fromFresh.size());
@@ -185,11 +186,11 @@ TEST_P(CactiAllSolvers, a_kept_solver_answers_like_a_fresh_one_when_the_mask_cha
 
 TEST_P(CactiAllSolvers, parameters_round_trip_through_FileStorage)
 {
-    Ptr<Solver> solver = Solver::create(GetParam());
+    Ptr<Solver> solver = createReadySolver(GetParam());
     FileStorage out(".yml", FileStorage::WRITE | FileStorage::MEMORY);
     solver->write(out);
     const std::string text = out.releaseAndGetString();
-    Ptr<Solver> back = Solver::create(GetParam());
+    Ptr<Solver> back = createReadySolver(GetParam());
     FileStorage in(text, FileStorage::READ | FileStorage::MEMORY);
     back->read(in.root());
     FileStorage again(".yml", FileStorage::WRITE | FileStorage::MEMORY);
@@ -200,7 +201,7 @@ TEST_P(CactiAllSolvers, parameters_round_trip_through_FileStorage)
 
 TEST_P(CactiAllSolvers, text_parameters_name_an_unknown_key)
 {
-    Ptr<Solver> solver = Solver::create(GetParam());
+    Ptr<Solver> solver = createReadySolver(GetParam());
     EXPECT_TRUE(throwsWith([&] { setSolverParameters(*solver, "no_such_key=1"); }, "no parameter 'no_such_key'"));
     EXPECT_TRUE(throwsWith([&] { setSolverParameters(*solver, "max_iterations"); }, "is not key=value"));
 }
@@ -215,7 +216,7 @@ static void readYaml(Solver& solver, const std::string& body)
 
 TEST_P(CactiAllSolvers, parameter_files_name_an_unknown_key)
 {
-    Ptr<Solver> solver = Solver::create(GetParam());
+    Ptr<Solver> solver = createReadySolver(GetParam());
     EXPECT_TRUE(throwsWith([&] { readYaml(*solver, "no_such_key: 1\n"); }, "has no parameter 'no_such_key'"));
     EXPECT_TRUE(throwsWith([&] { readYaml(*solver, "stop: { max_iteration: 3 }\n"); },
                            "has no parameter 'stop.max_iteration'; stop has stop.max_iterations"));
@@ -360,13 +361,13 @@ TEST(CactiSolverParameters, text_values_apply_exactly_with_spaces_around_them)
    here because its 2 reads back as 1. */
 TEST_P(CactiAllSolvers, text_parameters_take_only_0_or_1_for_a_boolean)
 {
-    Ptr<Solver> solver = Solver::create(GetParam());
+    Ptr<Solver> solver = createReadySolver(GetParam());
     FileStorage known(solverText(*solver), FileStorage::READ | FileStorage::MEMORY);
     for (const String& key : known.root().keys()) {
         if (!known.root()[key].isInt() || key == "format")
             continue;
         SCOPED_TRACE(key);
-        Ptr<Solver> probe = Solver::create(GetParam());
+        Ptr<Solver> probe = createReadySolver(GetParam());
         FileStorage two("%YAML:1.0\n---\n" + key + ": 2\n", FileStorage::READ | FileStorage::MEMORY);
         try {
             probe->read(two.root());
@@ -389,8 +390,9 @@ TEST_P(CactiAllSolvers, weight_key_sets_the_written_weight)
     const std::map<std::string, std::string> documented = {
         {"cls", "lambda"}, {"fista", "lambda"}, {"gaptv", "tv_weight"}, {"admmtv", "tv_weight"},
         {"omp", ""},       {"pnp-nlm", ""},     {"pnp-tv", ""},      {"l1ls", "lambda"},
+        {"pnp-dnn", ""},
     };
-    Ptr<Solver> solver = Solver::create(GetParam());
+    Ptr<Solver> solver = createReadySolver(GetParam());
     const String key = solver->getWeightKey();
     ASSERT_TRUE(documented.count(GetParam())) << "add the weight key of '" << GetParam() << "' here";
     EXPECT_EQ(key, documented.at(GetParam()));
@@ -414,7 +416,7 @@ TEST_P(CactiAllSolvers, weight_key_sets_the_written_weight)
 
 TEST_P(CactiAllSolvers, rejects_stop_criteria_that_never_stop)
 {
-    Ptr<Solver> solver = Solver::create(GetParam());
+    Ptr<Solver> solver = createReadySolver(GetParam());
     EXPECT_TRUE(throwsWith([&] { solver->setStopCriteria(StopCriteria(0, 1e-3, 0)); }, "would never stop"));
     EXPECT_TRUE(throwsWith([&] { solver->setStopCriteria(StopCriteria(-1)); }, "maxIterations must be >= 0"));
     std::vector<Mat> x;

@@ -5,6 +5,8 @@ Their weights are set by hand, so that a test can compute what each must output 
 
 - box_with_noise_map.onnx, FFDNet-style: input (N, 2, H, W) holds a frame and its noise map;
   output (N, 1, H, W) = the 3x3 mean of the frame (zero outside it) + 0.5 * the map.
+- box_mean.onnx: the same layout, output the 3x3 mean of the frame alone (the map weighs 0): a
+  crude denoiser that maps a scene to a smoother one, for solver tests that need a working network.
 - temporal_mean.onnx, FastDVDnet-style: input (N, 6, H, W) holds 5 consecutive frames and the
   map; output (N, 1, H, W) = 0.1, 0.2, 0.4, 0.2, 0.1 times the frames, summed, plus 0.25 * map.
 - clip_at_half.onnx: input (N, 1, H, W), output max(x - 0.5, 0): not homogeneous, so its output
@@ -41,6 +43,12 @@ def box_with_noise_map():
     return conv_model("box_with_noise_map", w, 3, [1, 1, 1, 1])
 
 
+def box_mean():
+    w = np.zeros((1, 2, 3, 3))
+    w[0, 0] = 1.0 / 9.0
+    return conv_model("box_mean", w, 3, [1, 1, 1, 1])
+
+
 def temporal_mean():
     w = np.zeros((1, 6, 1, 1))
     w[0, :5, 0, 0] = [0.1, 0.2, 0.4, 0.2, 0.1]
@@ -73,6 +81,7 @@ def main():
     os.makedirs(out, exist_ok=True)
     models = (
         ("box_with_noise_map", box_with_noise_map()),
+        ("box_mean", box_mean()),
         ("temporal_mean", temporal_mean()),
         ("clip_at_half", elementwise_model("clip_at_half", [("Sub", 0.5), ("Relu", None)])),
         ("square_root_of_x_minus_2", elementwise_model("square_root_of_x_minus_2", [("Sub", 2.0), ("Sqrt", None)])),

@@ -46,7 +46,7 @@ struct SolveRun
 
 SolveRun runSolver(const std::string& name, const Mat& coded, const Mask& mask, const String& parameters = String())
 {
-    Ptr<Solver> solver = Solver::create(name);
+    Ptr<Solver> solver = createReadySolver(name);
     if (!parameters.empty())
         setSolverParameters(*solver, parameters);
     SolveRun r;

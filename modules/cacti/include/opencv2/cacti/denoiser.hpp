@@ -27,6 +27,10 @@ public:
     @param sigma the noise's standard deviation, in the frames' units; > 0.
     */
     CV_WRAP virtual void denoise(InputArrayOfArrays noisy, OutputArrayOfArrays clean, double sigma) = 0;
+
+    /** @brief The key of this denoiser's parameters that must be set before denoise() can run
+    ("model" for a DnnDenoiser without a network), or an empty string. */
+    CV_WRAP virtual String getMissingKey() const { return String(); }
 };
 
 /** @brief Total-variation denoising (ROF), by Chambolle's dual projection:

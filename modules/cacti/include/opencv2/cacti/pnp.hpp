@@ -20,7 +20,7 @@ After Params::tvIterations iterations of GAP-TV, iteration k projects, \f$x \lef
 (accelerated: \f$y_{acc}\f$ accumulates the residual), then denoises x with noise level
 \f$\sigma_k = s \cdot \max(\sigma_{end}, \sigma_{start} \cdot d^k)\f$, where s is the intensity
 scale (the largest value of y / Σ_t M_t) and d = Params::sigmaDecay. Solver::create knows it as
-`pnp-nlm` (NLMDenoiser) and `pnp-tv` (TVDenoiser).
+`pnp-nlm` (NLMDenoiser), `pnp-tv` (TVDenoiser) and `pnp-dnn` (DnnDenoiser, which needs its network: denoiser.model).
 */
 class CV_EXPORTS_W PnPGAPSolver : public Solver
 {

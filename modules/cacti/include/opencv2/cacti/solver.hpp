@@ -112,6 +112,12 @@ public:
     solver's prior strength lives in its Denoiser). */
     CV_WRAP virtual String getWeightKey() const = 0;
 
+    /** @brief The setSolverParameters() key that must be set before reconstruct() can run, or an
+    empty string when the solver runs as it is. `pnp-dnn` gives "denoiser.model" until it is given a
+    network; every other solver Solver::create makes runs at its defaults. Front ends that run
+    every solver skip, or ask for, the ones that give a key. */
+    CV_WRAP virtual String getMissingKey() const { return String(); }
+
     //! A solver with default parameters by short name; throws cv::Exception listing the known names.
     CV_WRAP static Ptr<Solver> create(const String& name);
 
