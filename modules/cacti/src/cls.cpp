@@ -375,7 +375,7 @@ public:
                     factorRow(m, R, i, G.data(), products.data(), across.data(), diagonal.data());
             },
             1);
-            }
+    }
 
     /* Adds row @p j of r (all T frames, @p rowOf(t) giving frame t's) into its aggregates. Rows are
        summed into @p pending (T·W values) as they come, and each aggregate row's pending rows are

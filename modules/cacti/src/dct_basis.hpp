@@ -10,6 +10,7 @@
 
 #include <opencv2/core/hal/intrin.hpp>
 
+#include "prepared_input.hpp"
 #include "volume.hpp"
 
 namespace cv {
@@ -297,12 +298,11 @@ struct L1Scales
     Mat open;  // Σ_t M_t, CV_32F
     double yNorm, lipschitz, intensity;
 
-    L1Scales(const Mat& y, const MaskRows& m, Size size) : gram(gramDiagonal(m, size)), open(Mat::zeros(size, CV_32F))
+    //! From the mask's sums (MaskSums).
+    L1Scales(const Mat& y, const MaskSums& sums) : gram(sums.squares), open(sums.open)
     {
         lipschitz = 0;
         minMaxLoc(gram, nullptr, &lipschitz);
-        for (const Mat& p : m.patterns)
-            open += p;
         const double openNorm = norm(open);
         yNorm = norm(y);
         intensity = openNorm > 0 ? yNorm / openNorm : 0.0;

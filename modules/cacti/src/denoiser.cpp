@@ -127,8 +127,7 @@ public:
         const detail::Volume f = framesToVolume(noisy);
         const int T = f.frames, H = f.size.height, W = f.size.width, K = params_.window;
         const int channels = K + (params_.noiseMap ? 1 : 0);
-        double peak = 0;
-        minMaxLoc(abs(f.data), nullptr, &peak);
+        const double peak = norm(f.data, NORM_INF);
         if (!(peak > 0)) {  // nothing to scale to the range, and nothing to denoise
             detail::fromVolume(f, clean);
             return;

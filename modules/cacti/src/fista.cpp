@@ -100,7 +100,8 @@ struct Workspace
 template <typename F> class FISTA
 {
 public:
-    FISTA(const Mat& coded, const Mask& mask, const FISTASolver::Params& params, Workspace& work)
+    FISTA(const Mat& coded, const Mask& mask, const detail::MaskSums& sums, const FISTASolver::Params& params,
+          Workspace& work)
         : y_(coded), m_(mask), T_(mask.frames()), size_(mask.size()), params_(params),
           tilesX_(size_.width, params.blockSize), tilesY_(size_.height, params.blockSize), x_(work.x),
           px_(work.px)
@@ -110,7 +111,7 @@ public:
             x_[i].create(T_, size_, depth);
             px_[i].create(size_, CV_MAKETYPE(depth, 1));
         }
-        const detail::L1Scales scales(y_, m_, size_);
+        const detail::L1Scales scales(y_, sums);
         open_ = scales.open;
         yNorm_ = scales.yNorm;
         tau_ = scales.lipschitz > 0 ? 1.0 / scales.lipschitz : 0.0;
@@ -366,7 +367,7 @@ public:
 private:
     template <typename F> void run(const Mat& y, const Mask& mask, detail::IterationMonitor& monitor, Volume& x)
     {
-        FISTA<F> fista(y, mask, params_, workspace_);
+        FISTA<F> fista(y, mask, maskSums(), params_, workspace_);
         fista.solve(monitor);
         x = fista.estimate();
     }

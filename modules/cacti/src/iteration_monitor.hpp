@@ -157,10 +157,9 @@ protected:
         Mask used;
         const int hot = excludeHotPixels(input, mask, keptSums_.open, y, used);
         monitor.setHotPixels(hot);
-        MaskSums usedSums;
         if (hot > 0)
-            usedSums = detail::maskSums(used);
-        sums_ = hot > 0 ? &usedSums : &keptSums_;
+            withoutHotSums_ = detail::maskSums(used);
+        sums_ = hot > 0 ? &withoutHotSums_ : &keptSums_;
         Volume& x = estimate_;
         double outputScale = 1.0;
         if (codesNoTime(used)) {
@@ -199,6 +198,7 @@ private:
     // The last mask solved with, and its sums: a camera's coded images share one mask.
     MaskMemo memo_;
     MaskSums keptSums_;
+    MaskSums withoutHotSums_;  // this solve's, when it left hot pixels out (id 0: not kept)
     uint64 maskGeneration_ = 0;
     const MaskSums* sums_ = nullptr;
 };

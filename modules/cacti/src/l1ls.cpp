@@ -69,12 +69,12 @@ void checkParams(const L1LSSolver::Params& p)
 class L1LS
 {
 public:
-    L1LS(const Mat& coded, const Mask& mask, const L1LSSolver::Params& params)
-        : m_(mask), T_(mask.frames()), size_(mask.size()), params_(params),
+    L1LS(const Mat& coded, const Mask& mask, const detail::MaskSums& sums, const L1LSSolver::Params& params)
+        : m_(mask), open_(sums.open), T_(mask.frames()), size_(mask.size()), params_(params),
           basis_(size_, T_, params.dctMode == FISTASolver::DCT_BLOCKWISE, params.blockSize, params.temporalDCT)
     {
         coded.convertTo(y_, CV_64F);
-        const detail::L1Scales scales(y_, m_, size_);
+        const detail::L1Scales scales(y_, sums);
         yNorm_ = scales.yNorm;
         lambda_ = params.lambda * scales.lipschitz * scales.intensity;
         tau_ = sum(scales.gram)[0] / ((double)size_.area() * T_);
@@ -84,7 +84,7 @@ public:
     {
         x.create(T_, size_, CV_64F);
         // FISTA's start, and the λ = 0 answer.
-        detail::stillSceneEstimate(y_, m_, x);
+        detail::stillSceneEstimate(y_, open_, x);
         // y = 0, a shut mask, or λ = 0 (the still scene fits y exactly): nothing to iterate.
         if (!(yNorm_ > 0) || !(tau_ > 0) || !(lambda_ > 0)) {
             if (!(yNorm_ > 0) || !(tau_ > 0))
@@ -230,6 +230,7 @@ private:
     }
 
     const detail::MaskRows m_;
+    const Mat open_;  // Σ_t M_t
     const int T_;
     const Size size_;
     const L1LSSolver::Params params_;
@@ -248,7 +249,7 @@ public:
         solveChecked(coded, mask, frames,
                      [&](auto, const Mat& y, const Mask& used, detail::IterationMonitor& monitor, Volume& x) {
                          Volume solved;
-                         L1LS(y, used, params_).solve(monitor, solved);
+                         L1LS(y, used, maskSums(), params_).solve(monitor, solved);
                          x.create(solved.frames, solved.size, y.depth());
                          solved.data.convertTo(x.data, y.depth());
                      });

@@ -177,9 +177,9 @@ template <typename F> struct PatchWorkspace
 template <typename F> class PatchPursuit
 {
 public:
-    PatchPursuit(const Mat& coded, const Mask& mask, const PatchDictionary& dictionary,
+    PatchPursuit(const Mat& coded, const Mask& mask, const Mat& open, const PatchDictionary& dictionary,
                  const OMPSolver::Params& params)
-        : y_(coded), m_(mask), T_(mask.frames()), size_(mask.size()), patch_(dictionary.patchSize()),
+        : y_(coded), m_(mask), open_(open), T_(mask.frames()), size_(mask.size()), patch_(dictionary.patchSize()),
           K_(dictionary.atomCount()), sparsity_(params.sparsity), tolerance_(params.tolerance)
     {
         const int depth = coded.depth();
@@ -200,7 +200,7 @@ public:
     {
         // Until a patch covers them, pixels hold the still-scene estimate, so that a solve cut short
         // by the time budget still returns the scene's static part everywhere.
-        detail::stillSceneEstimate(y_, m_, x_);
+        detail::stillSceneEstimate(y_, open_, x_);
         const double yNorm = norm(y_);
         if (!(yNorm > 0)) {
             monitor.converged();
@@ -396,6 +396,7 @@ private:
 
     const Mat y_;
     const MaskRows m_;
+    const Mat open_;  // Σ_t M_t
     const int T_;
     const Size size_, patch_;
     const int K_, sparsity_;
@@ -432,7 +433,7 @@ public:
                     CV_Error_(Error::StsBadSize, ("the mask is %dx%d, smaller than the dictionary's %dx%d patches",
                                                   mask.size().width, mask.size().height, patch.width, patch.height));
                 checkAgainstDictionary(params_, dictionary);
-                PatchPursuit<decltype(precision)> pursuit(y, used, dictionary, params_);
+                PatchPursuit<decltype(precision)> pursuit(y, used, maskSums().open, dictionary, params_);
                 pursuit.solve(monitor);
                 x = pursuit.estimate();
             },

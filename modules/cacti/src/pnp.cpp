@@ -82,7 +82,7 @@ public:
     {
         const String missing = getMissingKey();
         if (!missing.empty())
-            CV_Error_(Error::StsError, ("solver %s needs %s to be set first (setSolverParameters, --params, cactidec params=)",
+            CV_Error_(Error::StsError, ("solver %s needs %s to be set first (setSolverParameters, --params, cactidec parameters=)",
                                         name_.c_str(), missing.c_str()));
         solveChecked(coded, mask, frames,
                      [&](auto precision, const Mat& y, const Mask& used, detail::IterationMonitor& monitor,

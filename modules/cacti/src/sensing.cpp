@@ -5,6 +5,7 @@
 #include "precomp.hpp"
 
 #include "kernels.hpp"
+#include "prepared_input.hpp"
 
 namespace cv {
 namespace cacti {
@@ -152,14 +153,6 @@ void stillSceneEstimate(const Mat& y, const Mat& open, Volume& x)
         stillSceneEstimateT<float>(y, open, x);
 }
 
-void stillSceneEstimate(const Mat& y, const MaskRows& m, Volume& x)
-{
-    Mat open = Mat::zeros(y.size(), CV_32F);
-    for (const Mat& pattern : m.patterns)
-        open += pattern;
-    stillSceneEstimate(y, open, x);
-}
-
 void forward(const Volume& x, const MaskRows& m, Mat& y)
 {
     y.create(x.size, x.data.type());
@@ -185,24 +178,6 @@ void normalizedAdjoint(const Mat& y, const MaskRows& m, Volume& x)
         normalizedAdjointT<double>(y, m, x);
     else
         normalizedAdjointT<float>(y, m, x);
-}
-
-Mat gramDiagonal(const MaskRows& m, Size size)
-{
-    Mat d(size, CV_32F);
-    const int T = (int)m.patterns.size();
-    forEachStripe(size.height, [&](int, const Range& rows) {
-        for (int r = rows.start; r < rows.end; r++) {
-            float* dr = d.ptr<float>(r);
-            std::fill(dr, dr + size.width, 0.f);
-            for (int t = 0; t < T; t++) {
-                const float* mt = m.row(t, r);
-                for (int c = 0; c < size.width; c++)
-                    dr[c] += mt[c] * mt[c];
-            }
-        }
-    });
-    return d;
 }
 
 }  // namespace detail
@@ -237,7 +212,7 @@ void normalizedAdjoint(InputArray coded, const Mask& mask, OutputArrayOfArrays f
 void sensingGramDiagonal(const Mask& mask, OutputArray diagonal)
 {
     detail::checkMask(mask);
-    detail::gramDiagonal(detail::MaskRows(mask), mask.size()).copyTo(diagonal);
+    detail::maskSums(mask).squares.copyTo(diagonal);
 }
 
 }  // namespace cacti

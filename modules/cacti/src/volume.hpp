@@ -135,12 +135,9 @@ void adjoint(const Mat& y, const MaskRows& m, Volume& x);
 void normalizedAdjoint(const Mat& y, const MaskRows& m, Volume& x);
 /* x_t = y / Σ_s M_s for every t (0 where never open): the estimate that is exact for a scene that
    does not move, and agrees with y (Φx = y). Iterative solvers start from it, since their slowest
-   error is the smooth one and this start has none where the scene is static. x must be created. */
-void stillSceneEstimate(const Mat& y, const MaskRows& m, Volume& x);
-//! The same, given the mask's Σ_t M_t as H×W CV_32F (MaskSums::open).
+   error is the smooth one and this start has none where the scene is static. @p open is the mask's
+   Σ_t M_t as H×W CV_32F (MaskSums::open). x must be created. */
 void stillSceneEstimate(const Mat& y, const Mat& open, Volume& x);
-//! Σ_t M_t² as H×W CV_32F.
-Mat gramDiagonal(const MaskRows& m, Size size);
 
 }  // namespace detail
 }  // namespace cacti

@@ -10,15 +10,10 @@
 namespace opencv_test {
 namespace {
 
-std::string modelPath(const std::string& name)
-{
-    return testModelPath(name);
-}
-
 Ptr<DnnDenoiser> denoiserFor(const std::string& name, int window, bool noiseMap, double range = 1.0)
 {
     DnnDenoiser::Params p;
-    p.model = modelPath(name);
+    p.model = testModelPath(name);
     p.window = window;
     p.noiseMap = noiseMap;
     p.range = range;
@@ -178,7 +173,7 @@ TEST(CactiDnnDenoiser, parameters_round_trip_and_unknown_keys_are_refused)
     Ptr<DnnDenoiser> back = DnnDenoiser::create();
     FileStorage in(text, FileStorage::READ | FileStorage::MEMORY);
     back->read(in.root());
-    EXPECT_EQ(back->getParams().model, modelPath("temporal_mean"));
+    EXPECT_EQ(back->getParams().model, testModelPath("temporal_mean"));
     EXPECT_EQ(back->getParams().window, 5);
     EXPECT_TRUE(back->getParams().noiseMap);
     EXPECT_EQ(back->getParams().range, 2.5);
@@ -188,7 +183,7 @@ TEST(CactiDnnDenoiser, parameters_round_trip_and_unknown_keys_are_refused)
     // A file that cannot be read leaves the denoiser as it was.
     FileStorage missing("%YAML:1.0\nmodel: /nonexistent/net.onnx\n", FileStorage::READ | FileStorage::MEMORY);
     EXPECT_TRUE(throwsWith([&] { back->read(missing.root()); }, "/nonexistent/net.onnx"));
-    EXPECT_EQ(back->getParams().model, modelPath("temporal_mean"));
+    EXPECT_EQ(back->getParams().model, testModelPath("temporal_mean"));
     std::vector<Mat> frames = randomFrames(3, Size(6, 6), 8), clean;
     EXPECT_NO_THROW(back->denoise(frames, clean, 1.0));
 }
@@ -261,7 +256,7 @@ TEST(CactiPnPDenoiserKeys, a_network_denoises_inside_plug_and_play)
     std::vector<Mat> x;
     EXPECT_EQ(solver->getMissingKey(), "denoiser.model");
     EXPECT_TRUE(throwsWith([&] { solver->reconstruct(c.coded, c.mask, x); }, "needs denoiser.model to be set first"));
-    setSolverParameters(*solver, "denoiser.model=" + modelPath("box_with_noise_map"));
+    setSolverParameters(*solver, "denoiser.model=" + testModelPath("box_with_noise_map"));
     EXPECT_EQ(solver->getMissingKey(), "");
     solver->reconstruct(c.coded, c.mask, x);
     ASSERT_EQ(x.size(), c.truth.size());
