@@ -201,9 +201,11 @@ Traffic iterationTraffic(const cacti::Solver& solver, int iteration)
         /* gaptv.cpp, MeasurementProjection::projectAndDenoise (gap.hpp): each TV stripe projects the
            rows of x it needs into its own array, denoises them and measures the rows it writes, so
            an iteration reads x and writes the next estimate (2 V), reads y and 1/ΣM², and with the
-           accelerated form reads one accumulated target and writes the other (4 I). */
+           accelerated form reads one accumulated target and writes the other (4 I). With momentum,
+           from the second iteration on, the projection's rows are extrapolated from x and the
+           previous estimate, which is read too (1 V). */
         const cacti::GAPTVSolver::Params p = dynamic_cast<const cacti::GAPTVSolver&>(solver).getParams();
-        return traffic(2, p.accelerated ? 4 : 2, 1);
+        return traffic(p.momentum > 0 && iteration > 1 ? 3 : 2, p.accelerated ? 4 : 2, 1);
     }
     if (name == "admmtv") {
         /* admmtv.cpp, two passes: the last iteration's dual update with v = θ + b and the
@@ -227,8 +229,8 @@ Traffic iterationTraffic(const cacti::Solver& solver, int iteration)
         return traffic(11, 5, 2);
     }
     if (name == "pnp-tv" || name == "pnp-nlm") {
-        /* pnp.cpp: the first tvIterations iterations are GAP-TV's with GAPTVSolver's default TV
-           settings; after that, project, the denoiser on the projected frames, the copy of its
+        /* pnp.cpp: the first tvIterations iterations are GAP-TV's (pnp.cpp's own TV settings, no
+           momentum); after that, project, the denoiser on the projected frames, the copy of its
            output into x, progress. */
         const cacti::PnPGAPSolver::Params p = dynamic_cast<const cacti::PnPGAPSolver&>(solver).getParams();
         Traffic t = gapProjection(p.accelerated);

@@ -170,6 +170,13 @@ int main(int argc, char** argv)
         /* The frames are reused from one coded image to the next, as a streaming caller would: the
            time is the solve's, not the kernel's for handing fresh pages to a new output. */
         std::vector<Mat> frames;
+        /* Under a time budget, a cold process's first solve would spend much of its budget on page
+           faults and on starting threads, and stop early: one untimed solve first, as the
+           benchmark does, so that every measurement is solved as a running camera's would be. */
+        if (solver->getStopCriteria().timeBudget > 0) {
+            solver->reconstruct(scene.measurement(0), scene.maskOf(0), frames);
+            std::printf("warm-up: one untimed solve of measurement 1 (a time budget is set)\n");
+        }
         for (int k = 0; k < K; k++) {
             TickMeter timer;
             timer.start();

@@ -77,12 +77,14 @@ private:
         const Size size = mask.size();
         // ρ in units of the mask's gain squared, like diag(ΦΦᵀ): a mask in any unit acts alike.
         const detail::MaskSums& sums = maskSums();
-        detail::MeasurementProjection<F> admm(y, mask, sums.squares, params_.rho * sums.gain * sums.gain);
-        detail::Volume x(T, size, depth), dual(T, size, depth);
+        detail::MeasurementProjection<F> admm(y, mask, sums.squares, kept_.projection,
+                                              params_.rho * sums.gain * sums.gain);
+        detail::Volume &x = kept_.x, &dual = kept_.dual;
+        x.create(T, size, depth);
+        dual.create(T, size, depth);
         theta.create(T, size, depth);
-        detail::stillSceneEstimate(y, sums.open, theta);
+        const double weight = params_.tvWeight * detail::intensityScale(detail::stillSceneEstimate(y, sums.open, theta));
         dual.setTo(0);
-        const double weight = params_.tvWeight * admm.intensityScale(theta);
         for (int iteration = 0;; iteration++) {
             project<F>(admm, theta, dual, x, iteration > 0);
             const Vec2d p = denoise<F>(admm, x, dual, theta, weight);
@@ -135,7 +137,7 @@ private:
     {
         const int T = theta.frames, H = theta.size.height;
         const size_t block = (size_t)T * theta.size.width;
-        detail::TVWorkspaces<F>& work = workspace_.get<F>();
+        detail::TVWorkspaces<F>& work = kept_.tv.get<F>();
         std::vector<Vec3d> partial(H);  // one per row, added in row order: the same for any split
         detail::sweepTV<F, Temporal>(
             T, theta.size, params_.tvIterations, (F)weight, (F)params_.temporalWeight, work,
@@ -157,8 +159,13 @@ private:
         return admm.progressOf(total);
     }
 
-    // The TV sweep's rings, kept between solves.
-    detail::PerPrecision<detail::TVWorkspaces> workspace_;
+    // The volumes, images and TV rings of a solve, kept between solves so that none is page-faulted in again.
+    struct Workspace
+    {
+        detail::Volume x, dual;
+        detail::ProjectionBuffers projection;
+        detail::PerPrecision<detail::TVWorkspaces> tv;
+    } kept_;
 };
 
 }  // namespace

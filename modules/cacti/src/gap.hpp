@@ -16,23 +16,42 @@ namespace cv {
 namespace cacti {
 namespace detail {
 
+/* What a MeasurementProjection writes at the size of an image or a volume, kept by a solver between
+   solves: a fresh buffer is page-faulted in on every solve, which at 256×256 costs as much as a
+   third of an iteration. */
+struct ProjectionBuffers
+{
+    Mat invDenominator, yAcc, yAccNext;
+    Volume previous;
+};
+
+/* The prior's weight scale for data whose still-scene estimate peaks at @p largest
+   (stillSceneEstimate()'s result): priors weighted relative to it do not depend on the data's units. */
+inline double intensityScale(double largest)
+{
+    return largest > 0 ? largest : 1.0;
+}
+
 template <typename F> class MeasurementProjection
 {
 public:
     /* ρ = 0 gives GAP's projection, ρ > 0 ADMM's x-update (see project()); @p gram is Σ_t M_t²
-       (MaskSums::squares). */
-    MeasurementProjection(const Mat& y, const Mask& mask, const Mat& gram, double rho = 0)
-        : y_(y), m_(mask), T_(mask.frames()), size_(mask.size()), yNorm_(norm(y))
+       (MaskSums::squares). The images and volumes it works in are @p buffers'. */
+    MeasurementProjection(const Mat& y, const Mask& mask, const Mat& gram, ProjectionBuffers& buffers, double rho = 0)
+        : y_(y), m_(mask), T_(mask.frames()), size_(mask.size()), yNorm_(norm(y)),
+          invDenominator_(buffers.invDenominator), yAcc_(buffers.yAcc), yAccNext_(buffers.yAccNext),
+          previous_(buffers.previous)
     {
         // 1 / (Σ_t M_t² + ρ), with 0 where that is 0 (a pixel never open, ρ = 0): no update there.
         invDenominator_.create(size_, y.type());
+        const F r = (F)rho;
         forEachStripe(size_.height, [&](int, const Range& rows) {
-            for (int r = rows.start; r < rows.end; r++) {
-                const float* g = gram.ptr<float>(r);
-                F* inv = invDenominator_.ptr<F>(r);
+            for (int row = rows.start; row < rows.end; row++) {
+                const float* g = gram.ptr<float>(row);
+                F* inv = invDenominator_.ptr<F>(row);
                 for (int c = 0; c < size_.width; c++) {
-                    const double d = (double)g[c] + rho;
-                    inv[c] = d > 0 ? (F)(1.0 / d) : F(0);
+                    const F d = (F)g[c] + r;
+                    inv[c] = d > 0 ? F(1) / d : F(0);
                 }
             }
         });
@@ -43,8 +62,7 @@ public:
        x may be v. */
     void project(const Volume& v, Volume& x, bool accumulate)
     {
-        if (accumulate && yAcc_.empty())
-            y_.copyTo(yAcc_);
+        startAccumulating(accumulate);
         forEachStripe(size_.height, [&](int, const Range& rows) {
             std::vector<F> step(size_.width);
             for (int r = rows.start; r < rows.end; r++) {
@@ -62,19 +80,23 @@ public:
        memory; the accumulated target is read from one image and written to another, so that a
        shared row adds its residual once. The progress is taken from the rows as they are written,
        against x itself, so no previous estimate is kept. @p next must not be @p x; @p work holds
-       the TV stripes' arrays, which a caller may keep between solves. */
+       the TV stripes' arrays, which a caller may keep between solves. With @p previous the
+       projection starts from x + β(x − previous) instead of x, made row by row in the same pass
+       (@p momentum is β). Without @p measure the progress is not taken, and is returned as 0. */
     Vec2d projectAndDenoise(const Volume& x, Volume& next, bool accumulate, double weight, double temporalWeight,
-                            int steps, TVWorkspaces<F>& work)
+                            int steps, TVWorkspaces<F>& work, const Volume* previous = nullptr, double momentum = 0,
+                            bool measure = true)
     {
         CV_Assert(&x != &next);
         next.create(T_, size_, x.depth());
-        if (accumulate && yAcc_.empty())
-            y_.copyTo(yAcc_);
+        startAccumulating(accumulate);
         if (accumulate)
             yAccNext_.create(yAcc_.size(), yAcc_.type());
-        const Vec3d s = temporalWeight > 0
-                            ? projectAndDenoiseT<true>(x, next, accumulate, (F)weight, (F)temporalWeight, steps, work)
-                            : projectAndDenoiseT<false>(x, next, accumulate, (F)weight, F(0), steps, work);
+        CV_Assert(previous != &next && previous != &x);
+        const Vec3d s = temporalWeight > 0 ? projectAndDenoiseT<true>(x, next, accumulate, (F)weight, (F)temporalWeight,
+                                                                      steps, work, previous, (F)momentum, measure)
+                                           : projectAndDenoiseT<false>(x, next, accumulate, (F)weight, F(0), steps,
+                                                                       work, previous, (F)momentum, measure);
         if (accumulate)
             std::swap(yAcc_, yAccNext_);
         return progressOf(s);
@@ -84,9 +106,10 @@ public:
        call, ||x − prev|| / ||x||; then prev = x. The first call measures the change from 0. */
     Vec2d progress(const Volume& x)
     {
-        if (previous_.empty()) {
+        if (!hasPrevious_) {
             previous_.create(T_, size_, x.depth());
             previous_.setTo(0);
+            hasPrevious_ = true;
         }
         const size_t block = (size_t)T_ * size_.width;
         const Vec3d s = sumOverStripes<3>(size_.height, [&](const Range& rows) {
@@ -100,15 +123,6 @@ public:
             return acc;
         });
         return progressOf(s);
-    }
-
-    /* The intensity scale of the data: the largest value of the still-scene estimate. Priors whose
-       weight is set relative to it then do not depend on the data's units. */
-    double intensityScale(const Volume& still) const
-    {
-        double hi = 0;
-        minMaxLoc(still.frame(0), nullptr, &hi);
-        return hi > 0 ? hi : 1.0;
     }
 
     /* Row r of project(): out = v + Φᵀ((target − Φv) ⊘ (ΣM² + ρ)), vRow(t) / outRow(t) row r of
@@ -155,6 +169,21 @@ public:
         return s;
     }
 
+    //! The misfit ||y − Φx|| / ||y|| alone, in one pass over @p x.
+    double residual(const Volume& x) const
+    {
+        const double misfit = sumOverStripes<1>(size_.height, [&](const Range& rows) {
+            std::vector<F> coded(size_.width);
+            double acc = 0;
+            for (int r = rows.start; r < rows.end; r++) {
+                codedRow<F>(m_, T_, r, size_.width, [&](int t) { return x.row<F>(t, r); }, coded.data());
+                acc += distanceAndNormRow(y_.ptr<F>(r), (const F*)coded.data(), size_.width)[0];
+            }
+            return Vec<double, 1>(acc);
+        })[0];
+        return yNorm_ > 0 ? std::sqrt(misfit) / yNorm_ : 0.0;
+    }
+
     //! progress() from the three sums of rowProgress().
     Vec2d progressOf(const Vec3d& s) const
     {
@@ -162,24 +191,45 @@ public:
     }
 
 private:
+    // The accumulated target starts from y, on the first accumulating step of this solve.
+    void startAccumulating(bool accumulate)
+    {
+        if (accumulate && !accumulating_) {
+            y_.copyTo(yAcc_);
+            accumulating_ = true;
+        }
+    }
+
     // ||y − Φ next||², ||next − x||² and ||next||² (see projectAndDenoise()).
     template <bool Temporal>
     Vec3d projectAndDenoiseT(const Volume& x, Volume& next, bool accumulate, F weight, F temporalWeight, int steps,
-                             TVWorkspaces<F>& work)
+                             TVWorkspaces<F>& work, const Volume* previous, F momentum, bool measure)
     {
         const int W = size_.width;
+        const size_t block = (size_t)T_ * W;
         std::vector<Vec3d> partial(size_.height);  // one per row, added in row order: the same for any split
         sweepTV<F, Temporal>(
             T_, size_, steps, weight, temporalWeight, work,
-            [&](int w, const Range& share, int r, F* block) {
+            [&](int w, const Range& share, int r, F* out) {
                 const bool own = r >= share.start && r < share.end;
+                const F* v = x.row<F>(0, r);
+                if (previous) {
+                    const F* z = v;
+                    const F* zPrevious = previous->row<F>(0, r);
+                    for (size_t i = 0; i < block; i++)
+                        out[i] = z[i] + momentum * (z[i] - zPrevious[i]);
+                    v = out;
+                }
                 projectRow(
-                    r, [&](int t) { return x.row<F>(t, r); }, [&](int t) { return block + (size_t)t * W; },
+                    r, [&](int t) { return v + (size_t)t * W; }, [&](int t) { return out + (size_t)t * W; },
                     accumulate ? yAcc_.ptr<F>(r) : nullptr, accumulate && own ? yAccNext_.ptr<F>(r) : nullptr,
                     work[w].scratch.data());
             },
             [&](int, int r, int t) { return next.row<F>(t, r); },
-            [&](int w, int r) { partial[r] = rowProgress(r, next.row<F>(0, r), x, work[w].scratch.data()); });
+            [&](int w, int r) {
+                if (measure)
+                    partial[r] = rowProgress(r, next.row<F>(0, r), x, work[w].scratch.data());
+            });
         Vec3d total;
         for (const Vec3d& p : partial)
             total += p;
@@ -191,9 +241,9 @@ private:
     const int T_;
     const Size size_;
     const double yNorm_;
-    Mat invDenominator_;
-    Mat yAcc_, yAccNext_;
-    Volume previous_;
+    Mat &invDenominator_, &yAcc_, &yAccNext_;
+    Volume& previous_;
+    bool accumulating_ = false, hasPrevious_ = false;
 };
 
 }  // namespace detail

@@ -13,7 +13,7 @@ namespace cv {
 namespace cacti {
 
 GAPTVSolver::Params::Params()
-    : tvWeight(0.3), tvIterations(3), temporalWeight(0.5), accelerated(true), stop(15, 0.0, 0.0)
+    : tvWeight(1.0), tvIterations(1), temporalWeight(0.5), accelerated(true), momentum(0.8), stop(15, 0.0, 0.0)
 {
 }
 
@@ -28,13 +28,15 @@ void GAPTVSolver::Params::read(const FileNode& node)
         node["temporal_weight"] >> temporalWeight;
     if (!node["accelerated"].empty())
         accelerated = (int)node["accelerated"] != 0;
+    if (!node["momentum"].empty())
+        node["momentum"] >> momentum;
     cacti::read(node["stop"], stop, stop);
 }
 
 void GAPTVSolver::Params::write(FileStorage& fs) const
 {
     fs << "tv_weight" << tvWeight << "tv_iterations" << tvIterations;
-    fs << "temporal_weight" << temporalWeight << "accelerated" << (int)accelerated;
+    fs << "temporal_weight" << temporalWeight << "accelerated" << (int)accelerated << "momentum" << momentum;
     fs << "stop" << stop;
 }
 
@@ -47,6 +49,7 @@ void checkParams(const GAPTVSolver::Params& p)
     CV_CheckGE(p.tvIterations, 1, "GAP-TV tvIterations must be at least 1 (key tv_iterations)");
     CV_Check(p.temporalWeight, p.temporalWeight >= 0 && std::isfinite(p.temporalWeight),
              "GAP-TV temporalWeight must be finite and >= 0 (key temporal_weight)");
+    CV_Check(p.momentum, p.momentum >= 0 && p.momentum < 1, "GAP-TV momentum must be in [0, 1) (key momentum)");
     detail::checkStopCriteria(p.stop);
 }
 
@@ -72,20 +75,39 @@ private:
     {
         const int T = mask.frames(), depth = y.depth();
         const detail::MaskSums& sums = maskSums();
-        detail::MeasurementProjection<F> gap(y, mask, sums.squares);
+        detail::MeasurementProjection<F> gap(y, mask, sums.squares, workspace_.projection);
         detail::Volume& next = workspace_.next;
         x.create(T, mask.size(), depth);
-        detail::stillSceneEstimate(y, sums.open, x);
-        const double weight = params_.tvWeight * gap.intensityScale(x);
-        for (;;) {
+        const double weight = params_.tvWeight * detail::intensityScale(detail::stillSceneEstimate(y, sums.open, x));
+        const bool momentum = params_.momentum > 0;
+        /* The progress is taken in the fused pass, from each row while it is in cache, but it still
+           costs a tenth of an iteration: where only the report needs it, its residual is taken once. */
+        const bool measure = monitor.needsEveryProgress();
+        detail::Volume& previous = workspace_.previous;  // z_{k-1}, for the extrapolation
+        if (momentum) {
+            const uchar* kept = previous.data.data;
+            previous.create(T, mask.size(), depth);
+            /* Touched now if new, so that its pages are faulted in by this solve, which has just
+               allocated anyway, rather than by the next one, which may be under a time budget. */
+            if (previous.data.data != kept)
+                previous.setTo(0);
+        }
+        for (int iteration = 0;; iteration++) {
             /* Each TV step starts its dual from zero, as in the reference GAP-TV. A few dual steps
                from zero are a milder, edge-keeping smoothing than the converged ROF a warm start
                tends to: on drop40, warm starts lost about 1 dB at any weight. */
             const Vec2d p = gap.projectAndDenoise(x, next, params_.accelerated, weight, params_.temporalWeight,
-                                                  params_.tvIterations, workspace_.tv.get<F>());
+                                                  params_.tvIterations, workspace_.tv.get<F>(),
+                                                  momentum && iteration > 0 ? &previous : nullptr, params_.momentum,
+                                                  measure);
+            if (momentum)
+                std::swap(previous.data, x.data);
             std::swap(x.data, next.data);
-            if (!monitor.next(p[0], p[1], x))
+            if (!monitor.next(p[0], p[1], x)) {
+                if (!measure)
+                    monitor.setLastResidual(gap.residual(x));
                 return;
+            }
         }
     }
 
@@ -93,7 +115,8 @@ private:
        are not page-faulted in again for every coded image. */
     struct Workspace
     {
-        detail::Volume next;
+        detail::Volume next, previous;
+        detail::ProjectionBuffers projection;
         detail::PerPrecision<detail::TVWorkspaces> tv;
     } workspace_;
 };

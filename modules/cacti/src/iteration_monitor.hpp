@@ -31,6 +31,12 @@ public:
 
     //! After an iteration: reports it, and returns false when the solve must stop.
     bool next(double residual, double change, const Volume& estimate);
+    /* Whether next() needs every iteration's residual and change: for the callback or the
+       tolerance. Where it does not, a solver that would take them in a pass of their own may give
+       0 and, once next() has said stop, the last residual alone (setLastResidual()). */
+    bool needsEveryProgress() const { return (bool)callback_ || stop_.tolerance > 0; }
+    //! The last iteration's residual, for the report, where next() was given 0.
+    void setLastResidual(double residual) { residual_ = residual; }
     //! The solver works on data divided by @p scale; the ground-truth PSNR must see it restored.
     void setOutputScale(double scale) { outputScale_ = scale; }
     //! Ends the solve early because the solver found an exact solution.
@@ -146,7 +152,7 @@ protected:
                       const StopCriteria* stop = nullptr)
     {
         const Mat input = coded.getMat();
-        checkCoded(input, mask);
+        const double largest = checkCoded(input, mask);
         IterationMonitor monitor(stop ? *stop : params_.stop, this->callback_, this->groundTruthFor(mask),
                                  this->peak_);
         if (!memo_.holds(mask)) {
@@ -155,7 +161,7 @@ protected:
         }
         Mat y;
         Mask used;
-        const int hot = excludeHotPixels(input, mask, keptSums_.open, y, used);
+        const int hot = excludeHotPixels(input, mask, keptSums_.open, y, used, stillScratch_);
         monitor.setHotPixels(hot);
         if (hot > 0)
             withoutHotSums_ = detail::maskSums(used);
@@ -167,9 +173,14 @@ protected:
             stillSceneEstimate(y, sums_->open, x);
             monitor.converged();
         } else {
-            const double scale = norm(y, NORM_INF);
+            // A hot pixel left out may have been the largest value.
+            const double scale = hot > 0 ? norm(y, NORM_INF) : largest;
             monitor.setOutputScale(scale > 0 ? scale : 1.0);
-            const Mat unit = scale > 0 ? Mat(y / scale) : y;
+            Mat unit = y;
+            if (scale > 0) {
+                y.convertTo(unit_, -1, 1.0 / scale);
+                unit = unit_;
+            }
             if (y.depth() == CV_64F)
                 body(double(), unit, used, monitor, x);
             else
@@ -201,6 +212,10 @@ private:
     MaskSums withoutHotSums_;  // this solve's, when it left hot pixels out (id 0: not kept)
     uint64 maskGeneration_ = 0;
     const MaskSums* sums_ = nullptr;
+    /* The coded image in units of its largest value and the hot-pixel screen's scratch, kept so that
+       a solve allocates nothing at the size of an image: a fresh buffer is page-faulted in every time,
+       which at 256×256 cost about as much as the work done in it. */
+    Mat unit_, stillScratch_;
 };
 
 }  // namespace detail

@@ -73,6 +73,13 @@ void PnPGAPSolver::Params::write(FileStorage& fs) const
 
 namespace {
 
+/* The warm-up iterations' TV: plain accelerated GAP-TV, 3 dual steps from zero at weight 0.3 of
+   the intensity scale, time weighted 0.5, without GAP-TV's momentum. The σ schedule that follows
+   was tuned after exactly this start, so it keeps these rather than GAP-TV's defaults, which are
+   set for the fastest rise of GAP-TV on its own. */
+const double kWarmUpTVWeight = 0.3, kWarmUpTemporalWeight = 0.5;
+const int kWarmUpTVSteps = 3;
+
 class PnPGAPSolverImpl CV_FINAL : public detail::ParametrizedSolver<PnPGAPSolver, checkParams>
 {
 public:
@@ -107,22 +114,20 @@ private:
     {
         const int T = mask.frames(), depth = y.depth();
         const detail::MaskSums& sums = maskSums();
-        detail::MeasurementProjection<F> gap(y, mask, sums.squares);
-        detail::Volume projected(T, mask.size(), depth);
+        detail::MeasurementProjection<F> gap(y, mask, sums.squares, kept_.projection);
+        detail::Volume& projected = kept_.projected;
+        projected.create(T, mask.size(), depth);
         x.create(T, mask.size(), depth);
-        detail::stillSceneEstimate(y, sums.open, x);
-        const double scale = gap.intensityScale(x);
+        const double scale = detail::intensityScale(detail::stillSceneEstimate(y, sums.open, x));
         gap.progress(x);
-        /* The first iterations are GAP-TV's (default settings): TV removes the mask's imprint, which
-           a patch-based denoiser would otherwise keep as texture. */
-        const GAPTVSolver::Params tvParams;
+        /* The first iterations are GAP-TV's: TV removes the mask's imprint, which a patch-based
+           denoiser would otherwise keep as texture. */
         std::vector<Mat> in(T), out(T);  // sized, so that denoisers may also assign() to it
         double sigma = params_.sigmaStart;
         for (int iteration = 0;; iteration++) {
             gap.project(x, projected, params_.accelerated);
             if (iteration < params_.tvIterations) {
-                detail::denoiseTV(projected, x, tvParams.tvWeight * scale, tvParams.temporalWeight,
-                                  tvParams.tvIterations);
+                detail::denoiseTV(projected, x, kWarmUpTVWeight * scale, kWarmUpTemporalWeight, kWarmUpTVSteps);
                 const Vec2d p = gap.progress(x);
                 if (!monitor.next(p[0], p[1], x))
                     return;
@@ -144,6 +149,12 @@ private:
     }
 
     String name_;
+    // Kept between solves so that no image or volume is page-faulted in again for each coded image.
+    struct Workspace
+    {
+        detail::Volume projected;
+        detail::ProjectionBuffers projection;
+    } kept_;
 };
 
 }  // namespace

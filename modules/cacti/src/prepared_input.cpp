@@ -14,44 +14,40 @@ namespace cv {
 namespace cacti {
 namespace detail {
 
-int excludeHotPixels(const Mat& coded, const Mask& mask, const Mat& open, Mat& codedOut, Mask& maskOut)
+int excludeHotPixels(const Mat& coded, const Mask& mask, const Mat& open, Mat& codedOut, Mask& maskOut, Mat& padded)
 {
     codedOut = coded;
     maskOut = mask;
     const int T = mask.frames(), rows = coded.rows, cols = coded.cols;
-    // The still-scene value of each pixel (float is plenty to compare factors of 16); −1 where never open.
-    Mat still(coded.size(), CV_32F);
+    /* The still-scene value of each pixel (float is plenty to compare factors of 16), −1 where
+       never open, with a border of −1 all round: the border counts as never open, and the
+       neighbour pass then reads the rows in place. */
+    padded.create(rows + 2, cols + 2, CV_32F);
+    padded.row(0).setTo(-1.f);
+    padded.row(rows + 1).setTo(-1.f);
     forEachStripe(rows, [&](int, const Range& rr) {
         std::vector<float> y(cols);
         for (int r = rr.start; r < rr.end; r++) {
             const float* o = open.ptr<float>(r);
-            if (coded.depth() == CV_64F)
+            const float* yr = coded.ptr<float>(r);
+            if (coded.depth() == CV_64F) {
                 coded.row(r).convertTo(Mat(1, cols, CV_32F, y.data()), CV_32F);
-            else
-                std::copy(coded.ptr<float>(r), coded.ptr<float>(r) + cols, y.begin());
-            float* s = still.ptr<float>(r);
+                yr = y.data();
+            }
+            float* s = padded.ptr<float>(r + 1);
+            s[0] = s[cols + 1] = -1.f;
             for (int c = 0; c < cols; c++)
-                s[c] = o[c] > 0 ? std::abs(y[c]) / o[c] : -1.f;
+                s[c + 1] = o[c] > 0 ? std::abs(yr[c]) / o[c] : -1.f;
         }
     });
-    /* Candidates: far above the largest of the 8 neighbours, of which at least one is open (the
-       border counts as never open). One pass, of row maxima that vectorise; most frames have none,
-       and then no percentile. */
+    const Mat still = padded(Rect(1, 1, cols, rows));
+    /* Candidates: far above the largest of the 8 neighbours, of which at least one is open. One
+       pass, of row maxima that vectorise; most frames have none, and then no percentile. */
     std::vector<std::vector<Point>> found(stripeCount(rows, kStripeRows));
     forEachStripe(rows, [&](int stripe, const Range& rr) {
         std::vector<float> neighbours(cols);
-        // Row j with a never-open column on either side, for j outside the frame a never-open row.
-        auto padded = [&](int j, std::vector<float>& out) {
-            out.assign(cols + 2, -1.f);
-            if (j >= 0 && j < rows)
-                std::copy(still.ptr<float>(j), still.ptr<float>(j) + cols, out.begin() + 1);
-        };
-        std::vector<float> up, mid, down;
-        padded(rr.start - 1, up);
-        padded(rr.start, mid);
         for (int r = rr.start; r < rr.end; r++) {
-            padded(r + 1, down);
-            const float *u = up.data(), *m0 = mid.data(), *d = down.data();
+            const float *u = padded.ptr<float>(r), *m0 = padded.ptr<float>(r + 1), *d = padded.ptr<float>(r + 2);
             for (int c = 0; c < cols; c++)
                 neighbours[c] = std::max(std::max(std::max(u[c], u[c + 1]), std::max(u[c + 2], m0[c])),
                                          std::max(std::max(m0[c + 2], d[c]), std::max(d[c + 1], d[c + 2])));
@@ -59,8 +55,6 @@ int excludeHotPixels(const Mat& coded, const Mask& mask, const Mat& open, Mat& c
             for (int c = 0; c < cols; c++)
                 if (s[c] > 0 && neighbours[c] >= 0 && s[c] > neighbours[c] * kHotPixelFactor)
                     found[stripe].push_back(Point(c, r));
-            std::swap(up, mid);
-            std::swap(mid, down);
         }
     });
     std::vector<Point> candidates;
@@ -169,10 +163,14 @@ MaskSums maskSums(const Mask& mask)
 
 namespace {
 
-/* A 64-bit digest of a Mat's bytes, row by row: each row in four interleaved lanes (so that the
-   multiplies do not wait on each other) of the round acc = rotl(acc + word·P₂, 31)·P₁, then the
-   lanes, the row's tail bytes and the rows folded in order. Rows are hashed in stripes, in
-   parallel, and the stripes combined in order, so the digest does not depend on the threads. */
+/* A 64-bit digest of a Mat's bytes, row by row. Each row runs four interleaved lanes (so that the
+   multiplies do not wait on each other) over 16-byte blocks, lane ← fold(a·b) with a = word₀ ⊕ lane
+   and b = word₁ ⊕ P₁, fold the high and the low half of the 128-bit product xor-ed: one multiply
+   per 16 bytes, and each lane's state goes through its multiply, so the order of the blocks
+   counts. (A product with a zero factor forgets the lane's past; for a state that is zero only
+   by a 2⁻⁶⁴ chance, or data equal to P₁, which no transmission gives.) The lanes, the row's tail bytes and the rows are then folded in order. Rows are hashed
+   in stripes, in parallel, and the stripes combined in order, so the digest does not depend on the
+   threads. */
 const uint64 kPrime1 = 0x9E3779B185EBCA87ULL, kPrime2 = 0xC2B2AE3D27D4EB4FULL;
 
 inline uint64 rotl(uint64 v, int k)
@@ -185,17 +183,23 @@ inline uint64 hashRound(uint64 acc, uint64 word)
     return rotl(acc + word * kPrime2, 31) * kPrime1;
 }
 
+inline uint64 foldedProduct(uint64 a, uint64 b)
+{
+    const unsigned __int128 p = (unsigned __int128)a * b;
+    return (uint64)p ^ (uint64)(p >> 64);
+}
+
 uint64 hashRow(const uchar* p, size_t bytes, uint64 seed)
 {
-    uint64 lane[4] = {seed + kPrime1, seed + kPrime2, seed, seed - kPrime1};
+    uint64 lane[4] = {seed + kPrime1, seed + kPrime2, seed ^ kPrime1, seed - kPrime2};
     size_t i = 0;
-    for (; i + 32 <= bytes; i += 32)
+    for (; i + 64 <= bytes; i += 64)
         for (int k = 0; k < 4; k++) {
-            uint64 w;
-            std::memcpy(&w, p + i + 8 * k, 8);
-            lane[k] = hashRound(lane[k], w);
+            uint64 w[2];
+            std::memcpy(w, p + i + 16 * k, 16);
+            lane[k] = foldedProduct(w[0] ^ lane[k], w[1] ^ kPrime1);
         }
-    uint64 h = rotl(lane[0], 1) + rotl(lane[1], 7) + rotl(lane[2], 12) + rotl(lane[3], 18);
+    uint64 h = hashRound(hashRound(hashRound(hashRound(seed, lane[0]), lane[1]), lane[2]), lane[3]);
     for (; i < bytes; i++)
         h = hashRound(h, p[i]);
     return hashRound(h, bytes);

@@ -24,8 +24,10 @@ const double kHotPixelFactor = 16.0;
 
 /* Returns how many pixels of @p coded are hot; @p open is the mask's Σ_t M_t (MaskSums). When there
    are any, @p codedOut and @p maskOut are copies with those pixels set to 0 and closed in every
-   pattern; otherwise they are @p coded and @p mask themselves. */
-int excludeHotPixels(const Mat& coded, const Mask& mask, const Mat& open, Mat& codedOut, Mask& maskOut);
+   pattern; otherwise they are @p coded and @p mask themselves. @p scratch holds the still-scene
+   values, (H+2)×(W+2) CV_32F; a caller that screens many images keeps it. */
+int excludeHotPixels(const Mat& coded, const Mask& mask, const Mat& open, Mat& codedOut, Mask& maskOut,
+                     Mat& scratch);
 
 /* Whether the mask codes nothing in time: every pattern equal to the first, which is open (> 0)
    everywhere. T = 1 is the simplest case, P = T another. The coded image then holds the sum of

@@ -16,7 +16,38 @@ void checkMask(const Mask& mask)
     CV_Check(mask.frames(), !mask.empty(), "the mask is empty");
 }
 
-void checkCoded(const Mat& coded, const Mask& mask)
+namespace {
+
+/* The largest |value| of @p image, or NaN when any value is NaN or infinite. Branch-free, so that
+   the row loop vectorises: cv::checkRange and cv::norm each take a scalar pass of their own. */
+template <typename F> double largestFiniteMagnitude(const Mat& image)
+{
+    std::vector<double> largest(stripeCount(image.rows, kStripeRows), 0.0);
+    std::vector<char> finite(largest.size(), 1);
+    forEachStripe(image.rows, [&](int stripe, const Range& rows) {
+        const F limit = std::numeric_limits<F>::max();
+        F hi = 0;
+        int ok = 1;
+        for (int r = rows.start; r < rows.end; r++) {
+            const F* v = image.ptr<F>(r);
+            for (int c = 0; c < image.cols; c++) {
+                const F a = std::abs(v[c]);
+                ok &= (int)(a <= limit);  // false for NaN too
+                hi = a > hi ? a : hi;
+            }
+        }
+        largest[stripe] = (double)hi;
+        finite[stripe] = (char)ok;
+    });
+    for (char ok : finite)
+        if (!ok)
+            return std::numeric_limits<double>::quiet_NaN();
+    return *std::max_element(largest.begin(), largest.end());
+}
+
+}  // namespace
+
+double checkCoded(const Mat& coded, const Mask& mask)
 {
     checkMask(mask);
     CV_Check(coded.cols, !coded.empty(), "the coded image is empty");
@@ -24,8 +55,11 @@ void checkCoded(const Mat& coded, const Mask& mask)
     CV_Check(coded.type(), coded.depth() == CV_32F || coded.depth() == CV_64F,
              "the coded image must be CV_32FC1 (or CV_64FC1 for a float64 reference)");
     CV_CheckEQ(coded.size(), mask.size(), "the coded image must have the mask's size");
-    if (!checkRange(coded, true))
+    const double largest =
+        coded.depth() == CV_64F ? largestFiniteMagnitude<double>(coded) : largestFiniteMagnitude<float>(coded);
+    if (!std::isfinite(largest))
         CV_Error(Error::StsBadArg, "the coded image contains NaN or Inf");
+    return largest;
 }
 
 void toVolume(InputArrayOfArrays frames, const Mask& mask, int depth, Volume& v)
@@ -127,30 +161,33 @@ template <typename F> void normalizedAdjointT(const Mat& y, const MaskRows& m, V
     });
 }
 
-template <typename F> void stillSceneEstimateT(const Mat& y, const Mat& open, Volume& x)
+template <typename F> double stillSceneEstimateT(const Mat& y, const Mat& open, Volume& x)
 {
     const int W = x.size.width;
-    forEachStripe(x.size.height, [&](int, const Range& rows) {
+    std::vector<double> largest(stripeCount(x.size.height, kStripeRows), 0.0);
+    forEachStripe(x.size.height, [&](int stripe, const Range& rows) {
         std::vector<F> still(W);
+        F hi = 0;
         for (int r = rows.start; r < rows.end; r++) {
             const float* o = open.ptr<float>(r);
             const F* yr = y.ptr<F>(r);
             for (int c = 0; c < W; c++)
                 still[c] = o[c] > 0 ? yr[c] / (F)o[c] : F(0);
+            for (int c = 0; c < W; c++)
+                hi = std::max(hi, still[c]);
             for (int t = 0; t < x.frames; t++)
                 std::copy(still.begin(), still.end(), x.row<F>(t, r));
         }
+        largest[stripe] = (double)hi;
     });
+    return *std::max_element(largest.begin(), largest.end());
 }
 
 }  // namespace
 
-void stillSceneEstimate(const Mat& y, const Mat& open, Volume& x)
+double stillSceneEstimate(const Mat& y, const Mat& open, Volume& x)
 {
-    if (y.depth() == CV_64F)
-        stillSceneEstimateT<double>(y, open, x);
-    else
-        stillSceneEstimateT<float>(y, open, x);
+    return y.depth() == CV_64F ? stillSceneEstimateT<double>(y, open, x) : stillSceneEstimateT<float>(y, open, x);
 }
 
 void forward(const Volume& x, const MaskRows& m, Mat& y)

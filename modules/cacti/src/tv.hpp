@@ -18,8 +18,13 @@ namespace detail {
    projection from a zero dual:
        u = f + ∇ᵀp,   p ← (p − τ∇u) / (1 + (τ/weight)|∇u|),
    with ∇ forward differences along x, y and (scaled by @p temporalWeight) t, reflecting borders and
-   τ = 1 / (2·dims). temporalWeight = 0 gives per-frame 2-D TV. A few steps from zero are a milder,
+   τ = 1/6. temporalWeight = 0 gives per-frame 2-D TV. A few steps from zero are a milder,
    edge-keeping smoothing than the converged ROF, which is why the solvers use it this way.
+   The first step from zero is u = f − τ∇ᵀ(∇f / (1 + (τ/weight)|∇f|)), where flat enough a
+   step of the heat equation: its highest frequency, ∇ᵀ∇'s eigenvalue 8 in a frame, comes back
+   times 1 − 8τ. τ = 1/6 damps it (−1/3) in 2-D and 3-D alike; 2-D's usual 1/4 returns it whole with
+   its sign flipped, which a GAP-TV of one step per iteration never removes (measured on drop40:
+   25.7 dB at τ = 1/4 against 33.0 dB at 1/6, and 33.4 against 34.5 dB with 3 steps).
 
    The volume is done in row stripes (TVStripeSteps) that each run every step on their own rows
    plus the rows the steps reach into from either side, so the dual never leaves the cache; every
@@ -111,7 +116,7 @@ template <typename F, bool Temporal> class TVStripeSteps
 public:
     TVStripeSteps(int frames, Size size, int iterations, F weight, F temporalWeight, TVWorkspace<F>& work)
         : T_(frames), H_(size.height), W_(size.width), K_(iterations), wt_(temporalWeight),
-          tau_((F)(1.0 / (2.0 * (Temporal ? 3 : 2)))), shrink_(weight > 0 ? tau_ / weight : F(0)), zeros_(W_, F(0)),
+          tau_((F)(1.0 / 6.0)), shrink_(weight > 0 ? tau_ / weight : F(0)), zeros_(W_, F(0)),
           gx_(W_), px_(work.px), py_(work.py), pt_(work.pt), u_(work.u), input_(K_ + 3)
     {
         const size_t block = (size_t)T_ * W_, dualRows = (size_t)K_ + 2;

@@ -120,7 +120,9 @@ struct MaskRows
 
 // Validation shared by the public functions and the solvers.
 void checkMask(const Mask& mask);
-void checkCoded(const Mat& coded, const Mask& mask);
+/* Throws unless @p coded is a finite CV_32FC1 or CV_64FC1 image of the mask's size; returns its
+   largest magnitude, found in the same pass as the finiteness. */
+double checkCoded(const Mat& coded, const Mask& mask);
 //! Copies T frames into a Volume after checking them against the mask; converts them to @p depth,
 //! or with depth < 0 keeps theirs (which must be CV_32F or CV_64F).
 void toVolume(InputArrayOfArrays frames, const Mask& mask, int depth, Volume& v);
@@ -136,8 +138,9 @@ void normalizedAdjoint(const Mat& y, const MaskRows& m, Volume& x);
 /* x_t = y / Σ_s M_s for every t (0 where never open): the estimate that is exact for a scene that
    does not move, and agrees with y (Φx = y). Iterative solvers start from it, since their slowest
    error is the smooth one and this start has none where the scene is static. @p open is the mask's
-   Σ_t M_t as H×W CV_32F (MaskSums::open). x must be created. */
-void stillSceneEstimate(const Mat& y, const Mat& open, Volume& x);
+   Σ_t M_t as H×W CV_32F (MaskSums::open). x must be created. Returns the estimate's largest value
+   (at least 0), which priors scale their weight by. */
+double stillSceneEstimate(const Mat& y, const Mat& open, Volume& x);
 
 }  // namespace detail
 }  // namespace cacti

@@ -21,8 +21,8 @@ struct Expected
 // Measured values (64×64 card scenes, T = 8, Shifted-Normalized P = 3, default parameters) are in
 // the comments; the thresholds leave a margin below them.
 const std::map<std::string, Expected> kExpected = {
-    {"cls", {30.0, 15.0}},      // 34.5 dB still; moving 28.8 dB against the adjoint's 9.6 dB
-    {"gaptv", {29.0, 15.0}},    // 32.0; 28.5
+    {"cls", {30.0, 15.0}},      // 32.6 dB still; moving 28.5 dB against the adjoint's 9.6 dB
+    {"gaptv", {29.0, 15.0}},    // 31.9; 28.6
     {"admmtv", {29.0, 15.0}},   // 32.0; 28.5
     {"pnp-nlm", {28.0, 15.0}},  // 30.7; 28.0
     {"pnp-tv", {29.0, 15.0}},   // 31.7; 28.2

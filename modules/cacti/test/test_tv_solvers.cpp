@@ -31,14 +31,36 @@ TEST(CactiGAPTV, data_residual_falls_monotonically_on_noiseless_data)
         return residual;
     };
     // Accelerated GAP (the default) feeds the residual back, so the misfit the TV step leaves
-    // shrinks every iteration (measured: 0.053 to 0.009 over 8 iterations).
+    // shrinks every iteration (measured, with the default momentum: 0.035 to 0.0044 over 8 iterations).
     const std::vector<double> accelerated = residuals(true);
     ASSERT_EQ(accelerated.size(), 8u);
     for (size_t k = 1; k < accelerated.size(); k++)
         EXPECT_LT(accelerated[k], accelerated[k - 1]) << "iteration " << k + 1;
-    // Plain GAP settles where projection and TV balance (measured: about 0.057 throughout).
+    // Plain GAP settles where projection and TV balance (measured: 0.035 to 0.030).
     const std::vector<double> plain = residuals(false);
     EXPECT_LT(accelerated.back(), 0.5 * plain.back());
+}
+
+TEST(CactiGAPTV, momentum_gains_most_in_the_first_iterations_and_loses_nothing_later)
+{
+    std::vector<Mat> truth;
+    renderPlayingCardScene(Size(96, 96), 8, 8, 8.0, 3, truth);
+    const Mask mask = Mask::shiftedNormalized(Size(96, 96), 8, 3, 2);
+    Mat coded;
+    sense(truth, mask, coded);
+    auto psnrAfter = [&](double momentum, int iterations) {
+        GAPTVSolver::Params p;
+        p.momentum = momentum;
+        p.stop = StopCriteria(iterations);
+        std::vector<Mat> x;
+        GAPTVSolver::create(p)->reconstruct(coded, mask, x);
+        for (const Mat& frame : x)
+            EXPECT_TRUE(checkRange(frame));
+        return videoPSNR(truth, x);
+    };
+    // Measured: 28.50 against 27.04 dB after 5 iterations, 30.05 against 29.20 after 15.
+    EXPECT_GT(psnrAfter(0.8, 5), psnrAfter(0, 5) + 0.7);
+    EXPECT_GT(psnrAfter(0.8, 15), psnrAfter(0, 15));
 }
 
 TEST(CactiGAPTV, spatio_temporal_tv_helps_on_a_moving_scene)
@@ -68,6 +90,11 @@ TEST(CactiTVSolvers, bad_parameters_name_the_problem)
     g = GAPTVSolver::Params();
     g.temporalWeight = std::nan("");
     EXPECT_TRUE(throwsWith([&] { GAPTVSolver::create(g); }, "temporalWeight"));
+    g = GAPTVSolver::Params();
+    g.momentum = 1;
+    EXPECT_TRUE(throwsWith([&] { GAPTVSolver::create(g); }, "momentum must be in [0, 1)"));
+    g.momentum = -0.1;
+    EXPECT_TRUE(throwsWith([&] { GAPTVSolver::create(g); }, "momentum must be in [0, 1)"));
     g = GAPTVSolver::Params();
     g.stop = StopCriteria(0);
     EXPECT_TRUE(throwsWith([&] { GAPTVSolver::create(g); }, "would never stop"));
@@ -135,12 +162,12 @@ TEST(CactiPnP, any_denoiser_plugs_in_and_gets_the_decaying_schedule)
 
 /* Chambolle's dual projection written out over the whole volume, in double, one step after the
    other: p ← (p − τ∇u) / (1 + (τ/w)|∇u|) and u = f + ∇ᵀp (= f − div p), forward differences with
-   a zero difference past the last row, column and frame, and τ = 1/(2·dims). */
+   a zero difference past the last row, column and frame, and τ = 1/6 in 2-D and 3-D. */
 std::vector<Mat> chambolleReference(const std::vector<Mat>& f, double w, double wt, int steps)
 {
     const int T = (int)f.size(), H = f[0].rows, W = f[0].cols;
     const bool temporal = wt > 0;
-    const double tau = 1.0 / (2.0 * (temporal ? 3 : 2));
+    const double tau = 1.0 / 6.0;
     std::vector<Mat> u(T), px(T), py(T), pt(T);
     for (int t = 0; t < T; t++) {
         f[t].convertTo(u[t], CV_64F);
@@ -231,6 +258,36 @@ TEST(CactiDenoisers, tv_in_stripes_equals_the_steps_over_the_whole_volume)
         }
         EXPECT_LT(worst, 1e-3) << c.size << " T=" << c.frames << " steps=" << c.steps;
         EXPECT_GT(change, 10.0) << "the case smooths";
+    }
+}
+
+/* One dual step from zero is, where the weight is large, one explicit step of the heat equation. A
+   step too long for the finest pattern flips the sign of a checkerboard instead of smoothing it,
+   and GAP-TV with one step per iteration would then never remove it: the step must damp it. */
+TEST(CactiDenoisers, one_tv_step_damps_a_checkerboard_in_2d_and_3d)
+{
+    std::vector<Mat> board(3);
+    for (Mat& frame : board) {
+        frame.create(16, 16, CV_32F);
+        for (int y = 0; y < 16; y++)
+            for (int x = 0; x < 16; x++)
+                frame.at<float>(y, x) = (x + y) % 2 ? 110.f : 90.f;
+    }
+    for (double temporalWeight : {0.0, 0.5}) {
+        TVDenoiser::Params p;
+        p.iterations = 1;
+        p.temporalWeight = temporalWeight;
+        std::vector<Mat> out;
+        TVDenoiser::create(p)->denoise(board, out, 1e6);  // a weight so large that the step is linear
+        ASSERT_EQ(out.size(), 3u);
+        for (int t = 0; t < 3; t++) {
+            const Rect inside(2, 2, 12, 12);  // away from the borders, which have fewer neighbours
+            Mat deviation = out[t](inside) - 100.f;
+            double amplitude = 0;
+            minMaxLoc(abs(deviation), nullptr, &amplitude);
+            // Measured: 3.3 of the input's 10 (the pattern comes back a third as strong, sign flipped).
+            EXPECT_LT(amplitude, 5.0) << "temporal weight " << temporalWeight << ", frame " << t;
+        }
     }
 }
 

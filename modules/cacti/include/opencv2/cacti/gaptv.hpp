@@ -18,9 +18,12 @@ namespace cacti {
 Each iteration projects the estimate onto the measurements, \f$x \leftarrow x + \Phi^T((y_{acc} -
 \Phi x) \oslash \mathrm{diag}(\Phi\Phi^T))\f$, where the accelerated variant accumulates the
 residual, \f$y_{acc} \leftarrow y_{acc} + (y - \Phi x)\f$, and then denoises it with a few dual
-steps of TV (per-frame 2-D, or 3-D with Params::temporalWeight > 0). The TV's dual is carried
-from one iteration to the next. Pixels that are never open are left to the TV step: they get no
-projection update, and no division by zero.
+steps of TV (per-frame 2-D, or 3-D with Params::temporalWeight > 0), each time from a zero dual.
+With Params::momentum \f$\beta > 0\f$ the projection starts from the estimate carried on along
+its last step, \f$z_k + \beta (z_k - z_{k-1})\f$, rather than from \f$z_k\f$ itself (Nesterov's
+extrapolation, as in FISTA): the first iterations gain the most, which is what a frame under a
+time budget gets. Pixels that are never open are left to the TV step: they get no projection
+update, and no division by zero.
 */
 class CV_EXPORTS_W GAPTVSolver : public Solver
 {
@@ -38,6 +41,8 @@ public:
         CV_PROP_RW double temporalWeight;
         //! Accumulate the residual (accelerated GAP); false is plain GAP.
         CV_PROP_RW bool accelerated;
+        //! Extrapolation along the last step, β in [0, 1); 0 projects the estimate itself.
+        CV_PROP_RW double momentum;
         CV_PROP_RW StopCriteria stop;
 
         void read(const FileNode& node);

@@ -33,8 +33,9 @@ public:
         parameters are read and written under the key `denoiser` (in text `denoiser.KEY=value`),
         in the denoiser itself: every copy of these Params shares it. */
         CV_PROP_RW Ptr<Denoiser> denoiser;
-        /** @brief Iterations of GAP-TV (its default TV settings) before the denoiser takes over
-        (≥ 0): TV removes the mask's imprint, which a patch-based denoiser would keep as texture. */
+        /** @brief Iterations of GAP-TV (TV weight 0.3, 3 dual steps, temporal weight 0.5, no
+        momentum) before the denoiser takes over (≥ 0): TV removes the mask's imprint, which a
+        patch-based denoiser would keep as texture. */
         CV_PROP_RW int tvIterations;
         //! σ of the first denoiser iteration, relative to the intensity scale (> 0).
         CV_PROP_RW double sigmaStart;
