@@ -80,9 +80,6 @@ private:
         x.create(T, mask.size(), depth);
         const double weight = params_.tvWeight * detail::intensityScale(detail::stillSceneEstimate(y, sums.open, x));
         const bool momentum = params_.momentum > 0;
-        /* The progress is taken in the fused pass, from each row while it is in cache, but it still
-           costs a tenth of an iteration: where only the report needs it, its residual is taken once. */
-        const bool measure = monitor.needsEveryProgress();
         detail::Volume& previous = workspace_.previous;  // z_{k-1}, for the extrapolation
         if (momentum) {
             const uchar* kept = previous.data.data;
@@ -93,6 +90,10 @@ private:
                 previous.setTo(0);
         }
         for (int iteration = 0;; iteration++) {
+            /* The progress is taken in the fused pass, from each row while it is in cache, but it
+               still costs a tenth of an iteration: where only the report needs it, it is taken in
+               the iteration likely to be the last, or else once after it. */
+            const bool measure = monitor.wantsProgressOfNext();
             /* Each TV step starts its dual from zero, as in the reference GAP-TV. A few dual steps
                from zero are a milder, edge-keeping smoothing than the converged ROF a warm start
                tends to: on drop40, warm starts lost about 1 dB at any weight. */

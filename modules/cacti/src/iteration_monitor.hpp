@@ -31,10 +31,12 @@ public:
 
     //! After an iteration: reports it, and returns false when the solve must stop.
     bool next(double residual, double change, const Volume& estimate);
-    /* Whether next() needs every iteration's residual and change: for the callback or the
-       tolerance. Where it does not, a solver that would take them in a pass of their own may give
-       0 and, once next() has said stop, the last residual alone (setLastResidual()). */
-    bool needsEveryProgress() const { return (bool)callback_ || stop_.tolerance > 0; }
+    /* Whether next() may need the coming iteration's residual and change: always for the
+       callback or the tolerance; otherwise only for the report, so only when the coming iteration
+       is likely the last (the iteration limit, or a time budget that an iteration as long as the
+       last one would cross). Where this says no, a solver may give next() 0 for both and, should
+       next() say stop after all, the residual alone (setLastResidual()). */
+    bool wantsProgressOfNext() const;
     //! The last iteration's residual, for the report, where next() was given 0.
     void setLastResidual(double residual) { residual_ = residual; }
     //! The solver works on data divided by @p scale; the ground-truth PSNR must see it restored.
@@ -56,6 +58,7 @@ private:
     int64 excluded_;
     int iteration_;
     double residual_;
+    double lastEnd_ = 0, lastDuration_ = 0;  // seconds, as elapsed() counts them
     int reason_;
     int hotPixels_ = 0;
 };

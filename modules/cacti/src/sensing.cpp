@@ -95,17 +95,26 @@ void fromVolume(const Volume& v, OutputArrayOfArrays frames, double scale)
         frames.create(v.size, v.data.type(), t);
         out[t] = frames.getMat(t);
     }
-    // In row stripes: at 1080p the copy is a whole volume's traffic, too much for one thread.
-    forEachStripe(v.size.height, [&](int, const Range& rows) {
-        for (int t = 0; t < v.frames; t++) {
-            const Mat from = v.frame(t).rowRange(rows);
-            Mat to = out[t].rowRange(rows);
-            if (scale == 1.0)
-                from.copyTo(to);
-            else
-                from.convertTo(to, -1, scale);
-        }
-    });
+    /* In row stripes: at 1080p the copy is a whole volume's traffic, too much for one thread. Row
+       by row rather than by cv::Mat calls per stripe and frame, whose overhead at 256×256 was as
+       much as the copy. */
+    auto copyRows = [&](auto zero) {
+        using F = decltype(zero);
+        const F s = (F)scale;
+        forEachStripe(v.size.height, [&](int, const Range& rows) {
+            for (int r = rows.start; r < rows.end; r++)
+                for (int t = 0; t < v.frames; t++) {
+                    const F* from = v.row<F>(t, r);
+                    F* to = out[t].ptr<F>(r);
+                    for (int c = 0; c < v.size.width; c++)
+                        to[c] = from[c] * s;
+                }
+        });
+    };
+    if (v.depth() == CV_64F)
+        copyRows(double());
+    else
+        copyRows(float());
 }
 
 namespace {

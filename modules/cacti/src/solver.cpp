@@ -81,11 +81,22 @@ double IterationMonitor::elapsed() const
     return (double)(getTickCount() - start_ - excluded_) / getTickFrequency();
 }
 
+bool IterationMonitor::wantsProgressOfNext() const
+{
+    if (callback_ || stop_.tolerance > 0)
+        return true;
+    if (stop_.maxIterations > 0 && iteration_ + 1 >= stop_.maxIterations)
+        return true;
+    return stop_.timeBudget > 0 && elapsed() + lastDuration_ >= stop_.timeBudget;
+}
+
 bool IterationMonitor::next(double residual, double change, const Volume& estimate)
 {
     iteration_++;
     residual_ = residual;
     const double seconds = elapsed();
+    lastDuration_ = seconds - lastEnd_;
+    lastEnd_ = seconds;
     if (callback_) {
         const int64 pause = getTickCount();
         IterationInfo info;
