@@ -83,7 +83,8 @@ private:
         x.create(T, size, depth);
         dual.create(T, size, depth);
         theta.create(T, size, depth);
-        const double weight = params_.tvWeight * detail::intensityScale(detail::stillSceneEstimate(y, sums.open, theta));
+        const double largest = detail::stillSceneEstimate(y, sums.open, theta);
+        const double weight = params_.tvWeight * detail::intensityScale(largest);
         dual.setTo(0);
         for (int iteration = 0;; iteration++) {
             project<F>(admm, theta, dual, x, iteration > 0);

@@ -37,7 +37,8 @@ template <typename F> class MeasurementProjection
 public:
     /* ρ = 0 gives GAP's projection, ρ > 0 ADMM's x-update (see project()); @p gram is Σ_t M_t²
        (MaskSums::squares). The images and volumes it works in are @p buffers'. */
-    MeasurementProjection(const Mat& y, const Mask& mask, const Mat& gram, ProjectionBuffers& buffers, double rho = 0)
+    MeasurementProjection(const Mat& y, const Mask& mask, const Mat& gram, ProjectionBuffers& buffers,
+                          double rho = 0)
         : y_(y), m_(mask), T_(mask.frames()), size_(mask.size()), yNorm_(norm(y)),
           invDenominator_(buffers.invDenominator), yAcc_(buffers.yAcc), yAccNext_(buffers.yAccNext),
           previous_(buffers.previous)
@@ -84,8 +85,8 @@ public:
        projection starts from x + β(x − previous) instead of x, made row by row in the same pass
        (@p momentum is β). Without @p measure the progress is not taken, and is returned as 0. */
     Vec2d projectAndDenoise(const Volume& x, Volume& next, bool accumulate, double weight, double temporalWeight,
-                            int steps, TVWorkspaces<F>& work, const Volume* previous = nullptr, double momentum = 0,
-                            bool measure = true)
+                            int steps, TVWorkspaces<F>& work, const Volume* previous = nullptr,
+                            double momentum = 0, bool measure = true)
     {
         CV_Assert(&x != &next);
         next.create(T_, size_, x.depth());
@@ -93,10 +94,12 @@ public:
         if (accumulate)
             yAccNext_.create(yAcc_.size(), yAcc_.type());
         CV_Assert(previous != &next && previous != &x);
-        const Vec3d s = temporalWeight > 0 ? projectAndDenoiseT<true>(x, next, accumulate, (F)weight, (F)temporalWeight,
-                                                                      steps, work, previous, (F)momentum, measure)
-                                           : projectAndDenoiseT<false>(x, next, accumulate, (F)weight, F(0), steps,
-                                                                       work, previous, (F)momentum, measure);
+        const F w = (F)weight, wt = (F)temporalWeight, beta = (F)momentum;
+        Vec3d s;
+        if (temporalWeight > 0)
+            s = projectAndDenoiseT<true>(x, next, accumulate, w, wt, steps, work, previous, beta, measure);
+        else
+            s = projectAndDenoiseT<false>(x, next, accumulate, w, F(0), steps, work, previous, beta, measure);
         if (accumulate)
             std::swap(yAcc_, yAccNext_);
         return progressOf(s);

@@ -13,7 +13,8 @@ namespace cv {
 namespace cacti {
 
 GAPTVSolver::Params::Params()
-    : tvWeight(1.0), tvIterations(1), temporalWeight(0.5), accelerated(true), momentum(0.8), stop(15, 0.0, 0.0)
+    : tvWeight(1.0), tvIterations(1), temporalWeight(0.5), accelerated(true), momentum(0.8),
+      stop(15, 0.0, 0.0)
 {
 }
 
@@ -49,7 +50,8 @@ void checkParams(const GAPTVSolver::Params& p)
     CV_CheckGE(p.tvIterations, 1, "GAP-TV tvIterations must be at least 1 (key tv_iterations)");
     CV_Check(p.temporalWeight, p.temporalWeight >= 0 && std::isfinite(p.temporalWeight),
              "GAP-TV temporalWeight must be finite and >= 0 (key temporal_weight)");
-    CV_Check(p.momentum, p.momentum >= 0 && p.momentum < 1, "GAP-TV momentum must be in [0, 1) (key momentum)");
+    CV_Check(p.momentum, p.momentum >= 0 && p.momentum < 1,
+             "GAP-TV momentum must be in [0, 1) (key momentum)");
     detail::checkStopCriteria(p.stop);
 }
 
@@ -78,7 +80,8 @@ private:
         detail::MeasurementProjection<F> gap(y, mask, sums.squares, workspace_.projection);
         detail::Volume& next = workspace_.next;
         x.create(T, mask.size(), depth);
-        const double weight = params_.tvWeight * detail::intensityScale(detail::stillSceneEstimate(y, sums.open, x));
+        const double largest = detail::stillSceneEstimate(y, sums.open, x);
+        const double weight = params_.tvWeight * detail::intensityScale(largest);
         const bool momentum = params_.momentum > 0;
         detail::Volume& previous = workspace_.previous;  // z_{k-1}, for the extrapolation
         if (momentum) {
@@ -99,8 +102,8 @@ private:
                tends to: on drop40, warm starts lost about 1 dB at any weight. */
             const Vec2d p = gap.projectAndDenoise(x, next, params_.accelerated, weight, params_.temporalWeight,
                                                   params_.tvIterations, workspace_.tv.get<F>(),
-                                                  momentum && iteration > 0 ? &previous : nullptr, params_.momentum,
-                                                  measure);
+                                                  momentum && iteration > 0 ? &previous : nullptr,
+                                                  params_.momentum, measure);
             if (momentum)
                 std::swap(previous.data, x.data);
             std::swap(x.data, next.data);

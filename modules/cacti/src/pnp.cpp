@@ -127,7 +127,8 @@ private:
         for (int iteration = 0;; iteration++) {
             gap.project(x, projected, params_.accelerated);
             if (iteration < params_.tvIterations) {
-                detail::denoiseTV(projected, x, kWarmUpTVWeight * scale, kWarmUpTemporalWeight, kWarmUpTVSteps);
+                detail::denoiseTV(projected, x, kWarmUpTVWeight * scale, kWarmUpTemporalWeight,
+                                  kWarmUpTVSteps);
                 const Vec2d p = gap.progress(x);
                 if (!monitor.next(p[0], p[1], x))
                     return;

@@ -14,7 +14,8 @@ namespace cv {
 namespace cacti {
 namespace detail {
 
-int excludeHotPixels(const Mat& coded, const Mask& mask, const Mat& open, Mat& codedOut, Mask& maskOut, Mat& padded)
+int excludeHotPixels(const Mat& coded, const Mask& mask, const Mat& open, Mat& codedOut, Mask& maskOut,
+                     Mat& padded)
 {
     codedOut = coded;
     maskOut = mask;
@@ -47,7 +48,9 @@ int excludeHotPixels(const Mat& coded, const Mask& mask, const Mat& open, Mat& c
     forEachStripe(rows, [&](int stripe, const Range& rr) {
         std::vector<float> neighbours(cols);
         for (int r = rr.start; r < rr.end; r++) {
-            const float *u = padded.ptr<float>(r), *m0 = padded.ptr<float>(r + 1), *d = padded.ptr<float>(r + 2);
+            const float* u = padded.ptr<float>(r);
+            const float* m0 = padded.ptr<float>(r + 1);
+            const float* d = padded.ptr<float>(r + 2);
             for (int c = 0; c < cols; c++)
                 neighbours[c] = std::max(std::max(std::max(u[c], u[c + 1]), std::max(u[c + 2], m0[c])),
                                          std::max(std::max(m0[c + 2], d[c]), std::max(d[c + 1], d[c + 2])));
@@ -164,13 +167,13 @@ MaskSums maskSums(const Mask& mask)
 namespace {
 
 /* A 64-bit digest of a Mat's bytes, row by row. Each row runs four interleaved lanes (so that the
-   multiplies do not wait on each other) over 16-byte blocks, lane ← fold(a·b) with a = word₀ ⊕ lane
-   and b = word₁ ⊕ P₁, fold the high and the low half of the 128-bit product xor-ed: one multiply
-   per 16 bytes, and each lane's state goes through its multiply, so the order of the blocks
-   counts. (A product with a zero factor forgets the lane's past; for a state that is zero only
-   by a 2⁻⁶⁴ chance, or data equal to P₁, which no transmission gives.) The lanes, the row's tail bytes and the rows are then folded in order. Rows are hashed
-   in stripes, in parallel, and the stripes combined in order, so the digest does not depend on the
-   threads. */
+   multiplies do not wait on each other) over 16-byte blocks: lane ← fold(a·b) with a = word₀ ⊕ lane
+   and b = word₁ ⊕ P₁, fold xor-ing the high and the low half of the 128-bit product. That is one
+   multiply per 16 bytes, and each lane's state goes through its multiply, so the order of the
+   blocks counts. A zero factor would forget the lane's past: a is 0 only where word₀ equals the
+   lane's state (a 2⁻⁶⁴ chance), b only where word₁ equals P₁, which no transmission's bytes do. The
+   lanes, the row's tail bytes and the rows are then folded in order. Rows are hashed in stripes,
+   in parallel, and the stripes combined in order, so the digest does not depend on the threads. */
 const uint64 kPrime1 = 0x9E3779B185EBCA87ULL, kPrime2 = 0xC2B2AE3D27D4EB4FULL;
 
 inline uint64 rotl(uint64 v, int k)

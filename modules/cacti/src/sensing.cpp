@@ -55,8 +55,8 @@ double checkCoded(const Mat& coded, const Mask& mask)
     CV_Check(coded.type(), coded.depth() == CV_32F || coded.depth() == CV_64F,
              "the coded image must be CV_32FC1 (or CV_64FC1 for a float64 reference)");
     CV_CheckEQ(coded.size(), mask.size(), "the coded image must have the mask's size");
-    const double largest =
-        coded.depth() == CV_64F ? largestFiniteMagnitude<double>(coded) : largestFiniteMagnitude<float>(coded);
+    const double largest = coded.depth() == CV_64F ? largestFiniteMagnitude<double>(coded)
+                                                   : largestFiniteMagnitude<float>(coded);
     if (!std::isfinite(largest))
         CV_Error(Error::StsBadArg, "the coded image contains NaN or Inf");
     return largest;
@@ -196,7 +196,9 @@ template <typename F> double stillSceneEstimateT(const Mat& y, const Mat& open, 
 
 double stillSceneEstimate(const Mat& y, const Mat& open, Volume& x)
 {
-    return y.depth() == CV_64F ? stillSceneEstimateT<double>(y, open, x) : stillSceneEstimateT<float>(y, open, x);
+    if (y.depth() == CV_64F)
+        return stillSceneEstimateT<double>(y, open, x);
+    return stillSceneEstimateT<float>(y, open, x);
 }
 
 void forward(const Volume& x, const MaskRows& m, Mat& y)

@@ -11,11 +11,7 @@ namespace {
 
 TEST(CactiGAPTV, data_residual_falls_monotonically_on_noiseless_data)
 {
-    std::vector<Mat> truth;
-    renderPlayingCardScene(Size(96, 80), 8, 8, 8.0, 2, truth);
-    const Mask mask = Mask::shiftedNormalized(Size(96, 80), 8, 3, 1);
-    Mat coded;
-    sense(truth, mask, coded);
+    const CodedScene c = cardScene(Size(96, 80), 8, 8.0, Mask::shiftedNormalized(Size(96, 80), 8, 3, 1), 2);
     auto residuals = [&](bool accelerated) {
         GAPTVSolver::Params p;
         p.accelerated = accelerated;
@@ -27,7 +23,7 @@ TEST(CactiGAPTV, data_residual_falls_monotonically_on_noiseless_data)
             return true;
         });
         std::vector<Mat> x;
-        solver->reconstruct(coded, mask, x);
+        solver->reconstruct(c.coded, c.mask, x);
         return residual;
     };
     // Accelerated GAP (the default) feeds the residual back, so the misfit the TV step leaves
@@ -43,20 +39,16 @@ TEST(CactiGAPTV, data_residual_falls_monotonically_on_noiseless_data)
 
 TEST(CactiGAPTV, momentum_gains_most_in_the_first_iterations_and_loses_nothing_later)
 {
-    std::vector<Mat> truth;
-    renderPlayingCardScene(Size(96, 96), 8, 8, 8.0, 3, truth);
-    const Mask mask = Mask::shiftedNormalized(Size(96, 96), 8, 3, 2);
-    Mat coded;
-    sense(truth, mask, coded);
+    const CodedScene c = cardScene(Size(96, 96), 8, 8.0, Mask::shiftedNormalized(Size(96, 96), 8, 3, 2));
     auto psnrAfter = [&](double momentum, int iterations) {
         GAPTVSolver::Params p;
         p.momentum = momentum;
         p.stop = StopCriteria(iterations);
         std::vector<Mat> x;
-        GAPTVSolver::create(p)->reconstruct(coded, mask, x);
+        GAPTVSolver::create(p)->reconstruct(c.coded, c.mask, x);
         for (const Mat& frame : x)
             EXPECT_TRUE(checkRange(frame));
-        return videoPSNR(truth, x);
+        return videoPSNR(c.truth, x);
     };
     // Measured: 28.50 against 27.04 dB after 5 iterations, 30.05 against 29.20 after 15.
     EXPECT_GT(psnrAfter(0.8, 5), psnrAfter(0, 5) + 0.7);
@@ -65,18 +57,14 @@ TEST(CactiGAPTV, momentum_gains_most_in_the_first_iterations_and_loses_nothing_l
 
 TEST(CactiGAPTV, spatio_temporal_tv_helps_on_a_moving_scene)
 {
-    std::vector<Mat> truth;
-    renderPlayingCardScene(Size(96, 96), 8, 8, 8.0, 3, truth);
-    const Mask mask = Mask::shiftedNormalized(Size(96, 96), 8, 3, 2);
-    Mat coded;
-    sense(truth, mask, coded);
+    const CodedScene c = cardScene(Size(96, 96), 8, 8.0, Mask::shiftedNormalized(Size(96, 96), 8, 3, 2));
     GAPTVSolver::Params planar, spatioTemporal;
     planar.temporalWeight = 0;
     std::vector<Mat> a, b;
-    GAPTVSolver::create(planar)->reconstruct(coded, mask, a);
-    GAPTVSolver::create(spatioTemporal)->reconstruct(coded, mask, b);
-    // Measured: 3-D TV about 1 dB above 2-D here, as on drop40 (35.0 against 33.6 dB).
-    EXPECT_GT(videoPSNR(truth, b), videoPSNR(truth, a) + 0.3);
+    GAPTVSolver::create(planar)->reconstruct(c.coded, c.mask, a);
+    GAPTVSolver::create(spatioTemporal)->reconstruct(c.coded, c.mask, b);
+    // Measured: 3-D TV 0.42 dB above 2-D here (30.05 against 29.63 dB); on drop40 35.01 against 34.35 dB.
+    EXPECT_GT(videoPSNR(c.truth, b), videoPSNR(c.truth, a) + 0.3);
 }
 
 TEST(CactiTVSolvers, bad_parameters_name_the_problem)
