@@ -569,7 +569,7 @@ public:
        estimate goes to @p x. */
     ConjugateGradients(const Mat& coded, const Mask& mask, const CLSSolver::Params& params,
                        const detail::MaskSums& sums, Workspace& work, Volume& x)
-        : y_(coded), m_(mask), T_(mask.frames()), size_(mask.size()), open_(sums.open), w_((F)params.temporalWeight),
+        : y_(coded), m_(mask), T_(mask.frames()), size_(mask.size()), open_(sums.open), squares_(sums.squares), w_((F)params.temporalWeight),
           laplacianSquared_(params.regularizer == CLSSolver::REGULARIZER_LAPLACIAN), x_(x), r_(work.r), p_(work.p),
           Ap_(work.Ap), halo_(work.halo.get<F>()), coarse_(work.aggregateFactors, work.aggregateValues)
     {
@@ -859,7 +859,7 @@ private:
         };
         const F factor = -mu_ * stillWeight;
         const double fine = detail::sumOverStripes<1>(H, [&](const Range& rows) {
-            std::vector<F> r0(W), scratch(W), z((size_t)T_ * W), up(W), mid(W), down(W);
+            std::vector<F> r0(W), scratch(W), up(W), mid(W), down(W);
             std::vector<F> pending(coarse_.active() ? (size_t)T_ * W : 0);
             auto rRow = [&](int) { return (const F*)r0.data(); };
             double dot = 0;
@@ -879,13 +879,30 @@ private:
                     r_.store(t, r, r0.data());
                 if (coarse_.active())
                     coarse_.restrictRow(r, rRow, pending.data());
-                dot += preconditionRow(
-                    r, rRow, [&](int t) { return z.data() + (size_t)t * W; }, scratch.data());
+                dot += sameInEveryFrameDot(r, r0.data());
             }
             detail::streamFence();
             return Vec<double, 1>(dot);
         })[0];
         return fine + (coarse_.active() ? coarse_.solve() : 0.0);
+    }
+
+    /* <r, P⁻¹r> over row @p j of a residual r that is the same image v in every frame. With
+       S = Σ_t m_t and Q = Σ_t m_t², mᵀr = v·S and P⁻¹r = (r − m·v·S/(δ + Q))/δ, so per pixel
+       <r, P⁻¹r> = v²(T(δ + Q) − S²) / (δ(δ + Q)): a pass over one plane instead of T. In double,
+       since TQ − S² cancels where a pixel's mask hardly changes over time (Cauchy–Schwarz makes it
+       ≥ 0, and it is exact for a binary mask). */
+    double sameInEveryFrameDot(int j, const F* v) const
+    {
+        const float* S = open_.ptr<float>(j);
+        const float* Q = squares_.ptr<float>(j);
+        const double T = T_, delta = delta_;
+        double lane[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+        detail::forEachInLanes(size_.width, [&](int c, int k) {
+            const double q = Q[c] + delta, vc = v[c];
+            lane[k] += vc * vc * (T * q - (double)S[c] * S[c]) / q;
+        });
+        return detail::sumLanes(lane) / delta;
     }
 
     /* x += αp, r −= α·Ap, in one pass. Returns <r, M⁻¹r>, ||αp||², ||x||² and ||y − Φx||².
@@ -896,7 +913,7 @@ private:
     {
         Vec4d sums = detail::sumOverStripes<4>(size_.height, [&](const Range& rows) {
             const size_t block = (size_t)T_ * size_.width;
-            std::vector<F> coded(size_.width), mr(size_.width), rows16(3 * block);
+            std::vector<F> coded(size_.width), mr(size_.width), rows16(r_.half() ? 3 * block : 0);
             std::vector<F> pending(coarse_.active() ? block : 0);
             std::vector<F*> rRow(T_);
             Vec4d s;
@@ -969,12 +986,14 @@ private:
         std::fill(coded, coded + W, F(0));
         std::fill(mr, mr + W, F(0));
         F pp[8] = {0, 0, 0, 0, 0, 0, 0, 0}, xx[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+        // rows16 is empty for float32 work vectors, which load() returns in place.
+        auto buffer = [&](int k, int t) { return half ? rows16 + k * block + (size_t)t * W : nullptr; };
         for (int t = 0; t < T_; t++) {
-            F* rt = half ? rows16 + (size_t)t * W : r_.row<F>(t, r);
+            F* rt = half ? buffer(0, t) : r_.row<F>(t, r);
             if (half)
                 r_.load(t, r, rt);
-            const F* pt = p_.load(t, r, rows16 + block + (size_t)t * W);
-            const F* apt = Ap_.load(t, r, rows16 + 2 * block + (size_t)t * W);
+            const F* pt = p_.load(t, r, buffer(1, t));
+            const F* apt = Ap_.load(t, r, buffer(2, t));
             if (restricting)
                 updateFrameRow<true>(W, alpha, x_.row<F>(t, r), rt, pt, apt, m_.row(t, r), coded, mr, pp, xx,
                                      pending + (size_t)t * W);
@@ -1008,7 +1027,8 @@ private:
     const MaskRows m_;
     const int T_;
     const Size size_;
-    const Mat open_;  // Σ_t M_t
+    const Mat open_;     // Σ_t M_t
+    const Mat squares_;  // Σ_t M_t²
     const F w_;
     const bool laplacianSquared_;
     F mu_;
