@@ -179,23 +179,28 @@ Traffic gapProgress()
 }
 
 /* One iteration of @p solver (iteration numbers start at 1, as in IterationInfo), with its current
-   parameters. */
-Traffic iterationTraffic(const cacti::Solver& solver, int iteration)
+   parameters, in a solve of @p of iterations (0: not the last). */
+Traffic iterationTraffic(const cacti::Solver& solver, int iteration, int of = 0)
 {
     const String name = solver.getName();
     if (name == "cls") {
-        /* cls.cpp, one CG iteration: applyNormal reads r and the old direction and writes the new
-           direction over it and A·p (4; both writes are non-temporal, so no write-allocate read),
-           reading the preconditioner's 1/(δ + ΣM²) (1 image); update() reads x, p, r, A·p and
-           writes x and r (6), reading y and 1/(δ + ΣM²) (2 images). The 2 halo rows per side of
-           each thread's share, recomputed and copied aside, are not counted. */
-        if (dynamic_cast<const cacti::CLSSolver&>(solver).getParams().workDepth == CV_16F) {
-            /* The same streams with r, p and A·p in float16: x is read and written in float32 (2),
-               the 8 other volume passes move half as many bytes (4); the row scales are not
-               counted. */
-            return traffic(6, 3, 2);
-        }
-        return traffic(10, 3, 2);
+        /* cls.cpp. An iteration is one pass (applyNormal with advance): it takes the last step on each
+           row, reading x, r, the old direction and A·p and writing x and r, and makes the new
+           direction and A·p over the old ones (8; the direction and A·p are written with
+           non-temporal stores, x and r in place), reading y and the preconditioner's 1/(δ + ΣM²)
+           (2 images). The first iteration also has the operator pass that makes the first direction
+           (reads r, writes p and A·p: 3); the last one is update() alone (reads x, r, p and A·p,
+           writes x and r: 6), since no further direction is needed. The 2 halo rows per side of each
+           thread's share, recomputed and copied aside, and the aggregates' factors (a third of a
+           volume per iteration at T = 10) are not counted. */
+        const bool half = dynamic_cast<const cacti::CLSSolver&>(solver).getParams().workDepth == CV_16F;
+        /* With r, p and A·p in float16, x moves in float32 and the other passes half as many bytes:
+           a pass over k work vectors and x costs 1 + k/2 volumes for x read and written. */
+        const double advancing = half ? 2 + 3 : 8, last = half ? 2 + 2 : 6, first = half ? 1.5 : 3;
+        double volumes = iteration == of ? last : advancing;
+        if (iteration == 1)
+            volumes += first;
+        return traffic(volumes, 2, 2);
     }
     if (name == "gaptv") {
         /* gaptv.cpp, MeasurementProjection::projectAndDenoise (gap.hpp): each TV stripe projects the
@@ -333,8 +338,9 @@ void iterationCase(benchmark::State& state, const Shape& shape, const String& na
         p.tvIterations = 0;
         pnp->setParams(p);
     }
-    // No tolerance: a solve that stopped early would leave iterations untimed.
-    solver->setStopCriteria(cacti::StopCriteria(kTimedIterations + 1, 0.0, 0.0));
+    /* No tolerance: a solve that stopped early would leave iterations untimed. One iteration more than
+       is timed: a solver may make its last iteration differently (CLS skips the next direction). */
+    solver->setStopCriteria(cacti::StopCriteria(kTimedIterations + 2, 0.0, 0.0));
     std::vector<double> stamps;
     solver->setIterationCallback([&](const cacti::IterationInfo& info) {
         stamps.push_back(info.elapsedSeconds);
@@ -345,12 +351,12 @@ void iterationCase(benchmark::State& state, const Shape& shape, const String& na
     for (auto _ : state) {
         stamps.clear();
         solver->reconstruct(s.coded, s.mask, frames);
-        if (stamps.size() < 2) {
-            state.SkipWithError("the solve stopped before a second iteration");
+        if (stamps.size() < 3) {
+            state.SkipWithError("the solve stopped before a third iteration");
             return;
         }
         std::vector<double> steps;
-        for (size_t i = 1; i < stamps.size(); i++)
+        for (size_t i = 1; i + 1 < stamps.size(); i++)
             steps.push_back(stamps[i] - stamps[i - 1]);
         const double m = median(steps);
         state.SetIterationTime(m);
@@ -388,7 +394,7 @@ void solveCase(benchmark::State& state, const Shape& shape, const String& name)
     Traffic t;
     double bytes = 0;
     for (int k = 1; k <= iterations; k++) {
-        const Traffic step = iterationTraffic(*solver, k);
+        const Traffic step = iterationTraffic(*solver, k, iterations);
         t += step;
         bytes += step.bytes(shape, maskPass);
     }

@@ -250,7 +250,7 @@ struct Workspace
 {
     WorkVolume r, p, Ap;
     detail::PerPrecision<Buffer> halo;
-    Mat aggregateFactors, aggregateValues;  // AggregateCorrection's storage
+    Mat aggregateFactors, aggregateValues[3];  // AggregateCorrection's storage
     // What aggregateFactors were factored for: MaskSums::id (0: nothing kept) and the regulariser's block.
     uint64 factoredMask = 0;
     Mat factoredBlock;
@@ -262,6 +262,8 @@ struct Workspace
 const int kFusedShareRows = 16;
 // Rows on either side of a share that its stencil reaches into (two for L²).
 const int kHaloRows = 2;
+// How many rows ahead of the step an advancing pass asks for its rows (prefetchStep()).
+const int kPrefetchRows = 4;
 
 void checkParams(const CLSSolver::Params& p)
 {
@@ -346,7 +348,11 @@ template <typename F> class AggregateCorrection
 public:
     static const int kSide = 4;
 
-    AggregateCorrection(Mat& factors, Mat& values) : factors_(factors), values_(values) {}
+    /* What is held per aggregate row: the correction that spreadFor() spreads, and the restrictions
+       of r and of Ap (solved in place by solve()). */
+    enum Values { kSpread = 0, kResidual = 1, kProduct = 2 };
+
+    AggregateCorrection(Mat& factors, Mat* values) : factors_(factors), values_(values) {}
 
     bool active() const { return active_; }
 
@@ -361,8 +367,9 @@ public:
         Wc_ = (W_ + kSide - 1) / kSide;
         const int entries = T * (T + 1) / 2;
         factors_.create(Hc_, entries * Wc_, CV_MAKETYPE(cv::traits::Depth<F>::value, 1));
-        values_.create(Hc_, T * Wc_, CV_MAKETYPE(cv::traits::Depth<F>::value, 1));
-        dots_.assign(Hc_, 0.0);
+        for (int v = 0; v < 3; v++)
+            values_[v].create(Hc_, T * Wc_, CV_MAKETYPE(cv::traits::Depth<F>::value, 1));
+        dots_.assign(Hc_, Vec2d());
         active_ = true;
         if (factored)
             return;
@@ -381,7 +388,7 @@ public:
        summed into @p pending (T·W values) as they come, and each aggregate row's pending rows are
        added across columns once, at its last row: the per-row work is then a vector add. A caller
        gives each of its runs of rows its own @p pending, and starts them at an aggregate row. */
-    template <typename RowOf> void restrictRow(int j, const RowOf& rowOf, F* pending)
+    template <typename RowOf> void restrictRow(int j, const RowOf& rowOf, F* pending, Values into)
     {
         startRestriction(j, pending);
         for (int t = 0; t < T_; t++) {
@@ -390,7 +397,7 @@ public:
             for (int c = 0; c < W_; c++)
                 acc[c] += r[c];
         }
-        finishRestriction(j, pending);
+        finishRestriction(j, pending, into);
     }
     //! restrictRow() in two halves, for a caller that adds row @p j into @p pending itself in between.
     void startRestriction(int j, F* pending) const
@@ -398,28 +405,44 @@ public:
         if (j % kSide == 0)
             std::fill(pending, pending + (size_t)T_ * W_, F(0));
     }
-    void finishRestriction(int j, const F* pending)
+    void finishRestriction(int j, const F* pending, Values into)
     {
         if (j % kSide == kSide - 1 || j == H_ - 1)
             for (int t = 0; t < T_; t++)
-                sumAcross(pending + (size_t)t * W_, values_.ptr<F>(j / kSide) + (size_t)t * Wc_);
+                sumAcross(pending + (size_t)t * W_, values_[into].template ptr<F>(j / kSide) + (size_t)t * Wc_);
     }
 
-    //! The restricted r becomes D⁻¹ r, in place; returns <r, D⁻¹ r> summed in row order.
-    double solve()
+    //! A restriction v becomes D⁻¹ v, in place; returns <v, D⁻¹ v> summed in row order.
+    double solve(Values which) { return solve(which, which)[0]; }
+    /* Both, row by row, so that each row of factors is read from memory once: at 1080p the factors
+       are a third of a volume. */
+    Vec2d solve(Values first, Values second)
     {
         detail::forEachStripe(
             Hc_,
             [&](int, const Range& rows) {
                 std::vector<F> r((size_t)T_ * Wc_);
-                for (int i = rows.start; i < rows.end; i++)
-                    dots_[i] = solveRow(i, r.data());
+                for (int i = rows.start; i < rows.end; i++) {
+                    dots_[i][0] = solveRow(i, values_[first], r.data());
+                    dots_[i][1] = second == first ? 0.0 : solveRow(i, values_[second], r.data());
+                }
             },
             1);
-        double dot = 0;
-        for (double d : dots_)
+        Vec2d dot;
+        for (const Vec2d& d : dots_)
             dot += d;
         return dot;
+    }
+
+    /* The correction to spread: D⁻¹S r − α·D⁻¹S Ap, both solved. D⁻¹S is linear, so this is the
+       correction of r − α·Ap, the residual that a pass which also takes the step α makes. */
+    void combine(F alpha)
+    {
+        const Mat& r = values_[kResidual];
+        if (alpha == 0)
+            r.copyTo(values_[kSpread]);
+        else
+            scaleAdd(values_[kProduct], -alpha, r, values_[kSpread]);
     }
 
     /* The correction on row @p j, all T frames (T·W values): @p spread, filled from the aggregates
@@ -429,7 +452,7 @@ public:
         const int i = j / kSide;
         if (spreadRow != i) {
             for (int t = 0; t < T_; t++)
-                spreadAcross(values_.ptr<F>(i) + (size_t)t * Wc_, spread + (size_t)t * W_);
+                spreadAcross(values_[kSpread].template ptr<F>(i) + (size_t)t * Wc_, spread + (size_t)t * W_);
             spreadRow = i;
         }
         return spread;
@@ -517,10 +540,10 @@ private:
     }
 
     // Row i: forward and back substitution through its aggregates' factors; @p r is T·Wc scratch.
-    CACTI_ROW_KERNEL double solveRow(int i, F* r) const
+    CACTI_ROW_KERNEL double solveRow(int i, Mat& values, F* r) const
     {
         const int T = T_, Wc = Wc_;
-        F* v = values_.ptr<F>(i);
+        F* v = values.ptr<F>(i);
         const F* L = factors_.ptr<F>(i);
         std::copy(v, v + (size_t)T * Wc, r);
         auto frame = [&](int t) { return v + (size_t)t * Wc; };
@@ -546,8 +569,8 @@ private:
     }
 
     Mat& factors_;
-    Mat& values_;  // per aggregate row, T·Wc values: S r, then D⁻¹ S r
-    std::vector<double> dots_;
+    Mat* values_;  // Values: per aggregate row, T·Wc values
+    std::vector<Vec2d> dots_;
     int T_ = 0, W_ = 0, H_ = 0, Hc_ = 0, Wc_ = 0;
     bool active_ = false;
 };
@@ -616,14 +639,38 @@ public:
             return;
         }
         F beta = 0;  // the first direction is P⁻¹r itself
+        PassSums pass = applyNormal(beta, 0, false);
         for (;;) {
-            const double pAp = applyNormal(beta);
-            if (!(pAp > 0) || !std::isfinite(pAp)) {  // p in the null space: nothing left to gain
+            if (!(pass.pAp > 0) || !std::isfinite(pass.pAp)) {  // p in the null space: nothing left to gain
                 monitor.converged();
                 return;
             }
-            const Vec4d s = update((F)(rz / pAp));
-            const double rzNext = s[0];
+            const F alpha = (F)(rz / pass.pAp);
+            /* The step and the next direction in one pass, unless this step is likely the last: then
+               the update pass alone, which does not spend an operator pass on a direction that would
+               go unused. */
+            const bool last = monitor.nextIsLikelyLast();
+            double rzNext = 0;
+            Vec4d s;
+            F betaNext = 0;
+            if (last) {
+                s = update(alpha);
+                rzNext = s[0];
+            } else {
+                /* β from <r', M⁻¹r'> = rz − 2α<M⁻¹r, Ap> + α²<Ap, M⁻¹Ap>. <M⁻¹r, Ap> = <p − βp_old, Ap>
+                   and, A being symmetric, <p_old, Ap> = <Ap_old, M⁻¹r> + β<p_old, Ap_old>: no term
+                   leans on the directions staying conjugate, which float32 loses. */
+                const double zAp = pass.pAp - beta * (pass.apOldZ + beta * previousPAp_);
+                const double predicted = rz - 2.0 * alpha * zAp + (double)alpha * alpha * pass.apMAp;
+                // Not positive only through rounding, near convergence: restart along M⁻¹r.
+                betaNext = predicted > 0 && std::isfinite(predicted) ? (F)(predicted / rz) : F(0);
+                if (coarse_.active())
+                    coarse_.combine(alpha);
+                previousPAp_ = pass.pAp;
+                pass = applyNormal(betaNext, alpha, true);
+                s = pass.advanced;
+                rzNext = s[0];
+            }
             const double change = s[2] > 0 ? std::sqrt(s[1] / s[2]) : 0.0;
             const double residual = yNorm_ > 0 ? std::sqrt(s[3]) / yNorm_ : 0.0;
             if (!monitor.next(residual, change, x_))
@@ -632,125 +679,252 @@ public:
                 monitor.converged();
                 return;
             }
-            beta = (F)(rzNext / rz);
+            if (last) {
+                beta = (F)(rzNext / rz);
+                previousPAp_ = pass.pAp;
+                pass = applyNormal(beta, 0, false);
+            } else {
+                beta = betaNext;
+            }
             rz = rzNext;
         }
     }
 
 private:
-    /* The direction p = M⁻¹r + β·p (updated in place) and Ap; returns <p, Ap>.
+    /* What one operator pass sums, over its rows in row order. */
+    struct PassSums
+    {
+        double pAp = 0;       // <p, Ap>
+        double apOldZ = 0;    // <Ap_old, M⁻¹r>: what makes <M⁻¹r, Ap> exact without assuming conjugacy
+        double apMAp = 0;     // <Ap, P⁻¹Ap>; the aggregates' part is added after the pass
+        Vec4d advanced;       // an advancing pass: update()'s sums, for the x and r it advanced to
+    };
+
+    /* The direction p = M⁻¹r + β·p (updated in place) and Ap, with their sums.
+
+       With @p advance, the pass first takes the previous iteration's step on each row, x += αp and
+       r −= α·Ap, from the old p and Ap, and builds the new direction from that r: CG's update pass
+       and its operator pass become one, which moves 8 volumes instead of 10. β must then be known
+       before <r, M⁻¹r> is; solve() takes it from the recurrence
+       <r', M⁻¹r'> = <r, M⁻¹r> − 2α<M⁻¹r, Ap> + α²<Ap, M⁻¹Ap>, whose terms this pass sums for the
+       next one, and the sum of the fresh r that this pass also makes replaces it for α.
 
        One pass over the volume, in one share of rows per thread: each share keeps its last rows of
        p, and of L·p, in small rings, recomputing the two halo rows it shares with each neighbour.
-       Neither L·p nor a separate direction update then makes its own trip through memory. The old
-       direction's rows next to each share boundary are copied aside first, since the neighbour
-       overwrites them in place while this share still needs them; the dot products are kept per
-       row and added in row order, the same whatever the split. */
-    double applyNormal(F beta)
+       Neither L·p nor a separate direction update then makes its own trip through memory. The rows
+       next to each share boundary that the neighbour overwrites in place (the old direction, and
+       with @p advance the old r and Ap) are copied aside first. Shares start at whole aggregate
+       rows, so that each aggregate is restricted by one thread; the sums are kept per row and added
+       in row order, the same whatever the split. */
+    PassSums applyNormal(F beta, F alpha, bool advance)
     {
         const int W = size_.width, H = size_.height, T = T_;
         const size_t block = (size_t)T * W;  // one row of all T frames
-        const bool lapSq = laplacianSquared_;
         const int shares = detail::shareCount(H, kFusedShareRows);
-        auto shareStart = [&](int w) { return (int)((int64)w * H / shares); };
-        // The old direction's rows [b − 2, b + 2) around each boundary b, 4 rows per boundary.
+        const int side = AggregateCorrection<F>::kSide;
+        auto shareStart = [&](int w) { return w == shares ? H : (int)((int64)w * H / shares) / side * side; };
         const bool readOld = beta != 0;
-        if (readOld) {
-            halo_.resize(std::max(halo_.size(), (size_t)std::max(shares - 1, 1) * 2 * kHaloRows * block));
+        // The rows [b − 2, b + 2) around each boundary b: the old direction, then the old r and Ap.
+        if (readOld || advance) {
+            halo_.resize(std::max(halo_.size(), (advance ? 3 : 1) * haloVectorSize()));
             for (int w = 1; w < shares; w++)
                 for (int j = shareStart(w) - kHaloRows; j < shareStart(w) + kHaloRows; j++)
-                    if (j >= 0 && j < H)
-                        p_.copyBlock(j, haloRow(w, j, shareStart(w), block));
+                    if (j >= 0 && j < H) {
+                        if (readOld)
+                            p_.copyBlock(j, haloRow(0, w, j, shareStart(w), block));
+                        if (advance) {
+                            r_.copyBlock(j, haloRow(1, w, j, shareStart(w), block));
+                            Ap_.copyBlock(j, haloRow(2, w, j, shareStart(w), block));
+                        }
+                    }
         }
-        std::vector<double> dots(H);
-        detail::forEachShare(H, kFusedShareRows, [&](int share, const Range& rows) {
-            std::vector<F> pRing(4 * block), lRing(lapSq ? 3 * block : 0), coded(W), lap(block), still(W), scratch(W);
-            // Rows converted from float16 work vectors.
-            std::vector<F> srcRows(block), oldRows(block);
-            std::vector<const F*> srcRow(T);
-            std::vector<F> spread(coarse_.active() ? block : 0);  // the coarse correction, spread
-            int spreadRow = -1;
-            auto P = [&](int j) { return pRing.data() + (size_t)(j % 4) * block; };
-            auto L = [&](int j) { return lRing.data() + (size_t)(j % 3) * block; };
-            auto clampRow = [&](int j) { return std::min(std::max(j, 0), H - 1); };
-            auto stencil = [&](const auto& ring, int j, int t, F* o) {
-                const F* row = ring(j);
-                detail::laplacianRow<F>(row + (size_t)t * W, ring(clampRow(j - 1)) + (size_t)t * W,
-                                        ring(clampRow(j + 1)) + (size_t)t * W, row + (size_t)std::max(t - 1, 0) * W,
-                                        row + (size_t)std::min(t + 1, T - 1) * W, W, w_, o);
-            };
-            // Row j of the old direction: this share's own, or a neighbour's as it was before the pass.
-            auto oldRow = [&](int j) -> const F* {
-                if (j < rows.start)
-                    return haloRow(share, j, rows.start, block);
-                if (j >= rows.end)
-                    return haloRow(share + 1, j, rows.end, block);
-                if (!p_.half())
-                    return p_.template row<F>(0, j);
-                p_.copyBlock(j, oldRows.data());
-                return oldRows.data();
-            };
-            auto computeP = [&](int j) {
-                F* pj = P(j);
-                const bool own = j >= rows.start && j < rows.end;
-                for (int t = 0; t < T; t++)
-                    srcRow[t] = r_.load(t, j, srcRows.data() + (size_t)t * W);
-                const F* old = readOld ? oldRow(j) : nullptr;
-                preconditionRow(
-                    j, [&](int t) { return srcRow[t]; }, [&](int t) { return pj + (size_t)t * W; }, scratch.data(),
-                    coarse_.active() ? coarse_.spreadFor(j, spread.data(), spreadRow) : nullptr, old, beta);
-                if (own)
-                    for (int t = 0; t < T; t++)
-                        p_.store(t, j, pj + (size_t)t * W);
-            };
-            int pNext = std::max(rows.start - (lapSq ? 2 : 1), 0), lNext = std::max(rows.start - 1, 0);
-            auto ensureP = [&](int j) {
-                for (j = std::min(j, H - 1); pNext <= j; pNext++)
-                    computeP(pNext);
-            };
-            auto ensureL = [&](int j) {
-                for (j = std::min(j, H - 1); lNext <= j; lNext++) {
-                    ensureP(lNext + 1);
-                    for (int t = 0; t < T; t++)
-                        stencil(P, lNext, t, L(lNext) + (size_t)t * W);
-                }
-            };
-            for (int r = rows.start; r < rows.end; r++) {
-                if (lapSq)
-                    ensureL(r + 1);
-                else
-                    ensureP(r + 1);
-                const F* pr = P(r);
-                detail::codedRow<F>(
-                    m_, T, r, W, [&](int t) { return pr + (size_t)t * W; }, coded.data());
-                for (int t = 0; t < T; t++) {
-                    F* lt = lap.data() + (size_t)t * W;
-                    if (lapSq)
-                        stencil(L, r, t, lt);
-                    else
-                        stencil(P, r, t, lt);
-                }
-                dots[r] = outputRow(r, pr, coded.data(), lap.data(), still.data(), scratch.data(), Ap_);
-            }
-            detail::streamFence();
-        });
-        double dot = 0;
-        for (double d : dots)
-            dot += d;
-        return dot;
+        const bool restricting = coarse_.active();
+        std::vector<Vec<double, 7>> rowSums(H);
+        parallel_for_(
+            Range(0, shares),
+            [&](const Range& range) {
+                for (int share = range.start; share < range.end; share++)
+                    applyNormalShare(share, Range(shareStart(share), shareStart(share + 1)), beta, alpha, advance,
+                                     readOld, restricting, rowSums);
+            },
+            shares);
+        Vec<double, 7> total;
+        for (const auto& s : rowSums)
+            total += s;
+        PassSums sums;
+        sums.pAp = total[0];
+        sums.apOldZ = total[1];
+        sums.apMAp = total[2];
+        sums.advanced = Vec4d(total[3], total[4], total[5], total[6]);
+        if (restricting && advance) {
+            const Vec2d coarse = coarse_.solve(AggregateCorrection<F>::kProduct, AggregateCorrection<F>::kResidual);
+            sums.apMAp += coarse[0];
+            sums.advanced[0] += coarse[1];
+        } else if (restricting) {
+            sums.apMAp += coarse_.solve(AggregateCorrection<F>::kProduct);
+        }
+        return sums;
     }
 
-    // The saved copy of old-direction row j next to the boundary of share @p w, which starts at @p b.
-    F* haloRow(int w, int j, int b, size_t block)
+    void applyNormalShare(int share, const Range& rows, F beta, F alpha, bool advance, bool readOld,
+                          bool restricting, std::vector<Vec<double, 7>>& rowSums)
     {
-        return halo_.data() + ((size_t)(w - 1) * 2 * kHaloRows + (j - (b - kHaloRows))) * block;
+        const int W = size_.width, H = size_.height, T = T_;
+        const size_t block = (size_t)T * W;
+        const bool lapSq = laplacianSquared_;
+        std::vector<F> pRing(4 * block), lRing(lapSq ? 3 * block : 0), lap(block), still(W), scratch(W), mOut(W);
+        std::vector<F> mr(advance ? W : 0), codedX(advance ? W : 0);
+        // Rows converted from float16 work vectors.
+        std::vector<F> srcRows(block), oldRows(block), rows16(advance && r_.half() ? 3 * block : 0);
+        std::vector<const F*> srcRow(T), apRow(T);
+        std::vector<F*> rRow(T);
+        std::vector<F> spread(restricting ? block : 0);  // the coarse correction, spread
+        std::vector<F> pendingR(restricting && advance ? block : 0), pendingAp(restricting ? block : 0);
+        int spreadRow = -1;
+        std::vector<F> codedRing(4 * W);  // Φp, with the ring of p
+        auto P = [&](int j) { return pRing.data() + (size_t)(j % 4) * block; };
+        auto C = [&](int j) { return codedRing.data() + (size_t)(j % 4) * W; };
+        auto L = [&](int j) { return lRing.data() + (size_t)(j % 3) * block; };
+        auto clampRow = [&](int j) { return std::min(std::max(j, 0), H - 1); };
+        auto stencil = [&](const auto& ring, int j, int t, F* o) {
+            const F* row = ring(j);
+            detail::laplacianRow<F>(row + (size_t)t * W, ring(clampRow(j - 1)) + (size_t)t * W,
+                                    ring(clampRow(j + 1)) + (size_t)t * W, row + (size_t)std::max(t - 1, 0) * W,
+                                    row + (size_t)std::min(t + 1, T - 1) * W, W, w_, o);
+        };
+        // Row j of a saved vector: this share's own, or a neighbour's as it was before the pass.
+        auto savedRow = [&](int vector, int j) -> F* {
+            return j < rows.start ? haloRow(vector, share, j, rows.start, block)
+                                  : haloRow(vector, share + 1, j, rows.end, block);
+        };
+        auto oldRow = [&](int j) -> const F* {
+            if (j < rows.start || j >= rows.end)
+                return savedRow(0, j);
+            if (!p_.half())
+                return p_.template row<F>(0, j);
+            p_.copyBlock(j, oldRows.data());
+            return oldRows.data();
+        };
+        auto computeP = [&](int j) {
+            F* pj = P(j);
+            const bool own = j >= rows.start && j < rows.end;
+            const F* old = readOld ? oldRow(j) : nullptr;
+            const F* scaledMr = nullptr;
+            if (advance && own) {
+                // x and r step on in place, and the step's sums are this row's share of update()'s.
+                const Vec4d s = updateRow(j, alpha, codedX.data(), mr.data(), rows16.data(), rRow.data(),
+                                          pendingR.data(), apRow.data(), false);
+                for (int k = 1; k < 4; k++)  // <r, P⁻¹r> comes from the direction's loop below
+                    rowSums[j][3 + k] = s[k];
+                for (int t = 0; t < T; t++)
+                    srcRow[t] = rRow[t];
+                scaledMr = mr.data();
+            } else if (advance) {
+                // A neighbour's row: its step, on the copies of its old r and Ap, for this share only.
+                F* rj = savedRow(1, j);
+                const F* apj = savedRow(2, j);
+                stepRow(rj, apj, alpha, block);
+                for (int t = 0; t < T; t++) {
+                    srcRow[t] = rj + (size_t)t * W;
+                    apRow[t] = apj + (size_t)t * W;
+                }
+            } else {
+                for (int t = 0; t < T; t++)
+                    srcRow[t] = r_.load(t, j, srcRows.data() + (size_t)t * W);
+            }
+            const Vec2d fused = preconditionRow(
+                j, [&](int t) { return srcRow[t]; }, [&](int t) { return pj + (size_t)t * W; }, scratch.data(),
+                C(j), restricting ? coarse_.spreadFor(j, spread.data(), spreadRow) : nullptr, old, beta, scaledMr,
+                /* A neighbour's row too, its sums unused: GCC fuses a multiply into an add only where
+                   the product has no other use, so the loop that also sums would round z differently. */
+                advance ? apRow.data() : nullptr);
+            if (own) {
+                rowSums[j][1] = fused[0];
+                if (advance)
+                    rowSums[j][3] = fused[1];
+                for (int t = 0; t < T; t++)
+                    p_.store(t, j, pj + (size_t)t * W);
+            }
+        };
+        int pNext = std::max(rows.start - (lapSq ? 2 : 1), 0), lNext = std::max(rows.start - 1, 0);
+        auto ensureP = [&](int j) {
+            for (j = std::min(j, H - 1); pNext <= j; pNext++)
+                computeP(pNext);
+        };
+        auto ensureL = [&](int j) {
+            for (j = std::min(j, H - 1); lNext <= j; lNext++) {
+                ensureP(lNext + 1);
+                for (int t = 0; t < T; t++)
+                    stencil(P, lNext, t, L(lNext) + (size_t)t * W);
+            }
+        };
+        const bool prefetching = advance && !r_.half();
+        for (int r = rows.start; r < rows.end; r++) {
+            if (prefetching && r + kPrefetchRows < rows.end)
+                prefetchStep(r + kPrefetchRows);
+            if (lapSq)
+                ensureL(r + 1);
+            else
+                ensureP(r + 1);
+            const F* pr = P(r);
+            for (int t = 0; t < T; t++) {
+                F* lt = lap.data() + (size_t)t * W;
+                if (lapSq)
+                    stencil(L, r, t, lt);
+                else
+                    stencil(P, r, t, lt);
+            }
+            const Vec2d s = outputRow(r, pr, C(r), lap.data(), still.data(), scratch.data(), mOut.data(), Ap_,
+                                      restricting ? pendingAp.data() : nullptr);
+            rowSums[r][0] = s[0];
+            rowSums[r][2] = s[1];
+        }
+        detail::streamFence();
+    }
+
+    /* r −= α·ap over @p n values: a neighbour's row of the step. A kernel of its own, built like
+       updateFrameRow(), so that it rounds as the row's owner does (one fused multiply-add in the
+       x86-64-v3 clones, a multiply and a subtraction in the baseline) and no result depends on
+       where the shares meet. */
+    static CACTI_ROW_KERNEL void stepRow(F* __restrict r, const F* __restrict ap, F alpha, size_t n)
+    {
+        for (size_t i = 0; i < n; i++)
+            r[i] = r[i] - alpha * ap[i];
+    }
+
+    /* Asks for row @p j of x, r, p and Ap ahead of the step that reads them: the pass alternates
+       between reading those rows from memory and working on rows in cache, and without this the
+       memory sits idle during the latter. */
+    void prefetchStep(int j)
+    {
+        const int W = size_.width;
+        for (int t = 0; t < T_; t++) {
+            const char* rows[4] = {(const char*)x_.row<F>(t, j), (const char*)r_.row<F>(t, j),
+                                   (const char*)p_.row<F>(t, j), (const char*)Ap_.row<F>(t, j)};
+            for (int k = 0; k < 4; k++)
+                for (size_t b = 0; b < W * sizeof(F); b += 64)
+                    __builtin_prefetch(rows[k] + b, k < 2 ? 1 : 0, 2);
+        }
+    }
+
+    // The saved copy of row j of vector @p v (0: p, 1: r, 2: Ap) next to the boundary of share @p w, which starts at @p b.
+    F* haloRow(int v, int w, int j, int b, size_t block)
+    {
+        return halo_.data() + v * haloVectorSize() + ((size_t)(w - 1) * 2 * kHaloRows + (j - (b - kHaloRows))) * block;
+    }
+    size_t haloVectorSize() const
+    {
+        const int shares = detail::shareCount(size_.height, kFusedShareRows);
+        return (size_t)std::max(shares - 1, 1) * 2 * kHaloRows * T_ * size_.width;
     }
 
     /* Row r of out = Φᵀ(coded) + μ (lap − its down-weighted temporal mean), from the row's T frames
        of the direction (@p p), of Φ applied to it (@p coded) and of the regulariser's stencil
-       (@p lap); returns <p, out> over the row. @p still and @p row are W floats of scratch. */
-    CACTI_ROW_KERNEL double outputRow(int r, const F* p, const F* coded, const F* lap, F* still, F* row,
-                                      WorkVolume& out) const
+       (@p lap). Returns <p, out> and <out, P⁻¹out> over the row, and adds the row into @p pending
+       (T·W values, where given) for the aggregates. @p still, @p row and @p mOut are W floats of
+       scratch. */
+    CACTI_ROW_KERNEL Vec2d outputRow(int r, const F* p, const F* coded, const F* lap, F* still, F* row, F* mOut,
+                                     WorkVolume& out, F* pending)
     {
         const int W = size_.width;
         std::fill(still, still + W, F(0));
@@ -763,81 +937,173 @@ private:
             for (int c = 0; c < W; c++)
                 still[c] *= stillDiscount_;
         }
-        double dot = 0;
+        if (pending)
+            coarse_.startRestriction(r, pending);
+        std::fill(mOut, mOut + W, F(0));
+        Vec2d sums;
         for (int t = 0; t < T_; t++) {
-            dot += outputFrameRow(W, m_.row(t, r), coded, lap + (size_t)t * W, still, mu_, p + (size_t)t * W, row);
+            sums += pending ? outputFrameRow<true>(W, m_.row(t, r), coded, lap + (size_t)t * W, still, mu_,
+                                                   p + (size_t)t * W, row, mOut, pending + (size_t)t * W)
+                            : outputFrameRow<false>(W, m_.row(t, r), coded, lap + (size_t)t * W, still, mu_,
+                                                    p + (size_t)t * W, row, mOut, nullptr);
             out.store(t, r, row);
         }
-        return dot;
+        if (pending)
+            coarse_.finishRestriction(r, pending, AggregateCorrection<F>::kProduct);
+        // <out, P⁻¹out> = (Σ_t out_t² − g·(mᵀout)²)/δ per pixel.
+        const F* g = invDenominator_.ptr<F>(r);
+        F lane[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+        detail::forEachInLanes(W, [&](int c, int k) { lane[k] += g[c] * mOut[c] * mOut[c]; });
+        return Vec2d(sums[0], (sums[1] - detail::sumLanes(lane)) / delta_);
     }
 
-    // row = m·coded + μ(lap − still), returning <p, row>, in one loop (lanes as in updateFrameRow()).
-    static double outputFrameRow(int W, const float* __restrict m, const F* __restrict coded, const F* __restrict lap,
-                                 const F* __restrict still, F mu, const F* __restrict p, F* __restrict row)
+    /* row = m·coded + μ(lap − still), in one loop; adds m·row into @p mOut and row into @p pending,
+       and returns <p, row> and <row, row>. In explicit vectors, as directionRow(). */
+    template <bool Restrict>
+    static Vec2d outputFrameRow(int W, const float* __restrict m, const F* __restrict coded, const F* __restrict lap,
+                                const F* __restrict still, F mu, const F* __restrict p, F* __restrict row,
+                                F* __restrict mOut, F* __restrict pending)
     {
-        F lane[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+        using L = detail::Lanes<F>;
+        typedef typename L::Vector V;
+        const V muV = V{} + mu;
+        V dot = {}, squares = {};
         int c = 0;
-        for (; c + 8 <= W; c += 8)
-            for (int k = 0; k < 8; k++) {
-                const F v = m[c + k] * coded[c + k] + mu * (lap[c + k] - still[c + k]);
-                row[c + k] = v;
-                lane[k] += p[c + k] * v;
+        for (; c + L::count <= W; c += L::count) {
+            V mc, cc, lc, sc, pc, oc;
+            detail::loadMaskLanes(m + c, mc);
+            L::load(coded + c, cc);
+            L::load(lap + c, lc);
+            L::load(still + c, sc);
+            L::load(p + c, pc);
+            const V v = mc * cc + muV * (lc - sc);
+            std::memcpy(row + c, &v, sizeof v);
+            dot += pc * v;
+            squares += v * v;
+            L::load(mOut + c, oc);
+            oc += mc * v;
+            std::memcpy(mOut + c, &oc, sizeof oc);
+            if (Restrict) {
+                V qc;
+                L::load(pending + c, qc);
+                qc += v;
+                std::memcpy(pending + c, &qc, sizeof qc);
             }
+        }
+        Vec2d sums(L::sum(dot), L::sum(squares));
         for (; c < W; c++) {
             const F v = m[c] * coded[c] + mu * (lap[c] - still[c]);
             row[c] = v;
-            lane[0] += p[c] * v;
+            sums[0] += p[c] * v;
+            sums[1] += v * v;
+            mOut[c] += m[c] * v;
+            if (Restrict)
+                pending[c] += v;
         }
-        return detail::sumLanes(lane);
+        return sums;
     }
 
     /* Row r of z = P⁻¹ v, plus @p coarse (T·W values) and β·@p old where given, with vRow(t) /
-       zRow(t) giving row r of frame t. Returns <v, z> over the row where there is no @p old (the
-       direction update does not need it). */
+       zRow(t) giving row r of frame t, and Φz into @p coded (W values). @p scaledMr, where given, is
+       g·mᵀv for the row (update() has it at hand). With @p apOld (T rows), returns <apOld, z> over
+       the row, z before β·old, and <v, P⁻¹v>. */
     template <typename VRow, typename ZRow>
-    CACTI_ROW_KERNEL double preconditionRow(int r, const VRow& vRow, const ZRow& zRow, F* scratch,
-                                            const F* coarse = nullptr, const F* old = nullptr, F beta = 0) const
+    CACTI_ROW_KERNEL Vec2d preconditionRow(int r, const VRow& vRow, const ZRow& zRow, F* scratch, F* coded,
+                                           const F* coarse = nullptr, const F* old = nullptr, F beta = 0,
+                                           const F* scaledMr = nullptr, const F* const* apOld = nullptr) const
     {
         const int W = size_.width;
-        const F* g = invDenominator_.ptr<F>(r);
         const F invDelta = (F)(1.0 / delta_);
-        detail::codedRow<F>(m_, T_, r, W, vRow, scratch);
-        for (int c = 0; c < W; c++)
-            scratch[c] *= g[c];
-        double dot = 0;
+        const F* s = scaledMr;
+        if (!s) {
+            const F* g = invDenominator_.ptr<F>(r);
+            detail::codedRow<F>(m_, T_, r, W, vRow, scratch);
+            for (int c = 0; c < W; c++)
+                scratch[c] *= g[c];
+            s = scratch;
+        }
+        std::fill(coded, coded + W, F(0));
+        Vec2d dot;
         for (int t = 0; t < T_; t++) {
             const float* mt = m_.row(t, r);
             const F* vt = vRow(t);
             F* zt = zRow(t);
             const size_t at = (size_t)t * W;
-            if (coarse && old)
-                directionRow<true, true>(W, invDelta, vt, mt, scratch, coarse + at, old + at, beta, zt);
-            else if (coarse)
-                directionRow<true, false>(W, invDelta, vt, mt, scratch, coarse + at, nullptr, beta, zt);
-            else if (old)
-                directionRow<false, true>(W, invDelta, vt, mt, scratch, nullptr, old + at, beta, zt);
-            else
-                directionRow<false, false>(W, invDelta, vt, mt, scratch, nullptr, nullptr, beta, zt);
-            if (!old)
-                dot += detail::dotRow(vt, zt, W);
+            const F* ct = coarse ? coarse + at : nullptr;
+            const F* ot = old ? old + at : nullptr;
+            const F* apt = apOld ? apOld[t] : nullptr;
+            // Spelled out here rather than in a helper, so that each loop is built for this clone's ISA.
+            switch ((coarse ? 4 : 0) + (old ? 2 : 0) + (apOld ? 1 : 0)) {
+            case 0: directionRow<false, false, false>(W, invDelta, vt, mt, s, ct, ot, beta, apt, zt, coded); break;
+            case 1: dot += directionRow<false, false, true>(W, invDelta, vt, mt, s, ct, ot, beta, apt, zt, coded); break;
+            case 2: directionRow<false, true, false>(W, invDelta, vt, mt, s, ct, ot, beta, apt, zt, coded); break;
+            case 3: dot += directionRow<false, true, true>(W, invDelta, vt, mt, s, ct, ot, beta, apt, zt, coded); break;
+            case 4: directionRow<true, false, false>(W, invDelta, vt, mt, s, ct, ot, beta, apt, zt, coded); break;
+            case 5: dot += directionRow<true, false, true>(W, invDelta, vt, mt, s, ct, ot, beta, apt, zt, coded); break;
+            case 6: directionRow<true, true, false>(W, invDelta, vt, mt, s, ct, ot, beta, apt, zt, coded); break;
+            default: dot += directionRow<true, true, true>(W, invDelta, vt, mt, s, ct, ot, beta, apt, zt, coded); break;
+            }
         }
         return dot;
     }
 
-    // z = (v − m·s)·invDelta (+ coarse) (+ β·old), in one loop over the row.
-    template <bool Coarse, bool Old>
-    static void directionRow(int W, F invDelta, const F* __restrict v, const float* __restrict m,
-                             const F* __restrict s, const F* __restrict coarse, const F* __restrict old, F beta,
-                             F* __restrict z)
+    /* z = (v − m·s)·invDelta (+ coarse) (+ β·old), in one loop over the row, adding m·z into
+       @p coded. With Fused, also returns <ap, z> with z taken before β·old, and <v, P⁻¹v>. In
+       explicit vectors: with two sums in lanes of eight scalars, GCC 12 shuffles every value. */
+    template <bool Coarse, bool Old, bool Fused>
+    static Vec2d directionRow(int W, F invDelta, const F* __restrict v, const float* __restrict m,
+                              const F* __restrict s, const F* __restrict coarse, const F* __restrict old, F beta,
+                              const F* __restrict ap, F* __restrict z, F* __restrict coded)
     {
-        for (int c = 0; c < W; c++) {
-            F zc = (v[c] - m[c] * s[c]) * invDelta;
+        using L = detail::Lanes<F>;
+        typedef typename L::Vector V;
+        const V invDeltaV = V{} + invDelta, betaV = V{} + beta;
+        V cross = {}, fine = {};
+        int c = 0;
+        for (; c + L::count <= W; c += L::count) {
+            V vc, mc, sc, zc, cc;
+            L::load(v + c, vc);
+            detail::loadMaskLanes(m + c, mc);
+            L::load(s + c, sc);
+            const V zf = (vc - mc * sc) * invDeltaV;
+            zc = zf;
+            if (Coarse) {
+                V k;
+                L::load(coarse + c, k);
+                zc += k;
+            }
+            if (Fused) {
+                V a;
+                L::load(ap + c, a);
+                cross += a * zc;
+                fine += vc * zf;
+            }
+            if (Old) {
+                V o;
+                L::load(old + c, o);
+                zc += betaV * o;
+            }
+            std::memcpy(z + c, &zc, sizeof zc);
+            L::load(coded + c, cc);
+            cc += mc * zc;
+            std::memcpy(coded + c, &cc, sizeof cc);
+        }
+        Vec2d sums = Fused ? Vec2d(L::sum(cross), L::sum(fine)) : Vec2d();
+        for (; c < W; c++) {
+            const F zf = (v[c] - m[c] * s[c]) * invDelta;
+            F zc = zf;
             if (Coarse)
                 zc += coarse[c];
+            if (Fused) {
+                sums[0] += ap[c] * zc;
+                sums[1] += v[c] * zf;
+            }
             if (Old)
                 zc += beta * old[c];
             z[c] = zc;
+            coded[c] += m[c] * zc;
         }
+        return sums;
     }
 
     /* r0 = Φᵀy − A x0 for the still-scene start, and <r0, M⁻¹r0>. Φx0 = y wherever a pixel is ever
@@ -878,13 +1144,17 @@ private:
                 for (int t = 0; t < T_; t++)
                     r_.store(t, r, r0.data());
                 if (coarse_.active())
-                    coarse_.restrictRow(r, rRow, pending.data());
+                    coarse_.restrictRow(r, rRow, pending.data(), AggregateCorrection<F>::kResidual);
                 dot += sameInEveryFrameDot(r, r0.data());
             }
             detail::streamFence();
             return Vec<double, 1>(dot);
         })[0];
-        return fine + (coarse_.active() ? coarse_.solve() : 0.0);
+        if (!coarse_.active())
+            return fine;
+        const double coarse = coarse_.solve(AggregateCorrection<F>::kResidual);
+        coarse_.combine(0);
+        return fine + coarse;
     }
 
     /* <r, P⁻¹r> over row @p j of a residual r that is the same image v in every frame. With
@@ -916,16 +1186,20 @@ private:
             std::vector<F> coded(size_.width), mr(size_.width), rows16(r_.half() ? 3 * block : 0);
             std::vector<F> pending(coarse_.active() ? block : 0);
             std::vector<F*> rRow(T_);
+            std::vector<const F*> apRow(T_);
             Vec4d s;
             for (int r = rows.start; r < rows.end; r++)
-                s += updateRow(r, alpha, coded.data(), mr.data(), rows16.data(), rRow.data(), pending.data());
+                s += updateRow(r, alpha, coded.data(), mr.data(), rows16.data(), rRow.data(), pending.data(),
+                               apRow.data());
             return s;
         });
         // The stripes hold whole aggregate rows, so each restricted row was written by one thread.
         static_assert(detail::kStripeRows % AggregateCorrection<F>::kSide == 0,
                       "update()'s stripes must hold whole aggregate rows");
-        if (coarse_.active())
-            sums[0] += coarse_.solve();
+        if (coarse_.active()) {
+            sums[0] += coarse_.solve(AggregateCorrection<F>::kResidual);
+            coarse_.combine(0);
+        }
         return sums;
     }
 
@@ -973,8 +1247,11 @@ private:
     }
 
     /* Row r of update(); @p coded and @p mr are W floats of scratch, @p rows16 3·T·W for the rows of
-       float16 work vectors, @p rRow T pointers, @p pending T·W for the restriction. */
-    CACTI_ROW_KERNEL Vec4d updateRow(int r, F alpha, F* coded, F* mr, F* rows16, F** rRow, F* pending)
+       float16 work vectors, @p pending T·W for the restriction. Leaves in @p rRow and @p apRow the T
+       rows of the new r and of Ap, and in @p mr g·mᵀr for the new r. Without @p sumRz, the first
+       sum (<r, P⁻¹r>) is left at 0 for a caller that takes it from its own loop over r. */
+    CACTI_ROW_KERNEL Vec4d updateRow(int r, F alpha, F* coded, F* mr, F* rows16, F** rRow, F* pending,
+                                     const F** apRow, bool sumRz = true)
     {
         const int W = size_.width;
         const size_t block = (size_t)T_ * W;
@@ -1003,9 +1280,10 @@ private:
             if (half)
                 r_.store(t, r, rt);
             rRow[t] = rt;
+            apRow[t] = apt;
         }
         if (restricting)
-            coarse_.finishRestriction(r, pending);
+            coarse_.finishRestriction(r, pending, AggregateCorrection<F>::kResidual);
         const F* yr = y_.ptr<F>(r);
         const F* g = invDenominator_.ptr<F>(r);
         F ee[8] = {0, 0, 0, 0, 0, 0, 0, 0}, rz[8] = {0, 0, 0, 0, 0, 0, 0, 0};
@@ -1014,7 +1292,7 @@ private:
             ee[k] += e * e;
             mr[c] *= g[c];
         });
-        for (int t = 0; t < T_; t++) {
+        for (int t = 0; sumRz && t < T_; t++) {
             const F* rt = rRow[t];
             const float* mt = m_.row(t, r);
             detail::forEachInLanes(W, [&](int c, int k) { rz[k] += rt[c] * (rt[c] - mt[c] * mr[c]) * invDelta; });
@@ -1035,6 +1313,7 @@ private:
     F stillDiscount_;  // (1 − stillWeight) / T
     double delta_;
     double yNorm_;
+    double previousPAp_ = 0;  // <p, Ap> of the direction before the current one
     Mat invDenominator_;
     Volume& x_;  // the caller's estimate
     WorkVolume &r_, &p_, &Ap_;

@@ -37,6 +37,10 @@ public:
        last one would cross). Where this says no, a solver may give next() 0 for both and, should
        next() say stop after all, the residual alone (setLastResidual()). */
     bool wantsProgressOfNext() const;
+    /* Whether the coming iteration is likely the last: the iteration limit, or a time budget that
+       an iteration as long as the last one would cross. A tolerance or the callback may still stop
+       earlier. */
+    bool nextIsLikelyLast() const;
     //! The last iteration's residual, for the report, where next() was given 0.
     void setLastResidual(double residual) { residual_ = residual; }
     //! The solver works on data divided by @p scale; the ground-truth PSNR must see it restored.

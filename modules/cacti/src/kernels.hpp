@@ -113,6 +113,19 @@ template <typename F> struct Lanes
     }
 };
 
+//! Lanes<F>::count mask values from @p p, as F.
+inline void loadMaskLanes(const float* p, Lanes<float>::Vector& v)
+{
+    std::memcpy(&v, p, sizeof v);
+}
+inline void loadMaskLanes(const float* p, Lanes<double>::Vector& v)
+{
+    typedef float Floats __attribute__((vector_size(16)));
+    Floats f;
+    std::memcpy(&f, p, sizeof f);
+    v = __builtin_convertvector(f, Lanes<double>::Vector);
+}
+
 //! Σ a[i]·b[i], accumulated in one vector of lanes.
 template <typename F> CACTI_ROW_KERNEL double dotRow(const F* a, const F* b, int n)
 {

@@ -83,8 +83,11 @@ double IterationMonitor::elapsed() const
 
 bool IterationMonitor::wantsProgressOfNext() const
 {
-    if (callback_ || stop_.tolerance > 0)
-        return true;
+    return callback_ || stop_.tolerance > 0 || nextIsLikelyLast();
+}
+
+bool IterationMonitor::nextIsLikelyLast() const
+{
     if (stop_.maxIterations > 0 && iteration_ + 1 >= stop_.maxIterations)
         return true;
     return stop_.timeBudget > 0 && elapsed() + lastDuration_ >= stop_.timeBudget;
