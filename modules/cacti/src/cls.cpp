@@ -653,6 +653,11 @@ public:
             double rzNext = 0;
             Vec4d s;
             F betaNext = 0;
+            if (monitor.nextIsLastByLimit()) {
+                s = finalStep(alpha);
+                monitor.next(yNorm_ > 0 ? std::sqrt(s[3]) / yNorm_ : 0.0, s[2] > 0 ? std::sqrt(s[1] / s[2]) : 0.0, x_);
+                return;  // the limit ends the solve whatever next() says
+            }
             if (last) {
                 s = update(alpha);
                 rzNext = s[0];
@@ -1199,6 +1204,70 @@ private:
         if (coarse_.active()) {
             sums[0] += coarse_.solve(AggregateCorrection<F>::kResidual);
             coarse_.combine(0);
+        }
+        return sums;
+    }
+
+    /* The last step, x += αp, where the iteration limit ends the solve: r is not needed any more,
+       so the pass reads x and p and writes x (3 volumes, against update()'s 6). Returns
+       update()'s sums less the first (0). */
+    Vec4d finalStep(F alpha)
+    {
+        return detail::sumOverStripes<4>(size_.height, [&](const Range& rows) {
+            const int W = size_.width;
+            std::vector<F> coded(W), p16(p_.half() ? W : 0);
+            Vec4d s;
+            for (int r = rows.start; r < rows.end; r++)
+                s += finalStepRow(r, alpha, coded.data(), p16.data());
+            return s;
+        });
+    }
+
+    CACTI_ROW_KERNEL Vec4d finalStepRow(int r, F alpha, F* coded, F* p16)
+    {
+        const int W = size_.width;
+        std::fill(coded, coded + W, F(0));
+        Vec4d sums;
+        for (int t = 0; t < T_; t++) {
+            const Vec2d s = finalStepFrameRow(W, alpha, x_.row<F>(t, r), p_.load(t, r, p_.half() ? p16 : nullptr),
+                                              m_.row(t, r), coded);
+            sums[1] += s[0];
+            sums[2] += s[1];
+        }
+        sums[1] *= (double)alpha * alpha;
+        sums[3] = detail::distanceAndNormRow<F>(y_.ptr<F>(r), coded, W)[0];
+        return sums;
+    }
+
+    // x += αp over a frame row, adding m·x into @p coded; returns ||p||² and ||x||² (explicit vectors).
+    static Vec2d finalStepFrameRow(int W, F alpha, F* __restrict x, const F* __restrict p, const float* __restrict m,
+                                   F* __restrict coded)
+    {
+        using L = detail::Lanes<F>;
+        typedef typename L::Vector V;
+        const V alphaV = V{} + alpha;
+        V pp = {}, xx = {};
+        int c = 0;
+        for (; c + L::count <= W; c += L::count) {
+            V xc, pc, mc, cc;
+            L::load(x + c, xc);
+            L::load(p + c, pc);
+            detail::loadMaskLanes(m + c, mc);
+            L::load(coded + c, cc);
+            xc += alphaV * pc;
+            std::memcpy(x + c, &xc, sizeof xc);
+            cc += mc * xc;
+            std::memcpy(coded + c, &cc, sizeof cc);
+            pp += pc * pc;
+            xx += xc * xc;
+        }
+        Vec2d sums(L::sum(pp), L::sum(xx));
+        for (; c < W; c++) {
+            const F xc = x[c] + alpha * p[c];
+            x[c] = xc;
+            coded[c] += m[c] * xc;
+            sums[0] += p[c] * p[c];
+            sums[1] += xc * xc;
         }
         return sums;
     }

@@ -41,6 +41,8 @@ public:
        an iteration as long as the last one would cross. A tolerance or the callback may still stop
        earlier. */
     bool nextIsLikelyLast() const;
+    //! Whether the coming iteration is the last that the iteration limit allows.
+    bool nextIsLastByLimit() const;
     //! The last iteration's residual, for the report, where next() was given 0.
     void setLastResidual(double residual) { residual_ = residual; }
     //! The solver works on data divided by @p scale; the ground-truth PSNR must see it restored.

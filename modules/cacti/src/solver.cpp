@@ -88,9 +88,12 @@ bool IterationMonitor::wantsProgressOfNext() const
 
 bool IterationMonitor::nextIsLikelyLast() const
 {
-    if (stop_.maxIterations > 0 && iteration_ + 1 >= stop_.maxIterations)
-        return true;
-    return stop_.timeBudget > 0 && elapsed() + lastDuration_ >= stop_.timeBudget;
+    return nextIsLastByLimit() || (stop_.timeBudget > 0 && elapsed() + lastDuration_ >= stop_.timeBudget);
+}
+
+bool IterationMonitor::nextIsLastByLimit() const
+{
+    return stop_.maxIterations > 0 && iteration_ + 1 >= stop_.maxIterations;
 }
 
 bool IterationMonitor::next(double residual, double change, const Volume& estimate)
