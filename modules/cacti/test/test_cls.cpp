@@ -204,6 +204,33 @@ TEST(CactiCLS, callback_reports_every_iteration_and_can_stop_the_solve)
     EXPECT_NEAR(videoPSNR(s.truth, early), seen.back().psnr, 1e-9);
 }
 
+/* An iteration is usually one pass that also makes the next direction; the last one, known from
+   the iteration limit, is a lighter pass that only takes the step. Both must give the same
+   iterate: a solve limited to k iterations against one stopped by its callback at k. */
+TEST(CactiCLS, the_last_iteration_gives_the_iterate_a_longer_solve_has_there)
+{
+    const Mask mask = Mask::shiftedNormalized(Size(72, 64), 8, 3, 2);
+    const CodedScene s = cardScene(Size(72, 64), 8, 8.0, mask);
+    for (const int k : {1, 2, 6}) {
+        Ptr<CLSSolver> limited = CLSSolver::create();
+        limited->setStopCriteria(StopCriteria(k, 0.0, 0.0));
+        const std::vector<Mat> last = solve(limited, s.coded, mask);
+
+        Ptr<CLSSolver> longer = CLSSolver::create();
+        longer->setStopCriteria(StopCriteria(4 * k, 0.0, 0.0));
+        longer->setIterationCallback([&](const IterationInfo& info) { return info.iteration < k; });
+        const std::vector<Mat> stopped = solve(longer, s.coded, mask);
+        ASSERT_EQ(longer->getLastReport().iterations, k);
+        ASSERT_EQ(last.size(), stopped.size());
+        for (size_t t = 0; t < last.size(); t++)
+            EXPECT_LE(norm(last[t], stopped[t], NORM_L2), 1e-5 * norm(stopped[t], NORM_L2))
+                << k << " iterations, frame " << t;
+        EXPECT_NEAR(limited->getLastReport().residual, longer->getLastReport().residual,
+                    1e-4 * longer->getLastReport().residual)
+            << k << " iterations";
+    }
+}
+
 TEST(CactiCLS, tolerance_stops_once_the_estimate_settles)
 {
     const Mask mask = Mask::shiftedNormalized(Size(64, 64), 8, 3, 1);
