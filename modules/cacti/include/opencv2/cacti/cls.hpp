@@ -27,8 +27,9 @@ The preconditioner has two parts. One inverts, per pixel, the T×T block \f$m m^
 blocks of the normal operator are factored once per solve. The iteration starts from the
 still-scene estimate y / Σ_t M_t in every frame.
 
-One iteration is two passes over the T frames: a fused operator pass (Φ, Φᵀ and both stencils)
-and an update pass; see doc/solvers.md.
+One iteration is one pass over the T frames, which takes the last step and makes the next
+direction and its image under the operator (Φ, Φᵀ and both stencils), with β from a recurrence;
+see doc/solver_cls.md.
 */
 class CV_EXPORTS_W CLSSolver : public Solver
 {
