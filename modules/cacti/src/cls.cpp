@@ -975,25 +975,19 @@ private:
         V dot = {}, squares = {};
         int c = 0;
         for (; c + L::count <= W; c += L::count) {
-            V mc, cc, lc, sc, pc, oc;
+            V mc, cc, lc, sc, pc;
             detail::loadMaskLanes(m + c, mc);
             L::load(coded + c, cc);
             L::load(lap + c, lc);
             L::load(still + c, sc);
             L::load(p + c, pc);
             const V v = mc * cc + muV * (lc - sc);
-            std::memcpy(row + c, &v, sizeof v);
+            L::store(row + c, v);
             dot += pc * v;
             squares += v * v;
-            L::load(mOut + c, oc);
-            oc += mc * v;
-            std::memcpy(mOut + c, &oc, sizeof oc);
-            if (Restrict) {
-                V qc;
-                L::load(pending + c, qc);
-                qc += v;
-                std::memcpy(pending + c, &qc, sizeof qc);
-            }
+            L::addTo(mOut + c, mc * v);
+            if (Restrict)
+                L::addTo(pending + c, v);
         }
         Vec2d sums(L::sum(dot), L::sum(squares));
         for (; c < W; c++) {
@@ -1066,7 +1060,7 @@ private:
         V cross = {}, fine = {};
         int c = 0;
         for (; c + L::count <= W; c += L::count) {
-            V vc, mc, sc, zc, cc;
+            V vc, mc, sc, zc;
             L::load(v + c, vc);
             detail::loadMaskLanes(m + c, mc);
             L::load(s + c, sc);
@@ -1088,10 +1082,8 @@ private:
                 L::load(old + c, o);
                 zc += betaV * o;
             }
-            std::memcpy(z + c, &zc, sizeof zc);
-            L::load(coded + c, cc);
-            cc += mc * zc;
-            std::memcpy(coded + c, &cc, sizeof cc);
+            L::store(z + c, zc);
+            L::addTo(coded + c, mc * zc);
         }
         Vec2d sums = Fused ? Vec2d(L::sum(cross), L::sum(fine)) : Vec2d();
         for (; c < W; c++) {
@@ -1249,15 +1241,13 @@ private:
         V pp = {}, xx = {};
         int c = 0;
         for (; c + L::count <= W; c += L::count) {
-            V xc, pc, mc, cc;
+            V xc, pc, mc;
             L::load(x + c, xc);
             L::load(p + c, pc);
             detail::loadMaskLanes(m + c, mc);
-            L::load(coded + c, cc);
             xc += alphaV * pc;
-            std::memcpy(x + c, &xc, sizeof xc);
-            cc += mc * xc;
-            std::memcpy(coded + c, &cc, sizeof cc);
+            L::store(x + c, xc);
+            L::addTo(coded + c, mc * xc);
             pp += pc * pc;
             xx += xc * xc;
         }

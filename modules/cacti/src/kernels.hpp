@@ -104,6 +104,15 @@ template <typename F> struct Lanes
     static constexpr int count = 32 / sizeof(F);
     // By reference: a 32-byte vector passed or returned by value has no fixed ABI without AVX.
     static void load(const F* p, Vector& v) { std::memcpy(&v, p, sizeof v); }
+    static void store(F* p, const Vector& v) { std::memcpy(p, &v, sizeof v); }
+    //! p[0, count) += v.
+    static void addTo(F* p, const Vector& v)
+    {
+        Vector sum;
+        load(p, sum);
+        sum += v;
+        store(p, sum);
+    }
     static double sum(const Vector& v)
     {
         double s = 0;
