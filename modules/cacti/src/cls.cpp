@@ -262,8 +262,6 @@ struct Workspace
 const int kFusedShareRows = 16;
 // Rows on either side of a share that its stencil reaches into (two for L²).
 const int kHaloRows = 2;
-// How many rows ahead of the step an advancing pass asks for its rows (prefetchStep()).
-const int kPrefetchRows = 4;
 
 void checkParams(const CLSSolver::Params& p)
 {
@@ -863,10 +861,7 @@ private:
                     stencil(P, lNext, t, L(lNext) + (size_t)t * W);
             }
         };
-        const bool prefetching = advance && !r_.half();
         for (int r = rows.start; r < rows.end; r++) {
-            if (prefetching && r + kPrefetchRows < rows.end)
-                prefetchStep(r + kPrefetchRows);
             if (lapSq)
                 ensureL(r + 1);
             else
@@ -895,21 +890,6 @@ private:
     {
         for (size_t i = 0; i < n; i++)
             r[i] = r[i] - alpha * ap[i];
-    }
-
-    /* Asks for row @p j of x, r, p and Ap ahead of the step that reads them: the pass alternates
-       between reading those rows from memory and working on rows in cache, and without this the
-       memory sits idle during the latter. */
-    void prefetchStep(int j)
-    {
-        const int W = size_.width;
-        for (int t = 0; t < T_; t++) {
-            const char* rows[4] = {(const char*)x_.row<F>(t, j), (const char*)r_.row<F>(t, j),
-                                   (const char*)p_.row<F>(t, j), (const char*)Ap_.row<F>(t, j)};
-            for (int k = 0; k < 4; k++)
-                for (size_t b = 0; b < W * sizeof(F); b += 64)
-                    __builtin_prefetch(rows[k] + b, k < 2 ? 1 : 0, 2);
-        }
     }
 
     // The saved copy of row j of vector @p v (0: p, 1: r, 2: Ap) next to the boundary of share @p w, which starts at @p b.
