@@ -727,18 +727,18 @@ private:
         const int side = AggregateCorrection<F>::kSide;
         auto shareStart = [&](int w) { return w == shares ? H : (int)((int64)w * H / shares) / side * side; };
         const bool readOld = beta != 0;
-        // The rows [b − 2, b + 2) around each boundary b: the old direction, then the old r and Ap.
+        /* The rows [b − 2, b + 2) around each boundary b: the old direction, the old r (advancing) and
+           the old Ap (whose sum with M⁻¹r the next recurrence needs). */
         if (readOld || advance) {
-            halo_.resize(std::max(halo_.size(), (advance ? 3 : 1) * haloVectorSize()));
+            halo_.resize(std::max(halo_.size(), 3 * haloVectorSize()));
             for (int w = 1; w < shares; w++)
                 for (int j = shareStart(w) - kHaloRows; j < shareStart(w) + kHaloRows; j++)
                     if (j >= 0 && j < H) {
                         if (readOld)
                             p_.copyBlock(j, haloRow(0, w, j, shareStart(w), block));
-                        if (advance) {
+                        if (advance)
                             r_.copyBlock(j, haloRow(1, w, j, shareStart(w), block));
-                            Ap_.copyBlock(j, haloRow(2, w, j, shareStart(w), block));
-                        }
+                        Ap_.copyBlock(j, haloRow(2, w, j, shareStart(w), block));
                     }
         }
         const bool restricting = coarse_.active();
@@ -779,6 +779,7 @@ private:
         std::vector<F> mr(advance ? W : 0), codedX(advance ? W : 0);
         // Rows converted from float16 work vectors.
         std::vector<F> srcRows(block), oldRows(block), rows16(advance && r_.half() ? 3 * block : 0);
+        std::vector<F> apRows(!advance && Ap_.half() ? block : 0);
         std::vector<const F*> srcRow(T), apRow(T);
         std::vector<F*> rRow(T);
         std::vector<F> spread(restricting ? block : 0);  // the coarse correction, spread
@@ -832,15 +833,19 @@ private:
                     apRow[t] = apj + (size_t)t * W;
                 }
             } else {
-                for (int t = 0; t < T; t++)
+                for (int t = 0; t < T; t++) {
                     srcRow[t] = r_.load(t, j, srcRows.data() + (size_t)t * W);
+                    if (readOld)  // the old Ap, for the next recurrence, as in an advancing pass
+                        apRow[t] = own ? Ap_.load(t, j, Ap_.half() ? apRows.data() + (size_t)t * W : nullptr)
+                                       : savedRow(2, j) + (size_t)t * W;
+                }
             }
             const Vec2d fused = preconditionRow(
                 j, [&](int t) { return srcRow[t]; }, [&](int t) { return pj + (size_t)t * W; }, scratch.data(),
                 C(j), restricting ? coarse_.spreadFor(j, spread.data(), spreadRow) : nullptr, old, beta, scaledMr,
                 /* A neighbour's row too, its sums unused: GCC fuses a multiply into an add only where
                    the product has no other use, so the loop that also sums would round z differently. */
-                advance ? apRow.data() : nullptr);
+                advance || readOld ? apRow.data() : nullptr);
             if (own) {
                 rowSums[j][1] = fused[0];
                 if (advance)
