@@ -638,6 +638,7 @@ public:
         }
         F beta = 0;  // the first direction is P⁻¹r itself
         PassSums pass = applyNormal(beta, 0, false);
+        double previousPAp = 0;  // <p, Ap> of the direction before the current one
         for (;;) {
             if (!(pass.pAp > 0) || !std::isfinite(pass.pAp)) {  // p in the null space: nothing left to gain
                 monitor.converged();
@@ -663,13 +664,13 @@ public:
                 /* β from <r', M⁻¹r'> = rz − 2α<M⁻¹r, Ap> + α²<Ap, M⁻¹Ap>. <M⁻¹r, Ap> = <p − βp_old, Ap>
                    and, A being symmetric, <p_old, Ap> = <Ap_old, M⁻¹r> + β<p_old, Ap_old>: no term
                    leans on the directions staying conjugate, which float32 loses. */
-                const double zAp = pass.pAp - beta * (pass.apOldZ + beta * previousPAp_);
+                const double zAp = pass.pAp - beta * (pass.apOldZ + beta * previousPAp);
                 const double predicted = rz - 2.0 * alpha * zAp + (double)alpha * alpha * pass.apMAp;
                 // Not positive only through rounding, near convergence: restart along M⁻¹r.
                 betaNext = predicted > 0 && std::isfinite(predicted) ? (F)(predicted / rz) : F(0);
                 if (coarse_.active())
                     coarse_.combine(alpha);
-                previousPAp_ = pass.pAp;
+                previousPAp = pass.pAp;
                 pass = applyNormal(betaNext, alpha, true);
                 s = pass.advanced;
                 rzNext = s[0];
@@ -684,7 +685,7 @@ public:
             }
             if (last) {
                 beta = (F)(rzNext / rz);
-                previousPAp_ = pass.pAp;
+                previousPAp = pass.pAp;
                 pass = applyNormal(beta, 0, false);
             } else {
                 beta = betaNext;
@@ -1357,7 +1358,6 @@ private:
     F stillDiscount_;  // (1 − stillWeight) / T
     double delta_;
     double yNorm_;
-    double previousPAp_ = 0;  // <p, Ap> of the direction before the current one
     Mat invDenominator_;
     Volume& x_;  // the caller's estimate
     WorkVolume &r_, &p_, &Ap_;
