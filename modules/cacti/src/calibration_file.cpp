@@ -4,6 +4,8 @@
 
 #include "precomp.hpp"
 
+#include "io.hpp"
+
 namespace cv {
 namespace cacti {
 
@@ -59,7 +61,9 @@ struct Reader
         const FileNode n = node(path);
         if (!n.isString())
             CV_Error_(Error::StsParseError, ("key '%s' must be a string", path.c_str()));
-        return (String)n;
+        const String value = (String)n;
+        detail::checkStorableString(value, "key '" + path + "'");
+        return value;
     }
     std::vector<double> numbers(const String& path) const
     {

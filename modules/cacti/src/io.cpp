@@ -67,6 +67,13 @@ void writeImage(const String& filename, const Mat& image)
         CV_Error_(Error::StsError, ("cannot write '%s' (does its folder exist?)", filename.c_str()));
 }
 
+void checkStorableString(const String& text, const String& key)
+{
+    if (!text.empty() && text.back() == ' ')
+        CV_Error_(Error::StsParseError,
+                  ("%s ends in a space, which a YAML file cannot keep: \"%s\"", key.c_str(), text.c_str()));
+}
+
 }  // namespace detail
 }  // namespace cacti
 }  // namespace cv

@@ -2,7 +2,7 @@
 // It is subject to the license terms in the LICENSE file found in the top-level directory
 // of this distribution.
 
-// Internal: file names from printf patterns, shared by the mask and scene readers.
+// Internal: file names from printf patterns, image files and YAML strings, shared by the readers.
 
 #ifndef OPENCV_CACTI_IO_HPP
 #define OPENCV_CACTI_IO_HPP
@@ -23,6 +23,12 @@ Mat readImage(const String& filename, const char* what);
 
 //! imwrite that throws cv::Exception naming the file when it cannot be written.
 void writeImage(const String& filename, const Mat& image);
+
+/* Throws unless @p text can be saved and read back unchanged. FileStorage writes a string that
+   ends in a space without quotes, and its reader then drops the space, so a file holding one would
+   mean something else once written again. @p key is how the error names the value, e.g.
+   "simulation description: 'source.path'". */
+void checkStorableString(const String& text, const String& key);
 
 }  // namespace detail
 }  // namespace cacti

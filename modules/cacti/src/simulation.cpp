@@ -10,6 +10,7 @@
 
 #include <opencv2/videoio.hpp>
 
+#include "io.hpp"
 #include "mask_projection.hpp"
 
 namespace cv {
@@ -85,7 +86,9 @@ String readString(const FileNode& map, const char* key, const String& where, con
         return fallback;
     if (!n.isString())
         CV_Error_(Error::StsParseError, ("%s: '%s' must be a string", kWhat, keyPath(where, key).c_str()));
-    return (String)n;
+    const String text = (String)n;
+    detail::checkStorableString(text, format("%s: '%s'", kWhat, keyPath(where, key).c_str()));
+    return text;
 }
 
 // [x, y], or one number for both.

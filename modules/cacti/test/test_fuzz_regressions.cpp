@@ -162,6 +162,32 @@ TEST(CactiFuzzRegressions, simulationTextWithBracketsRoundTrips)
     EXPECT_NE(text.find("}clip.avi"), std::string::npos) << text;
 }
 
+// FileStorage writes "scene " unquoted and reads back "scene": a description that ended in a space
+// would change when saved, so the readers refuse it and say which key holds it.
+TEST(CactiFuzzRegressions, stringsThatEndInASpaceAreRejected)
+{
+    EXPECT_TRUE(throwsWith(
+        [] { Simulation::parse("source: { type: scene_folder, path: \"scene \", first_frame: 2 }\n"); },
+        "simulation description: 'source.path' ends in a space"));
+    EXPECT_TRUE(throwsWith([] { Simulation::parse("name: \"card \"\n"); }, "simulation description: 'name' ends in a space"));
+    std::string text = kCalibration;
+    text.replace(text.find("ORIGIN"), 6, "[ 0, 0 ]");
+    text.replace(text.find("\"}fit\""), 6, "\"fit \"");
+    FileStorage fs(text, FileStorage::READ | FileStorage::MEMORY);
+    MaskCalibration c;
+    EXPECT_TRUE(throwsWith([&] { c.read(fs["cacti_calibration"]); }, "key 'fit.message' ends in a space"));
+
+    // A space inside a value, or before it, survives the round trip and stays allowed.
+    const Simulation s = Simulation::parse("name: \" my card\"\nsource: { type: video, path: \"a b.avi\" }\n");
+    FileStorage out(".yml", FileStorage::WRITE | FileStorage::MEMORY);
+    s.write(out);
+    const std::string written = out.releaseAndGetString();
+    Simulation back;
+    ASSERT_NO_THROW(back = Simulation::parse(written)) << written;
+    EXPECT_EQ(back.name(), " my card");
+    EXPECT_NE(written.find("a b.avi"), std::string::npos) << written;
+}
+
 TEST(CactiFuzzRegressions, sceneWithHugeTFailsAtTheFirstMissingMask)
 {
     // T comes from the manifest: nothing T-sized may be allocated before the files are there.
