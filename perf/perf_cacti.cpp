@@ -333,10 +333,16 @@ void iterationCase(benchmark::State& state, const Shape& shape, const String& na
 {
     const Scene& s = scene(shape);
     Ptr<cacti::Solver> solver = createSolver(name);
+    // Plug-and-play and DeSCI start with GAP-TV iterations: the timed ones must be their own.
     if (auto* pnp = dynamic_cast<cacti::PnPGAPSolver*>(solver.get())) {
         cacti::PnPGAPSolver::Params p = pnp->getParams();
         p.tvIterations = 0;
         pnp->setParams(p);
+    }
+    if (auto* desci = dynamic_cast<cacti::DeSCISolver*>(solver.get())) {
+        cacti::DeSCISolver::Params p = desci->getParams();
+        p.tvIterations = 0;
+        desci->setParams(p);
     }
     /* No tolerance: a solve that stopped early would leave iterations untimed. One iteration more than
        is timed: a solver may make its last iteration differently (CLS skips the next direction). */
@@ -444,7 +450,7 @@ void memoryCase(benchmark::State& state, const Shape& shape, const String& name)
     }
 }
 
-/* The solvers whose cost is not traffic (patch pursuits, NLM, Newton steps) take minutes per solve at 1080p:
+/* The solvers whose cost is not traffic (patch pursuits, NLM, Newton steps, patch groups) take minutes per solve at 1080p:
    they run at the two smaller shapes only, and their solves once per run. */
 bool patchBound(const String& name)
 {

@@ -11,8 +11,8 @@ set(CACTI_DEPS opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio opencv
 include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_dictionaries.cmake)
 cacti_embed_dictionaries(cacti_embedded_sources)
 
-# What the library needs in both modes: its compile flags, Ceres for the calibration fit and
-# libmatio for the benchmark's .mat scenes. The link signature follows the mode's own
+# What the library needs in both modes: its compile flags, Ceres for the calibration fit,
+# libmatio for the benchmark's .mat scenes and Eigen for DeSCI. The link signature follows the mode's own
 # (ocv_target_link_libraries inside OpenCV's build).
 macro(cacti_configure_library target)
   # sqrt must not set errno, or GCC will not vectorise the TV and norm loops. Nothing here reads errno.
@@ -24,7 +24,9 @@ macro(cacti_configure_library target)
   # libmatio reads the video-SCI benchmark's MATLAB files (Scene::loadMat), level 5 and, through
   # HDF5, 7.3.
   pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
-  set(cacti_private_libs PkgConfig::MATIO)
+  # Eigen's symmetric eigensolver shrinks DeSCI's patch groups. Header-only, and private too.
+  find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+  set(cacti_private_libs PkgConfig::MATIO Eigen3::Eigen)
   if(Ceres_FOUND)
     list(APPEND cacti_private_libs Ceres::ceres)
     target_compile_definitions(${target} PRIVATE CACTI_HAVE_CERES)

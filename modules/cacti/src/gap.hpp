@@ -249,6 +249,53 @@ private:
     bool accumulating_ = false, hasPrevious_ = false;
 };
 
+/* GAP-TV's iteration at @p params, its momentum included: what the gaptv solver runs, and what
+   desci runs before its own iterations. @p scale is the intensity scale the TV weight is relative
+   to; @p next and @p previous are volumes the caller keeps between solves. */
+template <typename F> class GAPTVIterations
+{
+public:
+    GAPTVIterations(const GAPTVSolver::Params& params, double scale, MeasurementProjection<F>& gap, const Volume& x,
+                    Volume& next, Volume& previous, TVWorkspaces<F>& tv)
+        : params_(params), weight_(params.tvWeight * scale), gap_(gap), next_(next), previous_(previous), tv_(tv)
+    {
+        if (params_.momentum > 0) {
+            const uchar* kept = previous_.data.data;
+            previous_.create(x.frames, x.size, x.depth());
+            /* Touched now if new, so that its pages are faulted in by this solve, which has just
+               allocated anyway, rather than by the next one, which may be under a time budget. */
+            if (previous_.data.data != kept)
+                previous_.setTo(0);
+        }
+    }
+
+    /* One iteration: x ← denoiseTV(project(x)), from x + β(x − previous) after the first. Returns
+       the progress, or 0 for both without @p measure (see projectAndDenoise()). */
+    Vec2d step(Volume& x, bool measure)
+    {
+        const bool momentum = params_.momentum > 0;
+        /* Each TV step starts its dual from zero, as in the reference GAP-TV. A few dual steps
+           from zero are a milder, edge-keeping smoothing than the converged ROF a warm start
+           tends to: on drop40, warm starts lost about 1 dB at any weight. */
+        const Vec2d p = gap_.projectAndDenoise(x, next_, params_.accelerated, weight_, params_.temporalWeight,
+                                               params_.tvIterations, tv_, momentum && started_ ? &previous_ : nullptr,
+                                               params_.momentum, measure);
+        if (momentum)
+            std::swap(previous_.data, x.data);
+        std::swap(x.data, next_.data);
+        started_ = true;
+        return p;
+    }
+
+private:
+    const GAPTVSolver::Params params_;
+    const double weight_;
+    MeasurementProjection<F>& gap_;
+    Volume &next_, &previous_;  // z_{k-1}, for the extrapolation
+    TVWorkspaces<F>& tv_;
+    bool started_ = false;
+};
+
 }  // namespace detail
 }  // namespace cacti
 }  // namespace cv

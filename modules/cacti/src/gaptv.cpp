@@ -78,35 +78,16 @@ private:
         const int T = mask.frames(), depth = y.depth();
         const detail::MaskSums& sums = maskSums();
         detail::MeasurementProjection<F> gap(y, mask, sums.squares, workspace_.projection);
-        detail::Volume& next = workspace_.next;
         x.create(T, mask.size(), depth);
         const double largest = detail::stillSceneEstimate(y, sums.open, x);
-        const double weight = params_.tvWeight * detail::intensityScale(largest);
-        const bool momentum = params_.momentum > 0;
-        detail::Volume& previous = workspace_.previous;  // z_{k-1}, for the extrapolation
-        if (momentum) {
-            const uchar* kept = previous.data.data;
-            previous.create(T, mask.size(), depth);
-            /* Touched now if new, so that its pages are faulted in by this solve, which has just
-               allocated anyway, rather than by the next one, which may be under a time budget. */
-            if (previous.data.data != kept)
-                previous.setTo(0);
-        }
-        for (int iteration = 0;; iteration++) {
+        detail::GAPTVIterations<F> iterations(params_, detail::intensityScale(largest), gap, x, workspace_.next,
+                                              workspace_.previous, workspace_.tv.get<F>());
+        for (;;) {
             /* The progress is taken in the fused pass, from each row while it is in cache, but it
                still costs a tenth of an iteration: where only the report needs it, it is taken in
                the iteration likely to be the last, or else once after it. */
             const bool measure = monitor.wantsProgressOfNext();
-            /* Each TV step starts its dual from zero, as in the reference GAP-TV. A few dual steps
-               from zero are a milder, edge-keeping smoothing than the converged ROF a warm start
-               tends to: on drop40, warm starts lost about 1 dB at any weight. */
-            const Vec2d p = gap.projectAndDenoise(x, next, params_.accelerated, weight, params_.temporalWeight,
-                                                  params_.tvIterations, workspace_.tv.get<F>(),
-                                                  momentum && iteration > 0 ? &previous : nullptr,
-                                                  params_.momentum, measure);
-            if (momentum)
-                std::swap(previous.data, x.data);
-            std::swap(x.data, next.data);
+            const Vec2d p = iterations.step(x, measure);
             if (!monitor.next(p[0], p[1], x)) {
                 if (!measure)
                     monitor.setLastResidual(gap.residual(x));

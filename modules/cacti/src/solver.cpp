@@ -173,6 +173,7 @@ const RegisteredSolver kSolvers[] = {
     {"l1ls", [] { return Ptr<Solver>(L1LSSolver::create()); }},
     // Needs its network first (getMissingKey() is "denoiser.model").
     {"pnp-dnn", [] { return detail::createPnPSolver(DnnDenoiser::create(), "pnp-dnn"); }},
+    {"desci", [] { return Ptr<Solver>(DeSCISolver::create()); }},
 };
 
 }  // namespace

@@ -121,14 +121,24 @@ inline std::string testModelPath(const std::string& name)
     return std::string(CACTI_TEST_MODELS) + "/" + name + ".onnx";
 }
 
+/* A short solve of DeSCI that still takes every step: GAP-TV, two matchings and four denoising
+   iterations from a lower σ, with 4×4 patches in groups of 16. At its defaults (20 denoising
+   iterations of 6×6 patches in groups of 60) one solve of a 64×64 test scene takes seconds, and
+   the property suites run hundreds; test_desci.cpp runs the defaults. */
+const char* const kShortDeSCI = "tv_iterations=10,patch_size=4,patch_step=2,group_size=16,search_radius=6,"
+                                "sigma_start=0.1,sigma_decay=0.7,match_period=2,stop.max_iterations=14";
+
 /* Solver::create(@p name), given what it needs before it can reconstruct (getMissingKey()): for
-   pnp-dnn, the test network that takes the 3×3 mean of each frame (and ignores its σ map). */
+   pnp-dnn, the test network that takes the 3×3 mean of each frame (and ignores its σ map); for
+   desci, kShortDeSCI. */
 inline Ptr<Solver> createReadySolver(const std::string& name)
 {
     Ptr<Solver> solver = Solver::create(name);
     const String missing = solver->getMissingKey();
     if (missing == "denoiser.model")
         setSolverParameters(*solver, "denoiser.model=" + testModelPath("box_mean"));
+    if (name == "desci")
+        setSolverParameters(*solver, kShortDeSCI);
     CV_Assert(solver->getMissingKey().empty());
     return solver;
 }

@@ -30,6 +30,7 @@ const std::map<std::string, Expected> kExpected = {
     {"fista", {36.0, 14.0}},    // 40.6; 26.0
     {"l1ls", {36.0, 14.0}},     // 40.6; 26.0: the same minimiser as fista
     {"pnp-dnn", {23.0, 13.0}},  // 26.0; 25.5, with the 3×3-mean test network (createReadySolver()), not a trained one
+    {"desci", {30.0, 18.0}},    // 33.0; 29.8, with the short solve of createReadySolver() (kShortDeSCI)
 };
 struct Case
 {
@@ -390,7 +391,7 @@ TEST_P(CactiAllSolvers, weight_key_sets_the_written_weight)
     const std::map<std::string, std::string> documented = {
         {"cls", "lambda"}, {"fista", "lambda"}, {"gaptv", "tv_weight"}, {"admmtv", "tv_weight"},
         {"omp", ""},       {"pnp-nlm", ""},     {"pnp-tv", ""},      {"l1ls", "lambda"},
-        {"pnp-dnn", ""},
+        {"pnp-dnn", ""},   {"desci", ""},
     };
     Ptr<Solver> solver = createReadySolver(GetParam());
     const String key = solver->getWeightKey();

@@ -7,6 +7,7 @@
 
 #include <opencv2/cacti/calibration_file.hpp>
 #include <opencv2/cacti/cls.hpp>
+#include <opencv2/cacti/desci.hpp>
 #include <opencv2/cacti/dictionary.hpp>
 #include <opencv2/cacti/dnn_denoiser.hpp>
 #include <opencv2/cacti/gaptv.hpp>

@@ -274,7 +274,12 @@ TEST_P(Stability, output_scales_with_the_input_at_extreme_magnitudes)
         /* CLS's float16 work vectors keep 11 significant bits of each row's scale, and a value
            within float32's rounding of a half step goes either way at another scale. Measured:
            1.5e-4 to 2.6e-4; one float16 ulp of the scale, 2^-10 = 9.8e-4, is allowed. */
-        const double allowed = variant == "work_depth=float16" ? std::ldexp(1.0, -10) : kRounding;
+        /* DeSCI's shrinkage drops a singular value below its threshold and halves one just above
+           it, and its groups are ranks of distances: a change of y at float32's rounding can move
+           one value across the threshold or swap one member of a group. Measured: 2.9e-4. */
+        const double allowed = variant == "work_depth=float16" ? std::ldexp(1.0, -10)
+                               : GetParam() == "desci"        ? 1e-3
+                                                              : kRounding;
         const SolveRun unit = runSolver(GetParam(), s.coded, s.mask, variant);
         for (double factor : {1e30, 1e-30, 1e15, 1e-15, 1e6, 1e-6}) {
             const std::string what = describeVariant(GetParam(), variant) + format(", y·%g: ", factor);
