@@ -333,16 +333,11 @@ void iterationCase(benchmark::State& state, const Shape& shape, const String& na
 {
     const Scene& s = scene(shape);
     Ptr<cacti::Solver> solver = createSolver(name);
-    // Plug-and-play and DeSCI start with GAP-TV iterations: the timed ones must be their own.
+    // Plug-and-play starts with GAP-TV iterations: the timed ones must be its own.
     if (auto* pnp = dynamic_cast<cacti::PnPGAPSolver*>(solver.get())) {
         cacti::PnPGAPSolver::Params p = pnp->getParams();
         p.tvIterations = 0;
         pnp->setParams(p);
-    }
-    if (auto* desci = dynamic_cast<cacti::DeSCISolver*>(solver.get())) {
-        cacti::DeSCISolver::Params p = desci->getParams();
-        p.tvIterations = 0;
-        desci->setParams(p);
     }
     /* No tolerance: a solve that stopped early would leave iterations untimed. One iteration more than
        is timed: a solver may make its last iteration differently (CLS skips the next direction). */

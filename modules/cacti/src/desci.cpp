@@ -15,10 +15,10 @@ namespace cv {
 namespace cacti {
 
 /* The σ schedule runs from DeSCI's first noise level to its last, 100 to 6 on a 0–255 scale,
-   in about 16 iterations; the rest of the default 20 denoising iterations stay at the last. */
+   in about 16 iterations; the rest of the default 20 stay at the last. */
 DeSCISolver::Params::Params()
     : tvIterations(40), patchSize(6), groupSize(60), patchStep(3), searchRadius(12), matchPeriod(20),
-      sigmaStart(100.0 / 255), sigmaEnd(6.0 / 255), sigmaDecay(0.84), accelerated(true), stop(60, 0.0, 0.0)
+      sigmaStart(100.0 / 255), sigmaEnd(6.0 / 255), sigmaDecay(0.84), accelerated(true), stop(20, 0.0, 0.0)
 {
 }
 
@@ -464,23 +464,20 @@ private:
         detail::GAPTVIterations<F> warmStart(GAPTVSolver::Params(), scale, gap, x, kept_.next, kept_.previous,
                                              kept_.tv.get<F>());
         PatchGroups<F> groups(params_, T, mask.size());
+        // The start is part of the set-up, as the still-scene estimate is of the other solvers: an
+        // iteration, for the stop criteria and the callback, is one denoising.
+        for (int i = 0; i < params_.tvIterations; i++)
+            warmStart.step(x, false);
         detail::Volume& projected = kept_.next;
+        gap.progress(x);  // the change of the first denoising is from the start
         double sigma = params_.sigmaStart;
         for (int iteration = 0;; iteration++) {
-            Vec2d p;
-            if (iteration < params_.tvIterations) {
-                p = warmStart.step(x, true);
-            } else {
-                const int k = iteration - params_.tvIterations;
-                if (k == 0)
-                    gap.progress(x);  // the change of the first denoising iteration is from x
-                gap.project(x, projected, params_.accelerated);
-                if (k % params_.matchPeriod == 0)
-                    groups.match(projected);
-                groups.denoise(projected, x, scale * std::max(sigma, params_.sigmaEnd));
-                sigma *= params_.sigmaDecay;
-                p = gap.progress(x);
-            }
+            gap.project(x, projected, params_.accelerated);
+            if (iteration % params_.matchPeriod == 0)
+                groups.match(projected);
+            groups.denoise(projected, x, scale * std::max(sigma, params_.sigmaEnd));
+            sigma *= params_.sigmaDecay;
+            const Vec2d p = gap.progress(x);
             if (!monitor.next(p[0], p[1], x))
                 return;
         }

@@ -64,7 +64,7 @@ TEST(CactiDeSCI, at_a_vanishing_sigma_the_groups_give_back_the_projection)
         sense(truth, mask, coded);
         const Ptr<Solver> s = Solver::create("desci");
         setSolverParameters(*s, "tv_iterations=2,sigma_start=1e-7,sigma_end=1e-7,accelerated=0,match_period=2,"
-                                "stop.max_iterations=6");
+                                "stop.max_iterations=4");
         s->reconstruct(coded, mask, x);
         ASSERT_EQ((int)x.size(), 4);
         EXPECT_TRUE(allFinite(x));

@@ -121,12 +121,12 @@ inline std::string testModelPath(const std::string& name)
     return std::string(CACTI_TEST_MODELS) + "/" + name + ".onnx";
 }
 
-/* A short solve of DeSCI that still takes every step: GAP-TV, two matchings and four denoising
-   iterations from a lower σ, with 4×4 patches in groups of 16. At its defaults (20 denoising
-   iterations of 6×6 patches in groups of 60) one solve of a 64×64 test scene takes seconds, and
-   the property suites run hundreds; test_desci.cpp runs the defaults. */
+/* A short solve of DeSCI that still takes every step: a GAP-TV start, two matchings and four
+   iterations from a lower σ, with 4×4 patches in groups of 16. At its defaults (20 iterations of
+   6×6 patches in groups of 60) one solve of a 64×64 test scene takes seconds, and the property
+   suites run hundreds; test_desci.cpp runs the defaults. */
 const char* const kShortDeSCI = "tv_iterations=10,patch_size=4,patch_step=2,group_size=16,search_radius=6,"
-                                "sigma_start=0.1,sigma_decay=0.7,match_period=2,stop.max_iterations=14";
+                                "sigma_start=0.1,sigma_decay=0.7,match_period=2,stop.max_iterations=4";
 
 /* Solver::create(@p name), given what it needs before it can reconstruct (getMissingKey()): for
    pnp-dnn, the test network that takes the 3×3 mean of each frame (and ignores its σ map); for

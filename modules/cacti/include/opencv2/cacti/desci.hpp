@@ -16,9 +16,9 @@ namespace cacti {
 /** @brief Rank minimisation over groups of similar space-time patches (DeSCI: GAP with weighted
 nuclear-norm minimisation), the slowest and most accurate solver.
 
-The solve starts with Params::tvIterations iterations of GAP-TV at GAPTVSolver's default
-parameters. Each later iteration takes GAP's projection onto the measurements and then denoises
-the estimate patch group by patch group:
+The solve starts from Params::tvIterations iterations of GAP-TV at GAPTVSolver's default
+parameters, which are its set-up, not its iterations. Each iteration takes GAP's projection onto
+the measurements and then denoises the estimate patch group by patch group:
 
 - the reference patches (Params::patchSize² pixels of one frame) lie on a grid of step
   Params::patchStep in every frame;
@@ -31,8 +31,8 @@ the estimate patch group by patch group:
 - every pixel becomes the mean of the estimates of the patches that cover it.
 
 σ follows a schedule relative to the intensity scale s₀ (the largest value of y / Σ_t M_t):
-\f$\sigma_k = s_0 \cdot \max(\sigma_{end}, \sigma_{start} \cdot d^k)\f$ at the k-th denoising
-iteration, d = Params::sigmaDecay. Each iteration costs one eigendecomposition of a
+\f$\sigma_k = s_0 \cdot \max(\sigma_{end}, \sigma_{start} \cdot d^k)\f$ at iteration k (from 0),
+d = Params::sigmaDecay. Each iteration costs one eigendecomposition of a
 patchSize²×patchSize² matrix per reference patch; see doc/solver_desci.md for what it costs and
 gives. Solver::create knows it as `desci`.
 */
@@ -43,7 +43,7 @@ public:
     {
         CV_WRAP Params();
 
-        //! Iterations of GAP-TV (at GAPTVSolver's defaults) before the first denoising (≥ 0).
+        //! Iterations of GAP-TV (at GAPTVSolver's defaults) that make the start (≥ 0).
         CV_PROP_RW int tvIterations;
         //! Side of a patch in pixels, in [2, 16].
         CV_PROP_RW int patchSize;
@@ -53,17 +53,17 @@ public:
         CV_PROP_RW int patchStep;
         //! How far, in pixels along each axis, a group's patches may lie from its reference (≥ 1).
         CV_PROP_RW int searchRadius;
-        //! Denoising iterations between two matchings of the groups (≥ 1).
+        //! Iterations between two matchings of the groups (≥ 1).
         CV_PROP_RW int matchPeriod;
-        //! σ of the first denoising iteration, relative to the intensity scale (> 0).
+        //! σ of the first iteration, relative to the intensity scale (> 0).
         CV_PROP_RW double sigmaStart;
         //! The smallest σ, relative to the intensity scale (0 < sigmaEnd ≤ sigmaStart).
         CV_PROP_RW double sigmaEnd;
-        //! Factor by which σ shrinks per denoising iteration (0 < d ≤ 1).
+        //! Factor by which σ shrinks per iteration (0 < d ≤ 1).
         CV_PROP_RW double sigmaDecay;
         //! Accumulate the residual in the projection (accelerated GAP).
         CV_PROP_RW bool accelerated;
-        //! Counts the GAP-TV iterations too.
+        //! Counts denoising iterations; the GAP-TV start is not one.
         CV_PROP_RW StopCriteria stop;
 
         void read(const FileNode& node);
