@@ -394,13 +394,24 @@ private:
                 w.G.template selfadjointView<Eigen::Lower>().rankUpdate(w.Y);
                 /* Only the eigenpairs whose values survive the shrinkage are needed, a few of n in
                    most groups: they come from the tridiagonal form, the values by bisection and
-                   the vectors by inverse iteration. */
-                w.tridiagonal.compute(w.G);
-                w.diagonal = w.tridiagonal.diagonal();
-                w.offDiagonal = w.tridiagonal.subDiagonal();
+                   the vectors by inverse iteration. The largest eigenvalue is at most ||G||_F, so
+                   a group below the threshold by that bound (flat parts of the scene, and most
+                   groups while σ is large) keeps nothing and needs no tridiagonal form. */
+                F frobenius = 0;
+                for (int j = 0; j < n; j++) {
+                    frobenius += w.G(j, j) * w.G(j, j);
+                    for (int i = j + 1; i < n; i++)
+                        frobenius += 2 * w.G(i, j) * w.G(i, j);
+                }
                 // Largest first, so that the orthogonalisation keeps the best-separated vectors whole.
                 F values[16 * 16];
-                const int kept = eigenvaluesAbove(w.diagonal, w.offDiagonal, fourC, values);
+                int kept = 0;
+                if (frobenius > fourC * fourC) {
+                    w.tridiagonal.compute(w.G);
+                    w.diagonal = w.tridiagonal.diagonal();
+                    w.offDiagonal = w.tridiagonal.subDiagonal();
+                    kept = eigenvaluesAbove(w.diagonal, w.offDiagonal, fourC, values);
+                }
                 if (kept > 0) {
                     tridiagonalEigenvectors(w.diagonal, w.offDiagonal, values, kept, w.V);
                     w.U.noalias() = w.tridiagonal.matrixQ() * w.V;
