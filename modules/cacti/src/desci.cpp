@@ -34,11 +34,7 @@ void checkParams(const DeSCISolver::Params& p)
     CV_Check(p.searchRadius, p.searchRadius >= 1 && p.searchRadius <= 256,
              "DeSCI searchRadius must be in [1, 256] (key search_radius)");
     CV_CheckGE(p.matchPeriod, 1, "DeSCI matchPeriod must be >= 1 (key match_period)");
-    CV_Check(p.sigmaStart, p.sigmaStart > 0 && std::isfinite(p.sigmaStart),
-             "DeSCI sigmaStart must be finite and > 0 (key sigma_start)");
-    CV_Check(p.sigmaEnd, p.sigmaEnd > 0 && p.sigmaEnd <= p.sigmaStart,
-             "DeSCI sigmaEnd must be > 0 and <= sigmaStart (keys sigma_end, sigma_start)");
-    CV_Check(p.sigmaDecay, p.sigmaDecay > 0 && p.sigmaDecay <= 1, "DeSCI sigmaDecay must be in (0, 1] (key sigma_decay)");
+    detail::checkSigmaSchedule(p.sigmaStart, p.sigmaEnd, p.sigmaDecay, "DeSCI");
     detail::checkStopCriteria(p.stop);
 }
 

@@ -25,6 +25,22 @@ struct ProjectionBuffers
     Volume previous;
 };
 
+/* Checks the σ schedule σ_k = max(end, start·decay^k) of a denoising solver (plug-and-play GAP,
+   DeSCI), whose keys are sigma_start, sigma_end and sigma_decay; @p owner ("PnP-GAP") starts the
+   message. */
+inline void checkSigmaSchedule(double start, double end, double decay, const char* owner)
+{
+    if (!(start > 0 && std::isfinite(start)))
+        CV_Error_(Error::StsOutOfRange,
+                  ("%s sigmaStart must be finite and > 0 (key sigma_start), not %g", owner, start));
+    if (!(end > 0 && end <= start))
+        CV_Error_(Error::StsOutOfRange,
+                  ("%s sigmaEnd must be > 0 and <= sigmaStart (keys sigma_end, sigma_start), not %g with %g", owner,
+                   end, start));
+    if (!(decay > 0 && decay <= 1))
+        CV_Error_(Error::StsOutOfRange, ("%s sigmaDecay must be in (0, 1] (key sigma_decay), not %g", owner, decay));
+}
+
 /* The prior's weight scale for data whose still-scene estimate peaks at @p largest
    (stillSceneEstimate()'s result): priors weighted relative to it do not depend on the data's units. */
 inline double intensityScale(double largest)

@@ -24,10 +24,7 @@ void checkParams(const PnPGAPSolver::Params& p)
 {
     CV_Check(p.denoiser.empty(), !p.denoiser.empty(), "PnP-GAP needs a denoiser");
     CV_CheckGE(p.tvIterations, 0, "PnP-GAP tvIterations must be >= 0 (key tv_iterations)");
-    CV_Check(p.sigmaStart, p.sigmaStart > 0 && std::isfinite(p.sigmaStart), "PnP-GAP sigmaStart must be finite and > 0 (key sigma_start)");
-    CV_Check(p.sigmaEnd, p.sigmaEnd > 0 && p.sigmaEnd <= p.sigmaStart,
-             "PnP-GAP sigmaEnd must be > 0 and <= sigmaStart (keys sigma_end, sigma_start)");
-    CV_Check(p.sigmaDecay, p.sigmaDecay > 0 && p.sigmaDecay <= 1, "PnP-GAP sigmaDecay must be in (0, 1] (key sigma_decay)");
+    detail::checkSigmaSchedule(p.sigmaStart, p.sigmaEnd, p.sigmaDecay, "PnP-GAP");
     detail::checkStopCriteria(p.stop);
 }
 
