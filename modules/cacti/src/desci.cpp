@@ -233,6 +233,10 @@ public:
           p_(std::min(params.patchSize, std::min(size.width, size.height))),
           step_(std::min(params.patchStep, p_)), radius_(params.searchRadius)
     {
+        // Patches are addressed by int offsets into the volume.
+        if ((int64)T * size.area() > std::numeric_limits<int>::max())
+            CV_Error_(Error::StsOutOfRange, ("DeSCI needs T·width·height below 2^31, not %d·%d·%d", T, size.width,
+                                             size.height));
         const int rows = std::min(radius_ + 1, size.height - p_ + 1), cols = std::min(radius_ + 1, size.width - p_ + 1);
         K_ = (int)std::min<int64>(params.groupSize, (int64)T * rows * cols);
         rowStarts_ = patchGrid(size.height, p_, step_);
