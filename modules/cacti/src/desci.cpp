@@ -249,14 +249,11 @@ public:
         bandRows_ = 2 * radius_ + p_;
     }
 
-    int groupSize() const { return K_; }
-
     //! Groups each reference patch of @p v with the K − 1 patches most like it (and itself).
     void match(const Volume& v)
     {
         const int nr = (int)rowStarts_.size(), nc = (int)colStarts_.size();
-        references_ = nr * nc * T_;
-        members_.resize((size_t)references_ * K_);
+        members_.resize((size_t)nr * nc * T_ * K_);
         const F* data = v.data.ptr<F>();
         parallel_for_(Range(0, nr), [&](const Range& range) {
             std::vector<std::pair<F, int>> candidates;
@@ -441,7 +438,6 @@ private:
     const int p_, step_, radius_;
     int K_, bandRows_;
     std::vector<int> rowStarts_, colStarts_;
-    int references_ = 0;
     std::vector<int> members_;  // K per reference: rows of references, then frames, then columns
     Volume sum_, weight_;
 };
