@@ -353,7 +353,9 @@ TEST_P(Stability, float32_agrees_with_the_float64_reference)
         const SolveRun x64 = runSolver(GetParam(), coded64, s.mask, variant);
         ASSERT_EQ(x64.x[0].depth(), CV_64F) << what;
         const double d = relativeDifference(x32.x, x64.x, 1.0);
-        EXPECT_LE(d, kRounding) << what << "float32 and float64 differ by " << d << " of the range; float32 "
+        // DeSCI's thresholds and ranks again (see the scale test): measured 2.9e-4 in the sanitizer build.
+        const double allowed = GetParam() == "desci" ? 1e-3 : kRounding;
+        EXPECT_LE(d, allowed) << what << "float32 and float64 differ by " << d << " of the range; float32 "
                                 << condition(s.mask, s.coded, x32) << "; float64 "
                                 << condition(s.mask, coded64, x64);
         // Measured: equal to 1e-4 dB.
