@@ -44,23 +44,19 @@ void DeSCISolver::Params::read(const FileNode& node)
 {
     detail::checkParameters(node, *this, "solver desci");
     Params next = *this;
-    auto readInt = [&](const char* key, int& value) {
+    auto readKey = [&](const char* key, auto& value) {
         if (!node[key].empty())
             node[key] >> value;
     };
-    auto readReal = [&](const char* key, double& value) {
-        if (!node[key].empty())
-            node[key] >> value;
-    };
-    readInt("tv_iterations", next.tvIterations);
-    readInt("patch_size", next.patchSize);
-    readInt("group_size", next.groupSize);
-    readInt("patch_step", next.patchStep);
-    readInt("search_radius", next.searchRadius);
-    readInt("match_period", next.matchPeriod);
-    readReal("sigma_start", next.sigmaStart);
-    readReal("sigma_end", next.sigmaEnd);
-    readReal("sigma_decay", next.sigmaDecay);
+    readKey("tv_iterations", next.tvIterations);
+    readKey("patch_size", next.patchSize);
+    readKey("group_size", next.groupSize);
+    readKey("patch_step", next.patchStep);
+    readKey("search_radius", next.searchRadius);
+    readKey("match_period", next.matchPeriod);
+    readKey("sigma_start", next.sigmaStart);
+    readKey("sigma_end", next.sigmaEnd);
+    readKey("sigma_decay", next.sigmaDecay);
     if (!node["accelerated"].empty())
         next.accelerated = (int)node["accelerated"] != 0;
     cacti::read(node["stop"], next.stop, next.stop);
@@ -264,6 +260,16 @@ public:
                         matchOne(data, t, rowStarts_[i], colStarts_[j], patch, distance, candidates,
                                  &members_[((size_t)(i * T_ + t) * nc + j) * K_]);
         });
+        /* How many group patches cover each pixel depends on the groups alone, so it is counted
+           here, once per matching, not in every denoise(). Counts of whole numbers are exact in
+           any order. */
+        weight_.create(T_, size_, v.depth());
+        weight_.setTo(0);
+        F* weight = weight_.data.ptr<F>();
+        for (int member : members_)
+            for (int a = 0; a < p_; a++)
+                for (int b = 0; b < p_; b++)
+                    weight[member + a * stride_ + b] += F(1);
     }
 
     /* @p out = the mean, per pixel, of the low-rank estimates of the patches that cover it, with
@@ -271,9 +277,7 @@ public:
     void denoise(const Volume& v, Volume& out, double sigma)
     {
         sum_.create(T_, size_, v.depth());
-        weight_.create(T_, size_, v.depth());
         sum_.setTo(0);
-        weight_.setTo(0);
         // The closed-form WNNM keeps a singular value s where s² > 4C, C = 2√2·√K·σ².
         const F fourC = (F)(4.0 * 2.0 * std::sqrt(2.0) * std::sqrt((double)K_) * sigma * sigma);
         const int bands = (size_.height + bandRows_ - 1) / bandRows_;
@@ -375,7 +379,6 @@ private:
         const int nc = (int)colStarts_.size(), n = p_ * p_;
         const F* data = v.data.ptr<F>();
         F* sum = sum_.data.ptr<F>();
-        F* weight = weight_.data.ptr<F>();
         for (int i = 0; i < (int)rowStarts_.size(); i++) {
             if (rowStarts_[i] / bandRows_ != band)
                 continue;
@@ -423,10 +426,8 @@ private:
                 for (int m = 0; m < K_; m++)
                     for (int a = 0; a < p_; a++) {
                         const size_t start = members[m] + a * stride_;
-                        for (int b = 0; b < p_; b++) {
+                        for (int b = 0; b < p_; b++)
                             sum[start + b] += w.X(a * p_ + b, m);
-                            weight[start + b] += F(1);
-                        }
                     }
             }
         }
@@ -439,7 +440,7 @@ private:
     int K_, bandRows_;
     std::vector<int> rowStarts_, colStarts_;
     std::vector<int> members_;  // K per reference: rows of references, then frames, then columns
-    Volume sum_, weight_;
+    Volume sum_, weight_;  // weight_: the group patches that cover each pixel, from match()
 };
 
 class DeSCISolverImpl CV_FINAL : public detail::ParametrizedSolver<DeSCISolver, checkParams>
