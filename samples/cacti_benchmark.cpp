@@ -7,6 +7,7 @@
 // PSNR-against-time trajectory, and a plot of it.
 
 #include <limits>
+#include <map>
 
 #include "plot_utils.hpp"
 
@@ -19,7 +20,10 @@ static const char* const keys =
     "{scene          |           | scene folder or benchmark .mat file with ground truth (doc/scene_format.md); "
         "repeat the option or separate them with commas}"
     "{solvers        |           | comma-separated solver names (default: every solver of Solver::names() that "
-        "runs at its defaults)}"
+        "runs at its defaults, and those that --params makes ready)}"
+    "{params         |           | SOLVER:PARAMETERS, the parameters of one solver as cacti_reconstruct's --params "
+        "takes them (key=value pairs or a .yml file), e.g. pnp-dnn:denoiser.model=net.onnx; repeat the option "
+        "for another solver. The stop criteria come from --iterations and --time-budgets}"
     "{iterations     |           | comma-separated iteration budgets "
         "(default 5,10,20,40 unless --time-budgets is given)}"
     "{time-budgets   |           | comma-separated time budgets in seconds per measurement, e.g. 0.01,0.05}"
@@ -32,19 +36,27 @@ static const char* const keys =
 namespace {
 
 /* CommandLineParser keeps one value per key, so every --scene is folded into one comma-separated
-   --scene before it sees the arguments. */
-std::vector<std::string> foldSceneOptions(int argc, char** argv)
+   --scene before it sees the arguments. Every --params is taken out into @p params instead: its
+   values hold commas of their own. */
+std::vector<std::string> foldRepeatedOptions(int argc, char** argv, std::vector<std::string>& params)
 {
     std::vector<std::string> args{argv[0]}, scenes;
-    for (int i = 1; i < argc; i++) {
+    const auto valueOf = [&](const std::string& name, int& i, std::vector<std::string>& into) {
         const std::string a = argv[i];
-        if ((a == "--scene" || a == "-scene") && i + 1 < argc)
-            scenes.push_back(argv[++i]);
-        else if (a.rfind("--scene=", 0) == 0 || a.rfind("-scene=", 0) == 0)
-            scenes.push_back(a.substr(a.find('=') + 1));
-        else
-            args.push_back(a);
-    }
+        if ((a == "--" + name || a == "-" + name) && i + 1 < argc) {
+            into.push_back(argv[++i]);
+            return true;
+        }
+        for (const std::string& prefix : {"--" + name + "=", "-" + name + "="})
+            if (a.rfind(prefix, 0) == 0) {
+                into.push_back(a.substr(prefix.size()));
+                return true;
+            }
+        return false;
+    };
+    for (int i = 1; i < argc; i++)
+        if (!valueOf("scene", i, scenes) && !valueOf("params", i, params))
+            args.push_back(argv[i]);
     if (!scenes.empty()) {
         std::string joined;
         for (const std::string& s : scenes)
@@ -83,6 +95,7 @@ struct Curve
 struct Options
 {
     std::vector<std::string> scenes, solvers;
+    std::map<std::string, std::string> params;  // solver name -> its --params
     std::vector<Setting> settings;
     int maxIterations = 0;
     double maxBudget = 0;
@@ -90,17 +103,78 @@ struct Options
     std::string out;
 };
 
-Options readOptions(const CommandLineParser& parser)
+//! A solver as Solver::create makes it, with its --params applied.
+Ptr<cacti::Solver> createSolver(const Options& o, const std::string& name)
+{
+    Ptr<cacti::Solver> solver = cacti::Solver::create(name);
+    const auto p = o.params.find(name);
+    if (p != o.params.end())
+        applySolverParams(*solver, p->second);
+    return solver;
+}
+
+/* Each --params is tried on a fresh solver here, so that a wrong key or file fails before any solving.
+   The stop criteria are the benchmark's settings, which would silently win over a stop key. */
+void readSolverParams(const std::vector<std::string>& params, Options& o)
+{
+    const std::vector<String> known = cacti::Solver::names();
+    for (const std::string& item : params) {
+        const size_t colon = item.find(':');
+        const std::string name = item.substr(0, colon);
+        if (colon == std::string::npos || colon == 0 || colon + 1 == item.size())
+            CV_Error_(Error::StsBadArg,
+                      ("--params: '%s' is not SOLVER:PARAMETERS, e.g. pnp-dnn:denoiser.model=net.onnx", item.c_str()));
+        if (std::find(known.begin(), known.end(), name) == known.end())
+            CV_Error_(Error::StsBadArg, ("--params: unknown solver '%s'; known solvers: %s", name.c_str(),
+                                         solverList().c_str()));
+        if (o.params.count(name))
+            CV_Error_(Error::StsBadArg, ("--params: %s is given twice; give its parameters in one --params",
+                                         name.c_str()));
+        const std::string spec = item.substr(colon + 1);
+        for (const std::string& key : solverParameterKeys(spec))
+            if (key.rfind("stop.", 0) == 0 || key == "stop")
+                CV_Error_(Error::StsBadArg, ("--params: %s sets %s, but the benchmark's stop criteria come from "
+                                             "--iterations and --time-budgets",
+                                             name.c_str(), key.c_str()));
+        o.params[name] = spec;
+        try {
+            createSolver(o, name);
+        } catch (const cv::Exception& e) {
+            CV_Error_(Error::StsBadArg, ("--params for %s: %s", name.c_str(), errorText(e).c_str()));
+        }
+    }
+}
+
+Options readOptions(const CommandLineParser& parser, const std::vector<std::string>& params)
 {
     Options o;
     if (!parser.has("scene"))
         CV_Error(Error::StsBadArg, "give at least one --scene DIR (see --help)");
     o.scenes = splitList(parser.get<String>("scene"));
+    readSolverParams(params, o);
 
-    if (parser.has("solvers"))
-        o.solvers = parseSolverNames("solvers", parser.get<String>("solvers"));
-    else
-        o.solvers = solversReadyAtDefaults();
+    if (parser.has("solvers")) {
+        o.solvers = parseSolverNames("solvers", parser.get<String>("solvers"), false);
+        for (const auto& p : o.params)
+            if (std::find(o.solvers.begin(), o.solvers.end(), p.first) == o.solvers.end())
+                CV_Error_(Error::StsBadArg, ("--params gives parameters to %s, which --solvers does not list",
+                                             p.first.c_str()));
+    } else {
+        o.solvers.clear();
+        for (const String& n : cacti::Solver::names())
+            o.solvers.push_back(n);
+    }
+    // A solver that still lacks a key: named in --solvers, an error; by default, left out.
+    std::vector<std::string> ready;
+    for (const std::string& name : o.solvers) {
+        const String missing = createSolver(o, name)->getMissingKey();
+        if (missing.empty())
+            ready.push_back(name);
+        else if (parser.has("solvers"))
+            CV_Error_(Error::StsBadArg, ("--solvers: %s needs %s; give it with --params %s:%s=...", name.c_str(),
+                                         missing.c_str(), name.c_str(), missing.c_str()));
+    }
+    o.solvers = ready;
 
     const bool iterationsGiven = parser.has("iterations"), budgetsGiven = parser.has("time-budgets");
     const std::string iterations =
@@ -327,7 +401,7 @@ std::vector<SolverRuns> benchmarkScene(const cacti::Scene& scene, const Options&
         s.runs.assign(o.settings.size(), std::vector<std::vector<Run>>(K));
         s.timed.resize(K);
         try {
-            s.solver = cacti::Solver::create(name);
+            s.solver = createSolver(o, name);
             // A warm-up solve, so that first-call allocations are not timed as the first setting.
             s.solver->setStopCriteria(o.settings.front().stop);
             std::vector<Mat> warmup;
@@ -554,7 +628,8 @@ Mat plotScene(const std::string& sceneName, const std::vector<Curve>& curves, co
 // ---- output files --------------------------------------------------------------------------------
 
 void writeResults(const std::string& dir, const std::vector<Row>& rows,
-                  const std::vector<std::pair<std::string, Curve>>& curves, int threads, int repeats)
+                  const std::vector<std::pair<std::string, Curve>>& curves,
+                  const std::map<std::string, std::string>& params, int threads, int repeats)
 {
     {
         std::ofstream f = openFile(dir + "/results.csv");
@@ -569,6 +644,9 @@ void writeResults(const std::string& dir, const std::vector<Row>& rows,
             "Mean PSNR and SSIM over all frames of all measurements; time: median wall-clock time of one "
             "reconstruct() call over %d run(s) per measurement, %d thread(s).\n\n",
             repeats, threads);
+        // Only what --params set: every other parameter is the solver's default.
+        for (const auto& p : params)
+            f << "Parameters of " << p.first << ": `" << p.second << "`.\n\n";
         f << "| scene | solver | setting | iterations | mean PSNR (dB) | mean SSIM | time per measurement "
              "(ms) |\n";
         f << "| --- | --- | --- | ---: | ---: | ---: | ---: |\n";
@@ -590,7 +668,8 @@ void writeResults(const std::string& dir, const std::vector<Row>& rows,
 
 int main(int argc, char** argv)
 {
-    const std::vector<std::string> folded = foldSceneOptions(argc, argv);
+    std::vector<std::string> params;
+    const std::vector<std::string> folded = foldRepeatedOptions(argc, argv, params);
     std::vector<char*> foldedPointers;
     for (const std::string& a : folded)
         foldedPointers.push_back(const_cast<char*>(a.c_str()));
@@ -599,14 +678,15 @@ int main(int argc, char** argv)
     parser.about(
         "cacti_benchmark: what accuracy costs in time. Runs solvers at iteration and time budgets on\n"
         "scene folders and writes results.csv, results.md, trajectories.csv and psnr_vs_time.png.\n"
-        "  cacti_benchmark --scene DIR [--scene DIR2] [--solvers a,b] [--iterations 5,10,20,40]\n"
-        "                  [--time-budgets 0.01,0.05] [--repeats 3] [--threads N] [--out DIR]\n"
+        "  cacti_benchmark --scene DIR [--scene DIR2] [--solvers a,b] [--params SOLVER:k=v,...]\n"
+        "                  [--iterations 5,10,20,40] [--time-budgets 0.01,0.05] [--repeats 3]\n"
+        "                  [--threads N] [--out DIR]\n"
         "Solvers: " +
         solverList());
     return runSample("cacti_benchmark", arguments, [&]() -> int {
         int failures = 0;
         applyThreadsOption(parser);
-        const Options o = readOptions(parser);
+        const Options o = readOptions(parser, params);
         // Every scene is read before any solving, so that a typo in the last one fails at once.
         std::vector<cacti::Scene> scenes;
         for (const std::string& dir : o.scenes) {
@@ -629,6 +709,8 @@ int main(int argc, char** argv)
         for (const std::string& s : o.solvers)
             std::printf(" %s", s.c_str());
         std::printf("\n");
+        for (const auto& p : o.params)
+            std::printf("parameters of %s: %s\n", p.first.c_str(), p.second.c_str());
         std::fflush(stdout);
 
         std::vector<Row> rows;
@@ -649,7 +731,7 @@ int main(int argc, char** argv)
             rows.insert(rows.end(), sceneRows.begin(), sceneRows.end());
             panels.push_back(plotScene(scene.name, sceneCurves, sceneRows, o.solvers));
         }
-        writeResults(o.out, rows, curves, getNumThreads(), o.repeats);
+        writeResults(o.out, rows, curves, o.params, getNumThreads(), o.repeats);
         Mat plot;
         vconcat(panels, plot);
         // The highest level halves the file (262 to 127 kB on drop40); the plot is written once.

@@ -32,8 +32,10 @@ inline double parseNumber(const std::string& option, const std::string& item)
 }
 
 /* A comma-separated list of solver names, each one Solver::create knows and none twice: a typo or a
-   repeat found here fails before any solving, not after minutes of it. */
-inline std::vector<std::string> parseSolverNames(const std::string& option, const std::string& text)
+   repeat found here fails before any solving, not after minutes of it. With @p requireReady, each
+   must also run as Solver::create makes it, for the programs that set no other parameter. */
+inline std::vector<std::string> parseSolverNames(const std::string& option, const std::string& text,
+                                                 bool requireReady = true)
 {
     const std::vector<cv::String> known = cv::cacti::Solver::names();
     const std::vector<std::string> solvers = splitList(text);
@@ -48,25 +50,14 @@ inline std::vector<std::string> parseSolverNames(const std::string& option, cons
     for (size_t i = 0; i < solvers.size(); i++)
         if (std::find(solvers.begin(), solvers.begin() + i, solvers[i]) != solvers.begin() + i)
             CV_Error_(cv::Error::StsBadArg, ("--%s lists '%s' twice", option.c_str(), solvers[i].c_str()));
-    // These programs run solvers as Solver::create makes them, and set no other parameter.
-    for (const std::string& s : solvers) {
-        const cv::String missing = cv::cacti::Solver::create(s)->getMissingKey();
+    for (size_t i = 0; requireReady && i < solvers.size(); i++) {
+        const cv::String missing = cv::cacti::Solver::create(solvers[i])->getMissingKey();
         if (!missing.empty())
             CV_Error_(cv::Error::StsBadArg, ("--%s: %s needs %s, which this program does not set "
                                              "(cacti_reconstruct --params %s=FILE does)",
-                                             option.c_str(), s.c_str(), missing.c_str(), missing.c_str()));
+                                             option.c_str(), solvers[i].c_str(), missing.c_str(), missing.c_str()));
     }
     return solvers;
-}
-
-//! The solvers of Solver::names() that run as Solver::create makes them (not pnp-dnn, which needs a network).
-inline std::vector<std::string> solversReadyAtDefaults()
-{
-    std::vector<std::string> ready;
-    for (const cv::String& n : cv::cacti::Solver::names())
-        if (cv::cacti::Solver::create(n)->getMissingKey().empty())
-            ready.push_back(n);
-    return ready;
 }
 
 //! @p name if renderSyntheticScene knows it, else an error that names the option and lists the scenes.

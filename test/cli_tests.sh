@@ -463,8 +463,27 @@ network)
         >"$work/dnn.log" 2>&1 || { cat "$work/dnn.log" >&2; fail "pnp-dnn with --params denoiser.model=FILE"; }
     psnr=$(psnr_of "$work/dnn.log")
     at_least "$psnr" 15 || fail "pnp-dnn with the 3x3-mean network: PSNR '$psnr' below 15 dB"
-    expect_error "benchmark cannot set it" "pnp-dnn needs denoiser.model, which this program does not set" \
+    # The benchmark leaves it out of its defaults, refuses it by name without a network, and scores it
+    # with one: its 20-iteration row is the same solve as cacti_reconstruct's default one above.
+    expect_error "benchmark without a network" "pnp-dnn needs denoiser.model; give it with --params" \
         "$bin/cacti_benchmark" --scene "$s" --solvers pnp-dnn --out "$work/bench"
+    expect_error "benchmark with a bad network" "--params for pnp-dnn" \
+        "$bin/cacti_benchmark" --scene "$s" --params "pnp-dnn:denoiser.model=$work/none.onnx" --out "$work/bench"
+    expect_error "benchmark params for an unlisted solver" "which --solvers does not list" \
+        "$bin/cacti_benchmark" --scene "$s" --solvers cls --params "pnp-dnn:denoiser.model=$models/box_mean.onnx" \
+        --out "$work/bench"
+    expect_error "benchmark params that set the stop" "stop.max_iterations" \
+        "$bin/cacti_benchmark" --scene "$s" --params "cls:stop.max_iterations=3" --out "$work/bench"
+    expect_error "benchmark params without a solver" "is not SOLVER:PARAMETERS" \
+        "$bin/cacti_benchmark" --scene "$s" --params "denoiser.model=$models/box_mean.onnx" --out "$work/bench"
+    "$bin/cacti_benchmark" --scene "$s" --solvers gaptv,pnp-dnn --iterations 20 --repeats 1 \
+        --params "pnp-dnn:denoiser.model=$models/box_mean.onnx,denoiser.window=1" --params gaptv:tv_weight=0.2 \
+        --out "$work/bench" >"$work/bench.log" 2>&1 || { cat "$work/bench.log" >&2; fail "benchmark with --params"; }
+    bench_psnr=$(awk -F, '$2 == "pnp-dnn" && $3 == "20 it" { print $5 }' "$work/bench/results.csv")
+    awk -v a="$bench_psnr" -v b="$psnr" 'BEGIN { d = a - b; exit !(a != "" && d < 0.01 && d > -0.01) }' ||
+        fail "pnp-dnn in the benchmark gave '$bench_psnr' dB, cacti_reconstruct $psnr dB"
+    grep -qF "Parameters of pnp-dnn: \`denoiser.model=$models/box_mean.onnx,denoiser.window=1\`." "$work/bench/results.md" ||
+        fail "results.md does not say which parameters pnp-dnn ran with"
     ;;
 open-count)
     # Normalized designs take 1 <= P <= T; P = T, the open aperture, leaves every cell open.
