@@ -1,4 +1,4 @@
-# The Python module cacti: the compiled part cacti/_cacti (pybind11) beside cacti/__init__.py, in
+# The Python module cacti: the compiled part cacti/_cacti (pybind11) beside cacti/*.py, in
 # <build>/python, so that PYTHONPATH=<build>/python imports it from the build tree. See
 # python/README.md.
 # The python3 on PATH is the one the module is for (a virtual environment's, pyenv's or Debian's).
@@ -14,13 +14,16 @@ target_link_libraries(_cacti PRIVATE opencv_cacti)
 target_compile_options(_cacti PRIVATE ${CACTI_WARNINGS})
 set(cacti_python_dir ${CMAKE_BINARY_DIR}/python/cacti)
 set_target_properties(_cacti PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${cacti_python_dir})
-add_custom_command(TARGET _cacti POST_BUILD
-                   COMMAND ${CMAKE_COMMAND} -E copy_if_different ${CMAKE_CURRENT_SOURCE_DIR}/cacti/__init__.py
-                           ${cacti_python_dir}/__init__.py)
+# The .py files are copied on every build (copy_if_different), not only when the extension relinks.
+file(GLOB cacti_python_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cacti/*.py)
+add_custom_target(cacti_python_files ALL
+                  COMMAND ${CMAKE_COMMAND} -E make_directory ${cacti_python_dir}
+                  COMMAND ${CMAKE_COMMAND} -E copy_if_different ${cacti_python_sources} ${cacti_python_dir}
+                  DEPENDS ${cacti_python_sources})
 
 if(SKBUILD)
   # A wheel: the extension and the library it links side by side in the package, found through
-  # the extension's RPATH; wheel.packages in pyproject.toml adds __init__.py.
+  # the extension's RPATH; wheel.packages in pyproject.toml adds the .py files.
   set_target_properties(_cacti PROPERTIES INSTALL_RPATH "$ORIGIN")
   install(TARGETS _cacti opencv_cacti LIBRARY DESTINATION cacti)
 endif()
@@ -31,7 +34,14 @@ if(CACTI_BUILD_TESTS)
   target_link_libraries(cacti_python_reference PRIVATE opencv_cacti)
   target_compile_options(cacti_python_reference PRIVATE ${CACTI_WARNINGS})
   add_test(NAME python.pytest
-           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_cacti.py)
   set_tests_properties(python.pytest PROPERTIES LABELS python TIMEOUT 600
                        ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;CACTI_PYTHON_REFERENCE=$<TARGET_FILE:cacti_python_reference>;CACTI_TEST_MODELS=${PROJECT_SOURCE_DIR}/modules/cacti/test/models")
+  # cacti-batch on a real LocalCluster, against cacti_reconstruct's frames.
+  if(TARGET cacti_reconstruct)
+    add_test(NAME python.batch
+             COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_batch.py)
+    set_tests_properties(python.batch PROPERTIES LABELS python TIMEOUT 600
+                         ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;CACTI_RECONSTRUCT=$<TARGET_FILE:cacti_reconstruct>")
+  endif()
 endif()

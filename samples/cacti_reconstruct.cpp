@@ -35,6 +35,7 @@ static const char* const keys =
     "{params          |      | solver parameters: a .yml file, or key=value pairs, e.g. "
     "tv_weight=0.05,tv_iterations=2}"
     "{out             |      | write the reconstructed frames (frame_NNN.png) and strips here}"
+    "{bit-depth       | 8    | with --out: 8 or 16, the depth of frame_NNN.png; 0..peak fills the depth's range}"
     "{threads         | -1   | worker threads (cv::setNumThreads; -1 = OpenCV's default)}";
 
 static Ptr<cacti::Solver> makeSolver(const ArgumentParser& arguments, const CommandLineParser& parser)
@@ -159,6 +160,11 @@ int main(int argc, char** argv)
         const cacti::Scene scene = loadInput(arguments, parser);
         Ptr<cacti::Solver> solver = makeSolver(arguments, parser);
         const String outDir = parser.has("out") ? parser.get<String>("out") : String();
+        if (outDir.empty())
+            arguments.forbid("bit-depth", "applies to the frames --out writes; give --out DIR");
+        const int bitDepth = option<int>(parser, "bit-depth");
+        if (bitDepth != 8 && bitDepth != 16)
+            CV_Error_(Error::StsBadArg, ("--bit-depth must be 8 or 16, not %d", bitDepth));
         if (!outDir.empty())
             makeDirectory(outDir);
 
@@ -199,7 +205,7 @@ int main(int argc, char** argv)
             for (const Mat& f : frames)
                 allEstimates.push_back(f.clone());
             if (!outDir.empty()) {
-                writeFrames(outDir, "frame_", frames, k * T, scene.peak);
+                writeFrames(outDir, "frame_", frames, k * T, scene.peak, bitDepth == 16 ? CV_16U : CV_8U);
                 writeImage(format("%s/strip_%02d.png", outDir.c_str(), k),
                            comparisonStrip(scene.measurement(k), truth, frames, scene.peak));
             }

@@ -565,7 +565,7 @@ inline double median(std::vector<double> v)
 inline cv::Mat toDisplay(const cv::Mat& frame, double peak)
 {
     cv::Mat out;
-    frame.convertTo(out, CV_8U, 255.0 / peak);
+    cv::cacti::frameToImage(frame, out, peak, CV_8U);
     return out;
 }
 
@@ -576,13 +576,15 @@ inline void writeImage(const std::string& path, const cv::Mat& image)
         CV_Error_(cv::Error::StsError, ("cannot write '%s'", path.c_str()));
 }
 
-//! Writes frames as <dir>/<prefix>NNN.png, numbered from @p first.
+//! Writes frames as <dir>/<prefix>NNN.png, numbered from @p first, at @p depth (cacti::frameToImage).
 inline void writeFrames(const std::string& dir, const std::string& prefix, const std::vector<cv::Mat>& frames,
-                        int first, double peak)
+                        int first, double peak, int depth = CV_8U)
 {
-    for (size_t i = 0; i < frames.size(); i++)
-        writeImage(cv::format("%s/%s%03d.png", dir.c_str(), prefix.c_str(), first + (int)i),
-                   toDisplay(frames[i], peak));
+    for (size_t i = 0; i < frames.size(); i++) {
+        cv::Mat image;
+        cv::cacti::frameToImage(frames[i], image, peak, depth);
+        writeImage(cv::format("%s/%s%03d.png", dir.c_str(), prefix.c_str(), first + (int)i), image);
+    }
 }
 
 /* One measurement side by side: the coded image (scaled to its own maximum), then a row of ground

@@ -7,6 +7,7 @@
 // and anything cv2 accepts as an image will do; arrays come back as new numpy arrays.
 
 #include <opencv2/cacti.hpp>
+#include <opencv2/core/utils/logger.hpp>
 
 #include <pybind11/functional.h>
 #include <pybind11/pybind11.h>
@@ -249,6 +250,20 @@ PYBIND11_MODULE(_cacti, m)
         })
         .def("data", [](const Mask& self) { return fromMat(self.data()); })
         .def("density", &Mask::density)
+        /* Pickled as the library's own mask record, in binary (base64) so that every transmission
+           comes back bit for bit: dask and multiprocessing send masks to worker processes so. */
+        .def(py::pickle(
+            [](const Mask& self) {
+                FileStorage fs(".yml", FileStorage::WRITE | FileStorage::MEMORY | FileStorage::BASE64);
+                cv::cacti::write(fs, "cacti_mask", self);
+                return py::bytes(fs.releaseAndGetString());
+            },
+            [](const py::bytes& state) {
+                FileStorage fs(std::string(state), FileStorage::READ | FileStorage::MEMORY);
+                Mask mask;
+                cv::cacti::read(fs["cacti_mask"], mask);
+                return mask;
+            }))
         .def("__repr__", [](const Mask& self) {
             if (self.empty())
                 return std::string("<cacti.Mask empty>");
@@ -388,6 +403,29 @@ PYBIND11_MODULE(_cacti, m)
         },
         py::arg("reference"), py::arg("reconstruction"), py::arg("peak") = 255.0);
 
+    m.def(
+        "frameToImage",
+        [](py::handle frame, double peak, int depth) {
+            Mat image;
+            frameToImage(toMat(frame, "frame"), image, peak, depth);
+            return fromMat(image);
+        },
+        py::arg("frame"), py::arg("peak"), py::arg("depth") = CV_16U,
+        "A frame as a uint8 (depth cv2.CV_8U) or uint16 (cv2.CV_16U, the default) image: 0..peak onto "
+        "the depth's whole range, rounded, clipped.");
+    m.def("setNumThreads", &cv::setNumThreads, py::arg("threads"),
+          "cv::setNumThreads of the OpenCV cacti runs on (which need not be cv2's): the threads of a solve.");
+    m.def("getNumThreads", &cv::getNumThreads);
+    m.def(
+        "setLogLevel",
+        [](int level) {
+            if (level < cv::utils::logging::LOG_LEVEL_SILENT || level > cv::utils::logging::LOG_LEVEL_VERBOSE)
+                throw py::value_error("the log level must be 0 (silent) .. 6 (verbose), as cv2.utils.logging's");
+            return (int)cv::utils::logging::setLogLevel((cv::utils::logging::LogLevel)level);
+        },
+        py::arg("level"),
+        "OpenCV's log level (0 silent .. 6 verbose) for the OpenCV cacti runs on; returns the previous one.");
+
     // ---- Scenes --------------------------------------------------------------------------------
     py::class_<Scene>(m, "Scene", "Coded images, their masks and, optionally, the true frames.")
         .def(py::init<>())
@@ -413,6 +451,13 @@ PYBIND11_MODULE(_cacti, m)
         .def_readwrite("name", &Scene::name)
         .def_readwrite("peak", &Scene::peak)
         .def_readwrite("mask", &Scene::mask);
+
+    py::class_<MaskCalibration>(m, "MaskCalibration", "A calibration file: the mask geometry cacti_calibrate fitted.")
+        .def_static("load", &MaskCalibration::load, py::arg("filename"))
+        .def("sensingMasks", &MaskCalibration::sensingMasks,
+             "The masks to reconstruct with: the measured ones when the file holds them, else the fitted ones.")
+        .def_readonly("frames", &MaskCalibration::frames)
+        .def_property_readonly("sensorSize", [](const MaskCalibration& self) { return fromSize(self.sensorSize); });
 
     // ---- The simulator -------------------------------------------------------------------------
     py::class_<Simulation>(m, "Simulation", "The camera simulator: a scene description, its effects opt-in.")

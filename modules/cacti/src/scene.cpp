@@ -249,5 +249,13 @@ std::vector<Mat> Scene::groundTruth(int k) const
     return std::vector<Mat>(frames.begin() + k * T, frames.begin() + (k + 1) * T);
 }
 
+void frameToImage(InputArray frame, OutputArray image, double peak, int depth)
+{
+    CV_Check(depth, depth == CV_8U || depth == CV_16U, "a frame image is CV_8U or CV_16U");
+    CV_Check(peak, std::isfinite(peak) && peak > 0, "the peak of a frame image must be finite and > 0");
+    CV_Check(frame.channels(), frame.channels() == 1, "a frame is single-channel");
+    frame.getMat().convertTo(image, depth, (depth == CV_8U ? 255.0 : 65535.0) / peak);
+}
+
 }  // namespace cacti
 }  // namespace cv

@@ -76,6 +76,13 @@ public:
     CV_PROP_RW std::vector<Mat> frames;
 };
 
+/** @brief A frame as an integer image for a file: 0..@p peak maps onto the whole range of @p depth
+(0..255 for CV_8U, 0..65535 for CV_16U), rounded to the nearest value and clipped. A reconstruction
+written at 16 bits keeps a step of peak/65535, far below any solver's error; read one back with
+`image * (peak / 65535.0)`. cacti_reconstruct's `--bit-depth` and the Python batch reconstruction
+write their frames this way, so the two give the same files for the same solve. */
+CV_EXPORTS_W void frameToImage(InputArray frame, OutputArray image, double peak, int depth = CV_16U);
+
 //! @}
 
 }  // namespace cacti

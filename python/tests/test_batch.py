@@ -1,0 +1,224 @@
+"""cacti-batch on a real dask.distributed LocalCluster: the same frames as cacti_reconstruct, whatever
+the number of workers; a worker killed mid-run; an interrupted run resumed; bad input refused."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import cv2
+import numpy as np
+import pytest
+from distributed import Client, LocalCluster
+
+import cacti
+from cacti import batch
+
+W, H, T, K = 64, 48, 8, 8
+# A solve slow enough that a worker can be caught in the middle of one, on any machine: GAP-TV with
+# its tolerance off runs every one of these iterations.
+SLOW = "stop.max_iterations=20000,stop.tolerance=0"
+
+
+def run_cli(*args, **kwargs):
+    """python3 -m cacti.batch ARGS, as a user runs it."""
+    return subprocess.run([sys.executable, "-m", "cacti.batch", *args], capture_output=True, text=True,
+                          **kwargs)
+
+
+@pytest.fixture(scope="module")
+def scene(tmp_path_factory):
+    """K coded images of two bars moving in opposite directions, with their ground truth."""
+    frames = []
+    for i in range(K * T):
+        f = np.full((H, W), 40, np.float32)
+        x = (3 * i) % (W - 12)
+        f[10:30, x:x + 12] = 220
+        x = (W - 9 - 2 * i) % (W - 8)
+        f[32:42, x:x + 8] = 120
+        frames.append(f)
+    mask = cacti.Mask.shiftedNormalized((W, H), T, 3, 11)
+    directory = str(tmp_path_factory.mktemp("scene") / "bars")
+    cacti.Scene.fromFrames(frames, mask, "moving-bars").save(directory)
+    return directory
+
+
+def frames_of(directory, name="frame_{:06d}.png"):
+    return [cv2.imread(os.path.join(directory, name.format(i)), cv2.IMREAD_UNCHANGED) for i in range(K * T)]
+
+
+def journal_records(directory):
+    with open(os.path.join(directory, batch.JOURNAL), encoding="utf-8") as f:
+        lines = [line for line in f.read().split("\n") if line.strip()]
+    records = []
+    for line in lines[1:]:
+        try:
+            records.append(json.loads(line))
+        except json.JSONDecodeError:  # a last line cut off by a kill
+            pass
+    return records
+
+
+def summary_lines(text):
+    return [line for line in text.splitlines()
+            if line.startswith(("mean PSNR:", "mean SSIM:"))]
+
+
+@pytest.fixture(scope="module")
+def reference(scene, tmp_path_factory):
+    """cacti_reconstruct's 16-bit frames and summary for the same scene, one thread, serially."""
+    out = str(tmp_path_factory.mktemp("reference"))
+    done = subprocess.run([os.environ["CACTI_RECONSTRUCT"], "--scene", scene, "--solver", "gaptv", "--threads", "1",
+                           "--bit-depth", "16", "--out", out], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    return frames_of(out, "frame_{:03d}.png"), summary_lines(done.stdout)
+
+
+def test_two_workers_give_cacti_reconstructs_frames_and_scores(scene, reference, tmp_path):
+    frames, lines = reference
+    out = str(tmp_path / "two")
+    done = run_cli("--scene", scene, "--solver", "gaptv", "--scheduler", "local", "--workers", "2", "--out", out)
+    assert done.returncode == 0, done.stderr
+    assert "2 worker(s)" in done.stdout
+    got = frames_of(out)
+    assert all(g is not None and g.dtype == np.uint16 for g in got)
+    for i, (a, b) in enumerate(zip(frames, got)):
+        assert np.array_equal(a, b), f"frame {i} differs from cacti_reconstruct's"
+    assert summary_lines(done.stdout) == lines
+    assert len(lines) == 2  # the scene has ground truth: PSNR and SSIM are both printed
+
+
+def test_one_worker_writes_the_same_files_as_two(scene, tmp_path):
+    outs = {}
+    for workers in ("1", "2"):
+        outs[workers] = str(tmp_path / workers)
+        done = run_cli("--scene", scene, "--solver", "pnp-tv", "--workers", workers, "--out", outs[workers])
+        assert done.returncode == 0, done.stderr
+    for i, (a, b) in enumerate(zip(frames_of(outs["1"]), frames_of(outs["2"]))):
+        assert np.array_equal(a, b), f"frame {i}: 1 and 2 workers differ"
+
+
+def reference_run(scene, directory, params):
+    """The frames of an undisturbed one-worker run with @p params."""
+    done = run_cli("--scene", scene, "--solver", "gaptv", "--params", params, "--workers", "1", "--out", directory)
+    assert done.returncode == 0, done.stderr
+    return frames_of(directory)
+
+
+def test_a_worker_killed_mid_run_loses_and_duplicates_nothing(scene, tmp_path):
+    expected = reference_run(scene, str(tmp_path / "undisturbed"), SLOW)
+    source = batch.SceneInput(scene)
+    spec = {"solver": "gaptv", "params": SLOW, "threads": 1, "peak": source.peak}
+    output = batch.Output(str(tmp_path / "killed"), batch.make_job(source, "gaptv", SLOW, 1))
+    assert output.open() == 0
+    written = []
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
+            Client(cluster) as client:
+        pids = client.run(os.getpid)
+        killed = {}
+
+        def kill_a_busy_worker():
+            # As soon as a worker is in the middle of a solve, it dies without a word.
+            while not killed:
+                for address, keys in client.processing().items():
+                    if keys:
+                        killed["address"], killed["keys"] = address, list(keys)
+                        os.kill(pids[address], signal.SIGKILL)
+                        return
+                time.sleep(0.001)
+
+        killer = threading.Thread(target=kill_a_busy_worker)
+        killer.start()
+        records = batch.run(source, output, client, spec, log=lambda line: None,
+                            on_result=lambda record: written.append(record["k"]), in_flight=K)
+        killer.join()
+        assert killed, "no worker was ever seen solving"
+        assert killed["address"] not in client.nthreads(), "the killed worker is still in the cluster"
+    # Every coded image was delivered exactly once, and its frames are those of the undisturbed run.
+    assert sorted(written) == list(range(K))
+    assert [r["k"] for r in records] == list(range(K))
+    assert sorted(r["k"] for r in journal_records(output.directory)) == list(range(K))
+    for i, (a, b) in enumerate(zip(expected, frames_of(output.directory))):
+        assert np.array_equal(a, b), f"frame {i} differs from the undisturbed run"
+
+
+def test_an_interrupted_run_resumes_where_it_stopped(scene, tmp_path):
+    expected = reference_run(scene, str(tmp_path / "undisturbed"), SLOW)
+    out = str(tmp_path / "interrupted")
+    args = ["--scene", scene, "--solver", "gaptv", "--params", SLOW, "--workers", "2", "--out", out]
+    # The whole run, client and cluster, killed at once once two coded images are on disk.
+    run = subprocess.Popen([sys.executable, "-m", "cacti.batch", *args], stdout=subprocess.DEVNULL,
+                           stderr=subprocess.DEVNULL, start_new_session=True)
+    journal = os.path.join(out, batch.JOURNAL)
+    try:
+        while run.poll() is None and not (os.path.exists(journal) and len(journal_records(out)) >= 2):
+            time.sleep(0.001)
+    finally:
+        if run.poll() is None:
+            os.killpg(run.pid, signal.SIGKILL)
+        run.wait()
+    done_before = journal_records(out)
+    assert 2 <= len(done_before) < K, "the run was not stopped part-way"
+    # One of the finished coded images loses a frame's bytes: it must be solved again, not trusted.
+    damaged = done_before[0]
+    with open(os.path.join(out, damaged["files"][3]), "r+b") as f:
+        f.seek(100)
+        f.write(b"\xff\x00\xff\x00")
+    resumed = run_cli(*args)
+    assert resumed.returncode == 0, resumed.stderr
+    trusted = len(done_before) - 1
+    assert f"resuming: {trusted} of {K} measurement(s) already written and verified" in resumed.stdout
+    solved = [line for line in resumed.stdout.splitlines() if line.startswith("measurement ")]
+    assert len(solved) == K - trusted
+    assert f"measurement {damaged['k'] + 1}/{K}:" in resumed.stdout
+    for i, (a, b) in enumerate(zip(expected, frames_of(out))):
+        assert np.array_equal(a, b), f"frame {i} differs from the undisturbed run"
+    # A third run finds everything done and solves nothing.
+    again = run_cli(*args)
+    assert again.returncode == 0, again.stderr
+    assert f"resuming: {K} of {K}" in again.stdout
+    assert not [line for line in again.stdout.splitlines() if line.startswith("measurement ")]
+
+
+@pytest.mark.parametrize("make_args, needle", [
+    (lambda s, d: ["--scene", os.path.join(d, "nowhere"), "--solver", "gaptv"], "nowhere"),
+    (lambda s, d: ["--scene", broken_scene(s, d), "--solver", "gaptv"], "mask_03.png"),
+    (lambda s, d: ["--scene", s, "--solver", "magic"], "magic"),
+    (lambda s, d: ["--scene", s, "--solver", "gaptv", "--params", "tv_wieght=0.1"], "tv_wieght"),
+    (lambda s, d: ["--scene", s, "--solver", "pnp-dnn"], "needs denoiser.model"),
+    (lambda s, d: ["--scene", s, "--workers", "0"], "--workers must be at least 1"),
+    (lambda s, d: ["--scene", s, "--scheduler", "tcp://127.0.0.1:1", "--workers", "2"], "--workers goes with"),
+    (lambda s, d: ["--scene", s, "--fps", "10"], "--fps and --fourcc go with --video"),
+    (lambda s, d: ["--scene", s, "--frobnicate", "1"], "unrecognized arguments: --frobnicate"),
+])
+def test_bad_input_is_refused_in_one_line_before_any_task(scene, tmp_path, make_args, needle):
+    out = str(tmp_path / "out")
+    done = run_cli(*make_args(scene, str(tmp_path)), "--out", out)
+    assert done.returncode != 0
+    lines = done.stderr.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("cacti-batch: error: "), done.stderr
+    assert needle in lines[0]
+    assert "scheduler:" not in done.stdout, "a cluster was started for input that was refused"
+    assert not os.path.exists(out)
+
+
+def broken_scene(scene, directory):
+    """A copy of the scene with one mask file that is not an image."""
+    import shutil
+
+    copy = os.path.join(directory, "broken")
+    shutil.copytree(scene, copy)
+    with open(os.path.join(copy, "mask_03.png"), "wb") as f:
+        f.write(b"not a png")
+    return copy
+
+
+def test_a_folder_of_another_run_is_not_mixed_with_this_one(scene, tmp_path):
+    out = str(tmp_path / "out")
+    assert run_cli("--scene", scene, "--solver", "cls", "--workers", "1", "--out", out).returncode == 0
+    other = run_cli("--scene", scene, "--solver", "gaptv", "--workers", "1", "--out", out)
+    assert other.returncode == 1
+    assert "holds a run with other settings (its solver is not this run's)" in other.stderr
