@@ -1,4 +1,5 @@
-# The GStreamer plugin "cacti" (libgstcacti.so): cactienc, cactidec, cactisrc and cacticamera.
+# The GStreamer plugin "cacti" (libgstcacti.so): cactienc, cactidec, cactisrc, cacticamera and
+# cacticapturelog.
 # See doc/gstreamer.md and doc/camera.md.
 find_package(PkgConfig QUIET)
 if(PkgConfig_FOUND)
@@ -36,7 +37,8 @@ target_compile_options(gstcacti_camera PRIVATE ${CACTI_WARNINGS})
 add_library(gstcacti MODULE gstcacti.cpp gstcactidec.cpp gstcactidec.h gstcactienc.cpp gstcactienc.h
                             gstcactimask.cpp gstcactimask.h gstcacticaps.cpp gstcacticaps.h
                             gstcactipool.cpp gstcactipool.h
-                            gstcactisrc.cpp gstcactisrc.h gstcacticamera.cpp gstcacticamera.h)
+                            gstcactisrc.cpp gstcactisrc.h gstcacticamera.cpp gstcacticamera.h
+                            gstcacticapturelog.cpp gstcacticapturelog.h)
 target_link_libraries(gstcacti PRIVATE PkgConfig::GST gstcacti_camera opencv_cacti)
 target_compile_definitions(gstcacti PRIVATE PACKAGE="cacti" VERSION="${PROJECT_VERSION}"
                                             GST_PACKAGE_NAME="cacti" GST_PACKAGE_ORIGIN="Unknown package origin")

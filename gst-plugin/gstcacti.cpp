@@ -5,6 +5,7 @@
 #include <gst/gst.h>
 
 #include "gstcacticamera.h"
+#include "gstcacticapturelog.h"
 #include "gstcactidec.h"
 #include "gstcactienc.h"
 #include "gstcactisrc.h"
@@ -14,7 +15,8 @@ static gboolean plugin_init(GstPlugin* plugin)
     return gst_element_register(plugin, "cactidec", GST_RANK_NONE, GST_TYPE_CACTI_DEC) &&
            gst_element_register(plugin, "cactienc", GST_RANK_NONE, GST_TYPE_CACTI_ENC) &&
            gst_element_register(plugin, "cactisrc", GST_RANK_NONE, GST_TYPE_CACTI_SRC) &&
-           gst_element_register(plugin, "cacticamera", GST_RANK_NONE, GST_TYPE_CACTI_CAMERA);
+           gst_element_register(plugin, "cacticamera", GST_RANK_NONE, GST_TYPE_CACTI_CAMERA) &&
+           gst_element_register(plugin, "cacticapturelog", GST_RANK_NONE, GST_TYPE_CACTI_CAPTURE_LOG);
 }
 
 GST_PLUGIN_DEFINE(GST_VERSION_MAJOR, GST_VERSION_MINOR, cacti,

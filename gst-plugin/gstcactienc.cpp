@@ -42,8 +42,10 @@
  * |[
  * gst-launch-1.0 videotestsrc pattern=ball num-buffers=300 ! video/x-raw,format=GRAY8,width=320,height=240,framerate=300/1 !
  *     cactienc frames-per-exposure=10 effects=shot_noise,read_noise ! video/x-raw,format=GRAY16_LE !
- *     pngenc ! multifilesink location=coded_%03d.png
- * ]| Ten coded 16-bit PNGs, each 10 frames of a bouncing ball seen through the built-in mask.
+ *     videoconvert ! video/x-raw,format=GRAY16_BE ! pngenc ! multifilesink location=coded_%03d.png
+ * ]| Thirty coded 16-bit PNGs, each 10 frames of a bouncing ball seen through the built-in mask
+ * (pngenc takes big-endian 16-bit pixels). Put cacticapturelog before videoconvert to record the
+ * capture meta with them.
  */
 
 #include "gstcactienc.h"
@@ -55,6 +57,7 @@
 #include <opencv2/cacti.hpp>
 #include <opencv2/cacti/simulation.hpp>
 
+#include "gstcacticapturemeta.h"
 #include "gstcacticaps.h"
 #include "gstcactimask.h"
 #include "gstcactipool.h"
@@ -364,6 +367,16 @@ static GstFlowReturn code_group(GstCactiEnc* self)
     if (self->group_discont)
         GST_BUFFER_FLAG_SET(out, GST_BUFFER_FLAG_DISCONT);
     self->group_discont = FALSE;
+    /* What cactisrc says of a real exposure, so that a recording of the encoder carries the same
+       sidecar: the exposure's count as its frame id, its start in running time as its trigger, the
+       format's bits, and a forward sweep (the encoder's stage never sweeps back). */
+    const GstSegment* segment = &GST_BASE_TRANSFORM(self)->segment;
+    const GstClockTime started = GST_CLOCK_TIME_IS_VALID(self->group_pts)
+                                     ? gst_segment_to_running_time(segment, GST_FORMAT_TIME, self->group_pts)
+                                     : GST_CLOCK_TIME_NONE;
+    gst_buffer_add_cacti_capture_meta(out, self->exposures, started, GST_BUFFER_DURATION(out),
+                                      gst_cacti_format_full_scale(&self->out_info) > 255 ? 16 : 8,
+                                      (guint)self->mask->frames(), GST_CACTI_SWEEP_FORWARD);
     self->exposures++;
     gst_clear_buffer(&self->coded);
     self->coded = out;

@@ -27,10 +27,7 @@ static void ensure_debug_category()
 
 cv::cacti::Mask gst_cacti_default_mask(cv::Size size, int frames)
 {
-    cv::cacti::MaskDesign design(size);
-    design.frames = frames;
-    design.open = cv::cacti::MaskDesign::defaultOpen(frames);
-    return design.sensorMask();
+    return cv::cacti::MaskDesign(size, frames).sensorMask();
 }
 
 gboolean gst_cacti_read_mask_file(GstElement* element, const gchar* location, cv::cacti::Mask& mask)
@@ -115,13 +112,7 @@ gboolean gst_cacti_mask_for_size(GstElement* element, const cv::cacti::Mask* fil
 
 double gst_cacti_coded_full_scale(const cv::cacti::Mask& mask)
 {
-    std::vector<cv::Mat> patterns;
-    mask.patterns(patterns);
-    cv::Mat sum = cv::Mat::zeros(mask.size(), CV_32F);
-    for (const cv::Mat& p : patterns)
-        cv::add(sum, p, sum, cv::noArray(), CV_32F);
-    double most = 0;
-    cv::minMaxLoc(sum, nullptr, &most);
     // A mask shut everywhere codes nothing; 1 keeps the scale finite.
+    const double most = mask.maxOpenFrames();
     return most > 0 ? most : 1.0;
 }

@@ -37,11 +37,12 @@ if(CACTI_BUILD_TESTS)
            COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_cacti.py)
   set_tests_properties(python.pytest PROPERTIES LABELS python TIMEOUT 600
                        ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;CACTI_PYTHON_REFERENCE=$<TARGET_FILE:cacti_python_reference>;CACTI_TEST_MODELS=${PROJECT_SOURCE_DIR}/modules/cacti/test/models")
-  # cacti-batch on a real LocalCluster, against cacti_reconstruct's frames.
-  if(TARGET cacti_reconstruct)
+  # cacti-batch on a real LocalCluster, against cacti_reconstruct's frames, and on a recording that
+  # cactienc and cacticapturelog make.
+  if(TARGET cacti_reconstruct AND TARGET gstcacti)
     add_test(NAME python.batch
              COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_batch.py)
     set_tests_properties(python.batch PROPERTIES LABELS python TIMEOUT 600
-                         ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;CACTI_RECONSTRUCT=$<TARGET_FILE:cacti_reconstruct>")
+                         ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;CACTI_RECONSTRUCT=$<TARGET_FILE:cacti_reconstruct>;GST_PLUGIN_PATH=${CMAKE_BINARY_DIR}/gst-plugin")
   endif()
 endif()

@@ -30,6 +30,8 @@ packages=(
     # the Python module (python/): pybind11, and numpy, pytest and cv2 for Debian's python3;
     # onnx writes the small networks DnnDenoiser's tests load (modules/cacti/test/models)
     pybind11-dev python3-dev python3-numpy python3-pytest python3-opencv python3-onnx
+    # cacti-batch (python3 -m cacti.batch): dask.distributed
+    python3-dask python3-distributed
 )
 
 missing=()
@@ -45,7 +47,7 @@ python_modules() {
     command -v python3 >/dev/null || return 0
     [ "$(command -v python3)" = /usr/bin/python3 ] && return 0
     local wanted=() module
-    for module in numpy:numpy pytest:pytest cv2:opencv-python-headless onnx:onnx; do
+    for module in numpy:numpy pytest:pytest cv2:opencv-python-headless onnx:onnx distributed:distributed; do
         python3 -c "import ${module%%:*}" 2>/dev/null || wanted+=("${module#*:}")
     done
     if [ ${#wanted[@]} -gt 0 ]; then

@@ -119,6 +119,9 @@ bad-input)
     expect_error "missing masks" "cannot read mask pattern" "$r" --coded "$s/meas_00.png" --masks "$s/none_%02d.png" -T 10
     expect_error "T too large" "cannot read mask pattern" "$r" --coded "$s/meas_00.png" --masks "$s/mask_%02d.png" -T 11
     expect_error "both inputs" "not both" "$r" --scene "$s" --coded "$s/meas_00.png"
+    expect_error "a 12-bit output" "--bit-depth must be 8 or 16, not 12" "$r" --scene "$s" --out "$work/x" --bit-depth 12
+    [ ! -e "$work/x" ] || fail "a refused --bit-depth left an output folder"
+    expect_error "a bit depth without --out" "give --out DIR" "$r" --scene "$s" --bit-depth 16
     expect_error "demo P > T" "must not exceed T" "$bin/cacti_demo" -P 12 --out "$work/x"
     ;;
 benchmark)

@@ -1,8 +1,12 @@
 """cacti-batch: reconstructs recorded coded video on a Dask cluster, one task per coded image.
 
-    python3 -m cacti.batch --scene ../shared/data/drop40 --solver gaptv \\
+    python3 -m cacti.batch --scene ../shared/data/drop40 --solver gaptv \
         --scheduler local --workers 2 --out OUT
+    python3 -m cacti.batch --coded 'rec/coded_%05d.png' --capture rec/capture.csv \
+        --solver desci --scheduler tcp://HOST:8786 --out OUT
 
+The input is a scene folder, a benchmark .mat file, or a recording: the coded images that a
+GStreamer pipeline wrote, the capture log cacticapturelog wrote beside them, and the mask.
 Each coded image is independent of the others given its masks, so each one is a task. The masks
 are scattered to the workers once; a task carries its coded image (and, for a scene with ground
 truth, its true frames, which the worker scores against). The client alone writes the output:
@@ -97,6 +101,101 @@ class SceneInput:
     def describe(self):
         return {"kind": "scene", "path": self.path, "measurements": self.measurements,
                 "frames": self.frames, "size": list(self.size), "peak": self.peak}
+
+
+# A printf pattern with one integer conversion, as the library's file patterns (doc/scene_format.md).
+_PATTERN = re.compile(r"%[-+ #0]*\d*[diu]")
+
+
+class RecordingInput:
+    """A recording: numbered coded images, the capture log that cacticapturelog wrote beside them,
+    and the masks (a mask file, a calibration file, or the built-in design the GStreamer elements
+    use without one).
+
+    Coded values are read as cactidec reads them: the full scale of the log's bit depth stands for
+    the most open pixel's number of open sub-frames (Mask.maxOpenFrames), so the frames come out in
+    units of a sub-frame's full scale, peak 1, and are written with 65535 standing for it.
+    """
+
+    def __init__(self, coded_pattern, capture_log, mask_file=None, calibration_file=None):
+        if len(_PATTERN.findall(coded_pattern.replace("%%", ""))) != 1 or \
+                "%" in _PATTERN.sub("", coded_pattern.replace("%%", "")):
+            raise BatchError(f"--coded '{coded_pattern}' must hold exactly one integer conversion such as %05d")
+        try:
+            with _Quietly():
+                self.records = cacti.readCaptureLog(capture_log)
+        except cacti.error as e:
+            raise BatchError(_library_message(e)) from None
+        if not self.records:
+            raise BatchError(f"the capture log '{capture_log}' lists no coded image")
+        self.pattern = os.path.abspath(coded_pattern)
+        self.capture_log = os.path.abspath(capture_log)
+        self.name = os.path.basename(os.path.dirname(self.pattern)) or "recording"
+        self.measurements = len(self.records)
+        self.frames = self.records[0].frames
+        for r in self.records:
+            if r.frames != self.frames:
+                raise BatchError(f"the capture log '{capture_log}' gives T = {r.frames} for coded image {r.index}, "
+                                 f"but {self.frames} for the first; a recording has one T")
+        for k in range(self.measurements):
+            if not os.path.isfile(self._file(k)):
+                raise BatchError(f"the capture log lists {self.measurements} coded images, but '{self._file(k)}' "
+                                 "does not exist")
+        first = self._read(0)
+        self.size = (first.shape[1], first.shape[0])
+        try:
+            with _Quietly():
+                if mask_file:
+                    mask = cacti.Mask.load(mask_file)
+                elif calibration_file:
+                    mask = cacti.MaskCalibration.load(calibration_file).sensingMasks()
+                else:
+                    mask = cacti.MaskDesign(self.size, self.frames).sensorMask()
+        except cacti.error as e:
+            raise BatchError(_library_message(e)) from None
+        self.mask_source = os.path.abspath(mask_file or calibration_file) if (mask_file or calibration_file) \
+            else "built-in"
+        what = f"--mask '{mask_file}'" if mask_file else (f"--calibration '{calibration_file}'" if calibration_file
+                                                           else "the built-in mask")
+        if mask.size() != self.size or mask.frames() != self.frames:
+            raise BatchError(f"{what} is {mask.size()[0]}x{mask.size()[1]} with T = {mask.frames()}, but the "
+                             f"recording is {self.size[0]}x{self.size[1]} with T = {self.frames}")
+        most_open = mask.maxOpenFrames()
+        self.coded_scale = most_open if most_open > 0 else 1.0
+        self.peak = 1.0
+        self.has_truth = False
+        # A sweep back sees the masks in the other order.
+        self.masks = [mask, mask.reversed()]
+        self.mask_of = [1 if r.reverse else 0 for r in self.records]
+
+    def _file(self, k):
+        return self.pattern % k
+
+    def _read(self, k):
+        import cv2
+
+        image = cv2.imread(self._file(k), cv2.IMREAD_UNCHANGED)
+        if image is None:
+            raise BatchError(f"cannot read the coded image '{self._file(k)}'")
+        if image.ndim != 2:
+            raise BatchError(f"the coded image '{self._file(k)}' is not single-channel")
+        return image
+
+    def coded(self, k):
+        image = self._read(k)
+        if (image.shape[1], image.shape[0]) != self.size:
+            raise BatchError(f"the coded image '{self._file(k)}' is {image.shape[1]}x{image.shape[0]}, "
+                             f"the first one {self.size[0]}x{self.size[1]}")
+        full = float((1 << self.records[k].bitDepth) - 1)
+        return (image.astype(np.float32) * np.float32(self.coded_scale / full)).astype(np.float32)
+
+    def truth(self, k):
+        return None
+
+    def describe(self):
+        return {"kind": "recording", "coded": self.pattern, "capture_log": self.capture_log,
+                "masks": self.mask_source, "measurements": self.measurements, "frames": self.frames,
+                "size": list(self.size)}
 
 
 _OPENCV_ERROR = re.compile(r"error: \(-?\d+:[^)]*\) (.*?)(?: in function '[^']*')?\s*$", re.DOTALL)
@@ -350,8 +449,12 @@ def _parser():
     p = _Parser(prog=PROGRAM, allow_abbrev=False,
                 description="Reconstructs recorded coded video on a Dask cluster: one task per coded image, "
                             "16-bit frames in time order, resumable.")
-    p.add_argument("--scene", required=True,
-                   help="scene folder or benchmark .mat file (doc/scene_format.md)")
+    p.add_argument("--scene", help="scene folder or benchmark .mat file (doc/scene_format.md)")
+    p.add_argument("--coded", help="instead of --scene, a recording: printf pattern of its coded images, "
+                                   "e.g. rec/coded_%%05d.png")
+    p.add_argument("--capture", help="with --coded: the capture log cacticapturelog wrote")
+    p.add_argument("--mask", help="with --coded: the mask file (default: the built-in design)")
+    p.add_argument("--calibration", help="with --coded: a calibration file (cacti_calibrate) instead of --mask")
     p.add_argument("--solver", default="cls", help="one of cacti.Solver.names() (default cls)")
     p.add_argument("--params", default="", help="solver parameters as key=value pairs, e.g. tv_weight=0.2")
     p.add_argument("--scheduler", default="local",
@@ -396,7 +499,19 @@ def main(argv=None):
         if len(args.fourcc) != 4:
             raise BatchError(f"--fourcc must be four characters, not '{args.fourcc}'")
         # Everything is checked before a cluster starts or a task is sent.
-        source = SceneInput(args.scene)
+        if (args.scene is None) == (args.coded is None):
+            raise BatchError("give --scene PATH, or --coded PATTERN --capture FILE (a recording)")
+        if args.scene is not None:
+            for option in ("capture", "mask", "calibration"):
+                if getattr(args, option) is not None:
+                    raise BatchError(f"--{option} goes with --coded; a scene holds its own masks")
+            source = SceneInput(args.scene)
+        else:
+            if args.capture is None:
+                raise BatchError("--coded needs --capture FILE, the capture log recorded beside it")
+            if args.mask is not None and args.calibration is not None:
+                raise BatchError("give --mask or --calibration, not both")
+            source = RecordingInput(args.coded, args.capture, args.mask, args.calibration)
         check_solver(args.solver, args.params)
         job = make_job(source, args.solver, args.params, args.threads)
         output = Output(args.out, job)

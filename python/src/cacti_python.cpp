@@ -250,6 +250,7 @@ PYBIND11_MODULE(_cacti, m)
         })
         .def("data", [](const Mask& self) { return fromMat(self.data()); })
         .def("density", &Mask::density)
+        .def("maxOpenFrames", &Mask::maxOpenFrames)
         /* Pickled as the library's own mask record, in binary (base64) so that every transmission
            comes back bit for bit: dask and multiprocessing send masks to worker processes so. */
         .def(py::pickle(
@@ -272,7 +273,8 @@ PYBIND11_MODULE(_cacti, m)
         });
 
     py::class_<MaskDesign>(m, "MaskDesign", "A printable mask design: the defaults and the print.")
-        .def(py::init([](const py::tuple& sensor) { return MaskDesign(toSize(sensor)); }), py::arg("sensor"))
+        .def(py::init([](const py::tuple& sensor, int frames) { return MaskDesign(toSize(sensor), frames); }),
+             py::arg("sensor"), py::arg("frames") = 10)
         .def_static("defaultOpen", &MaskDesign::defaultOpen, py::arg("frames"))
         .def_static("defaultMargin", [](const py::tuple& s) { return MaskDesign::defaultMargin(toSize(s)); }, py::arg("sensor"))
         .def_static("designNames", &MaskDesign::designNames)
@@ -451,6 +453,18 @@ PYBIND11_MODULE(_cacti, m)
         .def_readwrite("name", &Scene::name)
         .def_readwrite("peak", &Scene::peak)
         .def_readwrite("mask", &Scene::mask);
+
+    py::class_<CaptureRecord>(m, "CaptureRecord", "One line of a capture log: what the camera knew of one exposure.")
+        .def(py::init<>())
+        .def_readwrite("index", &CaptureRecord::index)
+        .def_readwrite("frameId", &CaptureRecord::frameId)
+        .def_readwrite("triggerTimeNs", &CaptureRecord::triggerTimeNs)
+        .def_readwrite("exposureNs", &CaptureRecord::exposureNs)
+        .def_readwrite("bitDepth", &CaptureRecord::bitDepth)
+        .def_readwrite("frames", &CaptureRecord::frames)
+        .def_readwrite("reverse", &CaptureRecord::reverse);
+    m.def("readCaptureLog", &readCaptureLog, py::arg("filename"),
+          "The records of a capture log (cacticapturelog's sidecar), in order; strict.");
 
     py::class_<MaskCalibration>(m, "MaskCalibration", "A calibration file: the mask geometry cacti_calibrate fitted.")
         .def_static("load", &MaskCalibration::load, py::arg("filename"))

@@ -222,3 +222,111 @@ def test_a_folder_of_another_run_is_not_mixed_with_this_one(scene, tmp_path):
     other = run_cli("--scene", scene, "--solver", "gaptv", "--workers", "1", "--out", out)
     assert other.returncode == 1
     assert "holds a run with other settings (its solver is not this run's)" in other.stderr
+
+
+# ---- a recording made with GStreamer --------------------------------------------------------------
+
+RATE, REC_T, REC_FRAMES = 300, 10, 300
+
+
+def gst_launch(*pipeline, **kwargs):
+    return subprocess.run(["gst-launch-1.0", "-q", *pipeline], capture_output=True, text=True, **kwargs)
+
+
+@pytest.fixture(scope="module")
+def recording(tmp_path_factory):
+    """300 frames at 300 frames/s of two bars, coded by cactienc at T = 10 and recorded as 16-bit PNGs
+    with cacticapturelog's sidecar, as doc/batch.md records a camera."""
+    root = tmp_path_factory.mktemp("recording")
+    originals = []
+    for i in range(REC_FRAMES):
+        f = np.full((H, W), 30, np.uint8)
+        x = (2 * i) % (W - 12)
+        f[8:28, x:x + 12] = 230
+        x = (W - 9 - 3 * i) % (W - 8)
+        f[30:44, x:x + 8] = 140
+        cv2.imwrite(str(root / f"in_{i:05d}.png"), f)
+        originals.append(f)
+    rec = root / "rec"
+    rec.mkdir()
+    done = gst_launch(
+        "multifilesrc", f"location={root}/in_%05d.png", "index=0", f"stop-index={REC_FRAMES - 1}",
+        f"caps=image/png,framerate={RATE}/1", "!", "pngdec", "!", "videoconvert", "!",
+        "video/x-raw,format=GRAY8", "!", "cactienc", f"frames-per-exposure={REC_T}", "!",
+        "video/x-raw,format=GRAY16_LE", "!", "cacticapturelog", f"location={rec}/capture.csv", "!",
+        "videoconvert", "!", "video/x-raw,format=GRAY16_BE", "!", "pngenc", "!",
+        "multifilesink", f"location={rec}/coded_%05d.png")
+    assert done.returncode == 0, done.stderr
+    return rec, originals
+
+
+def test_the_capture_log_has_one_line_per_recorded_frame(recording):
+    import csv
+
+    rec, _ = recording
+    coded = sorted(n for n in os.listdir(rec) if n.startswith("coded_"))
+    assert coded == [f"coded_{k:05d}.png" for k in range(REC_FRAMES // REC_T)]
+    with open(rec / "capture.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == len(coded)
+
+    # Exposure k spans input frames 10k .. 10k + 9: it starts at 10k / RATE s and lasts 10 / RATE s, to
+    # the source's rounding of a frame's duration to whole nanoseconds (a few ns over 300 frames), and
+    # each one ends where the next begins.
+    for k, row in enumerate(rows):
+        assert int(row["index"]) == k and int(row["frame_id"]) == k
+        trigger, exposure = int(row["trigger_time_ns"]), int(row["exposure_ns"])
+        assert abs(trigger - k * REC_T * 10**9 / RATE) < 1000
+        assert abs(exposure - REC_T * 10**9 / RATE) < 1000
+        if k + 1 < len(rows):
+            assert trigger + exposure == int(rows[k + 1]["trigger_time_ns"])
+        assert (int(row["bit_depth"]), int(row["frames"]), row["sweep"]) == (16, REC_T, "forward")
+
+
+def test_a_recording_reconstructs_into_its_frames_in_order(recording, tmp_path):
+    rec, originals = recording
+    out = str(tmp_path / "out")
+    done = run_cli("--coded", f"{rec}/coded_%05d.png", "--capture", f"{rec}/capture.csv", "--solver", "gaptv",
+                   "--workers", "2", "--out", out, "--video", str(tmp_path / "out.avi"))
+    assert done.returncode == 0, done.stderr
+    assert f"wrote {REC_FRAMES} frames to {out}" in done.stdout
+    names = sorted(n for n in os.listdir(out) if n.startswith("frame_"))
+    assert names == [f"frame_{i:06d}.png" for i in range(REC_FRAMES)]
+    frames = [cv2.imread(os.path.join(out, n), cv2.IMREAD_UNCHANGED).astype(np.float64) * (255 / 65535)
+              for n in names]
+    # The frames are the scene's, in the scene's units (65535 is the input's full scale) ...
+    psnr = np.mean([cv2.PSNR(o.astype(np.float64), f, 255) for o, f in zip(originals, frames)])
+    assert psnr > 20, f"mean PSNR {psnr:.2f} dB against the frames that went in"
+
+    # ... and in their order: each is nearer its own original than the originals 2 frames away.
+    def error(a, b):
+        return float(np.mean((a.astype(np.float64) - b) ** 2))
+
+    for i, f in enumerate(frames):
+        for j in (i - 2, i + 2):
+            if 0 <= j < REC_FRAMES:
+                assert error(originals[i], f) < error(originals[j], f), f"frame {i} looks like frame {j}"
+    video = cv2.VideoCapture(str(tmp_path / "out.avi"))
+    assert int(video.get(cv2.CAP_PROP_FRAME_COUNT)) == REC_FRAMES
+
+
+def test_frames_without_capture_meta_stop_the_log(tmp_path):
+    done = gst_launch("videotestsrc", "num-buffers=3", "!", "video/x-raw,format=GRAY8,width=32,height=24", "!",
+                      "cacticapturelog", f"location={tmp_path}/log.csv", "!", "fakesink")
+    assert done.returncode != 0
+    assert "Frame 0 carries no capture meta." in done.stderr
+
+
+def test_a_recording_whose_log_lists_a_missing_image_is_refused(recording, tmp_path):
+    rec, _ = recording
+    log = tmp_path / "longer.csv"
+    with open(rec / "capture.csv") as f:
+        text = f.read()
+    last = text.strip().split("\n")[-1].split(",")
+    last[0] = last[1] = str(REC_FRAMES // REC_T)
+    log.write_text(text + ",".join(last) + "\n")
+    out = str(tmp_path / "out")
+    done = run_cli("--coded", f"{rec}/coded_%05d.png", "--capture", str(log), "--out", out)
+    assert done.returncode == 1
+    assert f"coded_{REC_FRAMES // REC_T:05d}.png' does not exist" in done.stderr
+    assert not os.path.exists(out)

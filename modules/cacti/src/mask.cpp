@@ -412,6 +412,18 @@ double Mask::density() const
     return total / ((double)frames_ * size().area());
 }
 
+double Mask::maxOpenFrames() const
+{
+    if (empty())
+        return 0.0;
+    Mat total = Mat::zeros(size(), CV_32F);
+    for (int t = 0; t < frames_; t++)
+        add(total, pattern(t), total, noArray(), CV_32F);
+    double most = 0;
+    minMaxLoc(total, nullptr, &most);
+    return most;
+}
+
 void write(FileStorage& fs, const String& name, const Mask& mask)
 {
     // startWriteStruct, not `fs << name`: `fs << "key" << mask` has already consumed the name.

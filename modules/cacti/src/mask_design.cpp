@@ -35,8 +35,8 @@ std::vector<int> markPositions(int extent, int spacing)
 
 }  // namespace
 
-MaskDesign::MaskDesign(Size sensor_)
-    : kind(Mask::SHIFTED_NORMALIZED), sensor(sensor_), frames(10), open(defaultOpen(10)), threshold(0),
+MaskDesign::MaskDesign(Size sensor_, int frames_)
+    : kind(Mask::SHIFTED_NORMALIZED), sensor(sensor_), frames(frames_), open(defaultOpen(frames_)), threshold(0),
       seed(DEFAULT_SEED), margin(defaultMargin(sensor_)), fiducialSpacing(0), fiducialArm(0), pitchUm(4.5)
 {
 }

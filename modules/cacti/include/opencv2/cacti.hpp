@@ -6,6 +6,7 @@
 #define OPENCV_CACTI_HPP
 
 #include <opencv2/cacti/calibration_file.hpp>
+#include <opencv2/cacti/capture_log.hpp>
 #include <opencv2/cacti/cls.hpp>
 #include <opencv2/cacti/desci.hpp>
 #include <opencv2/cacti/dictionary.hpp>

@@ -119,6 +119,12 @@ public:
     //! Fraction of open transmission over all patterns (the mean of all M_t).
     CV_WRAP double density() const;
 
+    /** @brief The largest number of sub-frames any pixel is open for: the maximum over pixels of
+    sum_t M_t (0 for a mask shut everywhere). A coded image's full scale stands for it in the
+    GStreamer elements and in recordings: a scene at its peak seen through the most open pixel just
+    reaches it. */
+    CV_WRAP double maxOpenFrames() const;
+
 private:
     static Mask asShiftedIfTranslated(const Mask& stack);
 

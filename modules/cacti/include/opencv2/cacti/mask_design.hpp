@@ -31,9 +31,11 @@ public:
     //! The seed of the default designs, in the simulator, the GStreamer elements and the samples.
     enum { DEFAULT_SEED = 7 };
 
-    /** Shifted-Normalized, T = 10, P = defaultOpen(10), seed DEFAULT_SEED, no fiducials, 4.5 µm
-    cells, for a sensor of @p sensor cells with a margin of defaultMargin(@p sensor). */
-    CV_WRAP explicit MaskDesign(Size sensor = Size());
+    /** Shifted-Normalized, T = @p frames, P = defaultOpen(@p frames), seed DEFAULT_SEED, no fiducials,
+    4.5 µm cells, for a sensor of @p sensor cells with a margin of defaultMargin(@p sensor). Its
+    sensorMask() is the built-in mask: the one the GStreamer elements and the Python batch
+    reconstruction use when no mask file is given. */
+    CV_WRAP explicit MaskDesign(Size sensor = Size(), int frames = 10);
 
     //! P, the sub-frames each pixel is open in a normalized design when none is asked for: round(0.4 T), at least 1.
     CV_WRAP static int defaultOpen(int frames);
