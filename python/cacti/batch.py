@@ -534,7 +534,12 @@ def main(argv=None):
                 dashboard = client.dashboard_link if _has_dashboard(client) else None
                 print(f"dashboard: {dashboard}" if dashboard else "dashboard: none (it needs the bokeh package)",
                       flush=True)
+                started = time.perf_counter()
                 records = run(source, output, client, spec, log=lambda line: print(line, flush=True))
+                seconds = time.perf_counter() - started
+                solved = source.measurements - already
+                print(f"solved {solved} measurement(s) in {seconds:.2f} s on {len(workers)} worker(s): "
+                      f"{solved * source.frames / seconds:.1f} frames/s", flush=True)
             finally:
                 client.close()
                 if cluster is not None:
