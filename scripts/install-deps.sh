@@ -42,12 +42,13 @@ for p in "${packages[@]}"; do
 done
 
 # The Python module is built for the python3 on PATH. When that is not Debian's (a virtual
-# environment, pyenv), the modules its tests import come from pip, into that interpreter.
+# environment, pyenv), the modules its tests and cacti-batch import come from pip, into that
+# interpreter.
 python_modules() {
     command -v python3 >/dev/null || return 0
     [ "$(command -v python3)" = /usr/bin/python3 ] && return 0
     local wanted=() module
-    for module in numpy:numpy pytest:pytest cv2:opencv-python-headless onnx:onnx distributed:distributed; do
+    for module in numpy:numpy pytest:pytest cv2:opencv-python-headless onnx:onnx distributed:distributed bokeh:bokeh; do
         python3 -c "import ${module%%:*}" 2>/dev/null || wanted+=("${module#*:}")
     done
     if [ ${#wanted[@]} -gt 0 ]; then

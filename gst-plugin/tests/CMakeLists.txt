@@ -115,10 +115,11 @@ if(CACTI_SANITIZE)
 else()
   set(gst_sanitized 0)
 endif()
-foreach(case inspect launch round-trip camera camera-bin)
+foreach(case inspect launch round-trip camera camera-bin camera-recording)
   add_test(NAME gst.smoke.${case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/smoke.sh ${case} ${gst_sanitized})
   set_tests_properties(gst.smoke.${case} PROPERTIES LABELS gst SKIP_RETURN_CODE 77 TIMEOUT 120
                        ENVIRONMENT "${gst_env};GST_REGISTRY_1_0=${CMAKE_CURRENT_BINARY_DIR}/registry-${case}.bin")
 endforeach()
-set_tests_properties(gst.smoke.camera gst.smoke.camera-bin PROPERTIES RESOURCE_LOCK fake_gv_camera)
+set_tests_properties(gst.smoke.camera gst.smoke.camera-bin gst.smoke.camera-recording PROPERTIES
+                     RESOURCE_LOCK fake_gv_camera)

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # gst-inspect-1.0 / gst-launch-1.0 smoke tests of the plugin in the build tree.
-#   smoke.sh inspect|launch|round-trip|camera|camera-bin SANITIZED
+#   smoke.sh inspect|launch|round-trip|camera|camera-bin|camera-recording SANITIZED
 # GST_PLUGIN_PATH_1_0 and GST_REGISTRY_1_0 come from ctest. Returns 77 (skip) in a sanitizer build.
 set -euo pipefail
 case=$1
@@ -17,7 +17,7 @@ case "$case" in
     inspect)
         out=$(gst-inspect-1.0 cacti)
         echo "$out"
-        for e in cactidec cactienc cactisrc cacticamera; do
+        for e in cactidec cactienc cactisrc cacticamera cacticapturelog; do
             grep -q "$e" <<<"$out" || { echo "cacti lacks $e"; exit 1; }
         done
         props=$(gst-inspect-1.0 cactidec)
@@ -35,6 +35,7 @@ case "$case" in
                  num-buffers sweep bidirectional flyback mono12; do
             grep -q -- "$p" <<<"$props" || { echo "gst-inspect-1.0 cactisrc lacks $p"; exit 1; }
         done
+        gst-inspect-1.0 cacticapturelog | grep -q -- location || { echo "cacticapturelog lacks location"; exit 1; }
         props=$(gst-inspect-1.0 cacticamera)
         for p in backend camera device trigger gpio-chip gpio-line exposure frames-per-exposure location \
                  solver time-budget num-buffers; do
@@ -67,7 +68,7 @@ case "$case" in
         [ "$n" -eq 300 ] || { echo "expected 300 frames at fakesink, got $n"; exit 1; }
         if grep -q "imperfect" <<<"$out"; then echo "imperfect timestamps or offsets"; exit 1; fi
         ;;
-    camera | camera-bin)
+    camera | camera-bin | camera-recording)
         # README's camera lines against Aravis's fake GigE Vision camera on 127.0.0.1, with a serial
         # of this run's own. As root, without CAP_NET_RAW (see run_without_net_raw.sh).
         serial="SMK$$"
@@ -79,6 +80,23 @@ case "$case" in
             sleep 0.2
         done
         run="bash $(dirname "$0")/run_without_net_raw.sh"
+        if [ "$case" = camera-recording ]; then
+            # doc/batch.md's recording, from the camera: one log line per frame, in order, with the
+            # camera's own frame ids and trigger times, and the direction of each sweep.
+            log=$(mktemp -d)/capture.csv
+            $run gst-launch-1.0 -q cactisrc backend=aravis camera="Aravis-Fake-$serial" trigger=software \
+                num-buffers=5 frames-per-exposure=10 ! cacticapturelog location="$log" ! fakesink sync=false
+            cat "$log"
+            awk -F, 'NR == 1 { if ($0 != "index,frame_id,trigger_time_ns,exposure_ns,bit_depth,frames,sweep") bad = 1; next }
+                     { if ($1 != NR - 2) { print "line " NR ": index " $1; bad = 1 }
+                       if (NR > 2 && $2 != id + 1) { print "line " NR ": frame id " $2 " after " id; bad = 1 }
+                       if (NR > 2 && $3 <= t) { print "line " NR ": trigger time " $3 " not after " t; bad = 1 }
+                       # The stage sweeps both ways by default: every second exposure is reversed.
+                       if ($4 <= 0 || $6 != 10 || $7 != (NR % 2 == 0 ? "forward" : "reverse")) { print "line " NR ": " $0; bad = 1 }
+                       id = $2; t = $3 }
+                     END { if (NR != 6) { print NR - 1 " records, not 5"; bad = 1 }; exit bad }' "$log" || exit 1
+            exit 0
+        fi
         if [ "$case" = camera ]; then
             out=$($run gst-launch-1.0 -m -v cactisrc backend=aravis camera="Aravis-Fake-$serial" trigger=software \
                 num-buffers=5 ! cactidec frames-per-exposure=10 ! fakesink silent=false sync=false 2>&1)

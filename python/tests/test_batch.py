@@ -83,6 +83,7 @@ def test_two_workers_give_cacti_reconstructs_frames_and_scores(scene, reference,
     done = run_cli("--scene", scene, "--solver", "gaptv", "--scheduler", "local", "--workers", "2", "--out", out)
     assert done.returncode == 0, done.stderr
     assert "2 worker(s)" in done.stdout
+    assert [line for line in done.stdout.splitlines() if line.startswith("dashboard: ")]
     got = frames_of(out)
     assert all(g is not None and g.dtype == np.uint16 for g in got)
     for i, (a, b) in enumerate(zip(frames, got)):
