@@ -35,7 +35,8 @@ case "$case" in
                  num-buffers sweep bidirectional flyback mono12; do
             grep -q -- "$p" <<<"$props" || { echo "gst-inspect-1.0 cactisrc lacks $p"; exit 1; }
         done
-        gst-inspect-1.0 cacticapturelog | grep -q -- location || { echo "cacticapturelog lacks location"; exit 1; }
+        props=$(gst-inspect-1.0 cacticapturelog)
+        grep -q -- location <<<"$props" || { echo "gst-inspect-1.0 cacticapturelog lacks location"; exit 1; }
         props=$(gst-inspect-1.0 cacticamera)
         for p in backend camera device trigger gpio-chip gpio-line exposure frames-per-exposure location \
                  solver time-budget num-buffers; do

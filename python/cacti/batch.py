@@ -560,6 +560,10 @@ def main(argv=None):
     except KeyboardInterrupt:
         sys.stderr.write(f"{PROGRAM}: error: interrupted; rerun the same command to resume\n")
         return 130
+    except Exception as e:  # the cluster's own failures: an unreachable scheduler, a task that killed its workers
+        message = " ".join(str(e).split())
+        sys.stderr.write(f"{PROGRAM}: error: {type(e).__name__}: {message}; rerun the same command to resume\n")
+        return 1
 
 
 def _has_dashboard(client):

@@ -137,6 +137,11 @@ def test_a_worker_killed_mid_run_loses_and_duplicates_nothing(scene, tmp_path):
                             on_result=lambda record: written.append(record["k"]), in_flight=K)
         killer.join()
         assert killed, "no worker was ever seen solving"
+        # The scheduler forgets the dead worker once it notices the lost connection; the run may
+        # have finished first, when the worker died just after its last result.
+        deadline = time.monotonic() + 60
+        while killed["address"] in client.nthreads() and time.monotonic() < deadline:
+            time.sleep(0.05)
         assert killed["address"] not in client.nthreads(), "the killed worker is still in the cluster"
     # Every coded image was delivered exactly once, and its frames are those of the undisturbed run.
     assert sorted(written) == list(range(K))
@@ -331,3 +336,55 @@ def test_a_recording_whose_log_lists_a_missing_image_is_refused(recording, tmp_p
     assert done.returncode == 1
     assert f"coded_{REC_FRAMES // REC_T:05d}.png' does not exist" in done.stderr
     assert not os.path.exists(out)
+
+
+def test_a_sweep_back_is_decoded_with_the_masks_reversed(tmp_path):
+    """A bidirectional stage: exposure k sweeps back when k is odd. Coded images made so, at a
+    camera's 12 bits, decode well only when the log's sweep column is followed."""
+    mask = cacti.MaskDesign((W, H), T).sensorMask()
+    full = (1 << 12) - 1
+    scale = full / mask.maxOpenFrames()  # the coded full scale stands for the most open pixel's sum
+    truth, direct = [], []
+    lines = ["index,frame_id,trigger_time_ns,exposure_ns,bit_depth,frames,sweep"]
+    for k in range(4):
+        frames = []
+        for t in range(T):
+            f = np.full((H, W), 0.1, np.float32)
+            x = 4 + 2 * t + 3 * k
+            f[6:30, x:x + 10] = 0.9
+            frames.append(f)
+        truth += frames
+        seen = mask.reversed() if k % 2 else mask
+        coded = np.clip(np.rint(cacti.sense(frames, seen) * scale), 0, full).astype(np.uint16)
+        cv2.imwrite(str(tmp_path / f"c_{k:03d}.png"), coded)
+        # What the library gives for this coded image and the masks the exposure really saw.
+        direct += cacti.Solver.create("gaptv").reconstruct((coded / scale).astype(np.float32), seen)
+        lines.append(f"{k},{100 + k},{k * 1000},900,12,{T},{'reverse' if k % 2 else 'forward'}")
+    (tmp_path / "log.csv").write_text("\n".join(lines) + "\n")
+    (tmp_path / "flipped.csv").write_text("\n".join(
+        line.replace("reverse", "X").replace("forward", "reverse").replace("X", "forward") if i else line
+        for i, line in enumerate(lines)) + "\n")
+
+    def psnr(log):
+        out = str(tmp_path / f"out-{log}")
+        done = run_cli("--coded", str(tmp_path / "c_%03d.png"), "--capture", str(tmp_path / log), "--solver", "gaptv",
+                       "--workers", "1", "--out", out)
+        assert done.returncode == 0, done.stderr
+        got = [cv2.imread(os.path.join(out, f"frame_{i:06d}.png"), cv2.IMREAD_UNCHANGED) / 65535.0
+               for i in range(len(truth))]
+        return np.mean([cv2.PSNR(a.astype(np.float64), b, 1.0) for a, b in zip(truth, got)])
+
+    right, wrong = psnr("log.csv"), psnr("flipped.csv")
+    expected = np.mean([cv2.PSNR(a.astype(np.float64), np.clip(b, 0, 1).astype(np.float64), 1.0)
+                        for a, b in zip(truth, direct)])
+    assert abs(right - expected) < 0.05, f"{right:.2f} dB through the recording, {expected:.2f} dB solved directly"
+    assert right > wrong + 3, f"{right:.2f} dB as recorded, {wrong:.2f} dB with every sweep flipped"
+
+
+def test_an_unreachable_scheduler_is_one_line(scene, tmp_path):
+    env = dict(os.environ, DASK_DISTRIBUTED__COMM__TIMEOUTS__CONNECT="2s")
+    done = run_cli("--scene", scene, "--scheduler", "tcp://127.0.0.1:1", "--out", str(tmp_path / "out"), env=env)
+    assert done.returncode == 1
+    lines = done.stderr.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("cacti-batch: error: "), done.stderr
+    assert "127.0.0.1:1" in lines[0]
