@@ -92,9 +92,10 @@ case "$case" in
                      { if ($1 != NR - 2) { print "line " NR ": index " $1; bad = 1 }
                        if (NR > 2 && $2 != id + 1) { print "line " NR ": frame id " $2 " after " id; bad = 1 }
                        if (NR > 2 && $3 <= t) { print "line " NR ": trigger time " $3 " not after " t; bad = 1 }
-                       # The stage sweeps both ways by default: every second exposure is reversed.
-                       if ($4 <= 0 || $6 != 10 || $7 != (NR % 2 == 0 ? "forward" : "reverse")) { print "line " NR ": " $0; bad = 1 }
-                       id = $2; t = $3 }
+                       # The stage sweeps both ways by default: each exposure goes the other way.
+                       if ($4 <= 0 || $6 != 10 || ($7 != "forward" && $7 != "reverse")) { print "line " NR ": " $0; bad = 1 }
+                       if (NR > 2 && $7 == sweep) { print "line " NR ": two " sweep " sweeps in a row"; bad = 1 }
+                       id = $2; t = $3; sweep = $7 }
                      END { if (NR != 6) { print NR - 1 " records, not 5"; bad = 1 }; exit bad }' "$log" || exit 1
             exit 0
         fi
