@@ -28,6 +28,7 @@ import statistics
 import sys
 import threading
 import time
+from concurrent.futures import CancelledError
 
 import numpy as np
 
@@ -383,26 +384,46 @@ def run(source, output, client, spec, log=print, on_result=None, in_flight=None)
     masks = client.scatter(source.masks, broadcast=True, hash=False)
     workers = max(1, sum(client.nthreads().values()))
     window = in_flight or 2 * workers
+    coded_of = {}  # a solve's key -> its coded image
 
     def submit(k):
         # pure=False: a task is a solve to run, not a value Dask may take from a cache.
-        return client.submit(solve_measurement, k, source.coded(k), source.truth(k),
-                             masks[source.mask_of[k]], spec, pure=False)
+        future = client.submit(solve_measurement, k, source.coded(k), source.truth(k),
+                               masks[source.mask_of[k]], spec, pure=False)
+        coded_of[future.key] = k
+        return future
 
     pending = iter(todo)
     futures = as_completed([submit(k) for _, k in zip(range(window), pending)])
     finished = len(output.done)
+    resubmitted = 0
     for future in futures:
-        result = future.result()
+        k = coded_of.pop(future.key)
+        try:
+            result = future.result()
+        except CancelledError:
+            # The scheduler gave the solve up because data it needed was lost: scattered masks cannot
+            # be recomputed, and workers that held every copy died. They are sent again, and the
+            # coded image is solved again; a solve that dies with its workers is Dask's to retry.
+            resubmitted += 1
+            if resubmitted > 2 * source.measurements + 10:
+                raise BatchError(f"coded image {k} was lost with its workers {resubmitted} times; "
+                                 "the cluster is losing workers faster than it solves")
+            for i, mask in enumerate(masks):
+                if mask.status != "finished":
+                    masks[i] = client.scatter(source.masks[i], broadcast=True, hash=False)
+            log(f"measurement {k + 1}/{source.measurements}: lost with a worker's data; sent again")
+            futures.add(submit(k))
+            continue
+        future.release()
         output.write(result, source.frames)
         finished += 1
-        record = output.done[result["k"]]
-        line = f"measurement {result['k'] + 1}/{source.measurements}: {1e3 * result['seconds']:.1f} ms, " \
+        record = output.done[k]
+        line = f"measurement {k + 1}/{source.measurements}: {1e3 * result['seconds']:.1f} ms, " \
                f"{result['iterations']} iterations"
         if "psnr" in record:
             line += f", PSNR {np.mean(record['psnr']):.2f} dB, SSIM {np.mean(record['ssim']):.4f}"
         log(f"{line} ({finished}/{source.measurements} done)")
-        future.release()
         if on_result is not None:
             on_result(record)
         nxt = next(pending, None)

@@ -151,6 +151,33 @@ def test_a_worker_killed_mid_run_loses_and_duplicates_nothing(scene, tmp_path):
         assert np.array_equal(a, b), f"frame {i} differs from the undisturbed run"
 
 
+def test_every_worker_killed_at_once_loses_nothing(scene, tmp_path):
+    """Both workers die together: the scattered masks die with them, and must be sent again."""
+    expected = reference_run(scene, str(tmp_path / "undisturbed"), SLOW)
+    source = batch.SceneInput(scene)
+    spec = {"solver": "gaptv", "params": SLOW, "threads": 1, "peak": source.peak}
+    output = batch.Output(str(tmp_path / "all-killed"), batch.make_job(source, "gaptv", SLOW, 1))
+    assert output.open() == 0
+    written, lines = [], []
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
+            Client(cluster) as client:
+
+        def kill_every_worker(record):
+            written.append(record["k"])
+            if len(written) == 1:
+                for pid in client.run(os.getpid).values():
+                    os.kill(pid, signal.SIGKILL)
+
+        records = batch.run(source, output, client, spec, log=lines.append, on_result=kill_every_worker,
+                            in_flight=K)
+    assert [line for line in lines if line.endswith("sent again")], "no solve was lost with the masks"
+    assert sorted(written) == list(range(K))
+    assert [r["k"] for r in records] == list(range(K))
+    assert sorted(r["k"] for r in journal_records(output.directory)) == list(range(K))
+    for i, (a, b) in enumerate(zip(expected, frames_of(output.directory))):
+        assert np.array_equal(a, b), f"frame {i} differs from the undisturbed run"
+
+
 def test_an_interrupted_run_resumes_where_it_stopped(scene, tmp_path):
     expected = reference_run(scene, str(tmp_path / "undisturbed"), SLOW)
     out = str(tmp_path / "interrupted")
