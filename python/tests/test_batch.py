@@ -109,12 +109,27 @@ def reference_run(scene, directory, params):
     return frames_of(directory)
 
 
-def test_a_worker_killed_mid_run_loses_and_duplicates_nothing(scene, tmp_path):
-    expected = reference_run(scene, str(tmp_path / "undisturbed"), SLOW)
+def slow_run_setup(scene, directory):
+    """A scene input, the SLOW solve's spec and a fresh output folder, for run() on a cluster of the test's own."""
     source = batch.SceneInput(scene)
     spec = {"solver": "gaptv", "params": SLOW, "threads": 1, "peak": source.peak}
-    output = batch.Output(str(tmp_path / "killed"), batch.make_job(source, "gaptv", SLOW, 1))
+    output = batch.Output(directory, batch.make_job(source, "gaptv", SLOW, 1))
     assert output.open() == 0
+    return source, spec, output
+
+
+def assert_delivered_once(expected, written, records, output):
+    """Every coded image was delivered exactly once, and its frames are those of the undisturbed run."""
+    assert sorted(written) == list(range(K))
+    assert [r["k"] for r in records] == list(range(K))
+    assert sorted(r["k"] for r in journal_records(output.directory)) == list(range(K))
+    for i, (a, b) in enumerate(zip(expected, frames_of(output.directory))):
+        assert np.array_equal(a, b), f"frame {i} differs from the undisturbed run"
+
+
+def test_a_worker_killed_mid_run_loses_and_duplicates_nothing(scene, tmp_path):
+    expected = reference_run(scene, str(tmp_path / "undisturbed"), SLOW)
+    source, spec, output = slow_run_setup(scene, str(tmp_path / "killed"))
     written = []
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
             Client(cluster) as client:
@@ -143,21 +158,13 @@ def test_a_worker_killed_mid_run_loses_and_duplicates_nothing(scene, tmp_path):
         while killed["address"] in client.nthreads() and time.monotonic() < deadline:
             time.sleep(0.05)
         assert killed["address"] not in client.nthreads(), "the killed worker is still in the cluster"
-    # Every coded image was delivered exactly once, and its frames are those of the undisturbed run.
-    assert sorted(written) == list(range(K))
-    assert [r["k"] for r in records] == list(range(K))
-    assert sorted(r["k"] for r in journal_records(output.directory)) == list(range(K))
-    for i, (a, b) in enumerate(zip(expected, frames_of(output.directory))):
-        assert np.array_equal(a, b), f"frame {i} differs from the undisturbed run"
+    assert_delivered_once(expected, written, records, output)
 
 
 def test_every_worker_killed_at_once_loses_nothing(scene, tmp_path):
     """Both workers die together: the scattered masks die with them, and must be sent again."""
     expected = reference_run(scene, str(tmp_path / "undisturbed"), SLOW)
-    source = batch.SceneInput(scene)
-    spec = {"solver": "gaptv", "params": SLOW, "threads": 1, "peak": source.peak}
-    output = batch.Output(str(tmp_path / "all-killed"), batch.make_job(source, "gaptv", SLOW, 1))
-    assert output.open() == 0
+    source, spec, output = slow_run_setup(scene, str(tmp_path / "all-killed"))
     written, lines = [], []
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
             Client(cluster) as client:
@@ -171,11 +178,7 @@ def test_every_worker_killed_at_once_loses_nothing(scene, tmp_path):
         records = batch.run(source, output, client, spec, log=lines.append, on_result=kill_every_worker,
                             in_flight=K)
     assert [line for line in lines if line.endswith("sent again")], "no solve was lost with the masks"
-    assert sorted(written) == list(range(K))
-    assert [r["k"] for r in records] == list(range(K))
-    assert sorted(r["k"] for r in journal_records(output.directory)) == list(range(K))
-    for i, (a, b) in enumerate(zip(expected, frames_of(output.directory))):
-        assert np.array_equal(a, b), f"frame {i} differs from the undisturbed run"
+    assert_delivered_once(expected, written, records, output)
 
 
 def test_an_interrupted_run_resumes_where_it_stopped(scene, tmp_path):
