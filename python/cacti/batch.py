@@ -330,11 +330,16 @@ class Output:
             name = FRAME_NAME.format(k * frames + t)
             path = os.path.join(self.directory, name)
             temporary = os.path.join(self.directory, f".{name}.partial.png")
-            if not cv2.imwrite(temporary, image):
-                raise BatchError(f"cannot write '{temporary}'")
+            # Encoded in memory, so that the digest is of the bytes written, without reading them back.
+            ok, encoded = cv2.imencode(".png", image)
+            if not ok:
+                raise BatchError(f"cannot encode frame '{name}'")
+            data = encoded.tobytes()
+            with open(temporary, "wb") as f:
+                f.write(data)
             os.replace(temporary, path)
             names.append(name)
-            digests.append(_sha256(path))
+            digests.append(hashlib.sha256(data).hexdigest())
         record = {"k": k, "files": names, "sha256": digests, "seconds": result["seconds"],
                   "iterations": result["iterations"]}
         if "psnr" in result:
