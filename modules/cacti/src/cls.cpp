@@ -250,6 +250,11 @@ struct Workspace
 {
     WorkVolume r, p, Ap;
     detail::PerPrecision<Buffer> halo;
+    /* P's per-pixel 1 / (Σ_t M_t² + δ), and the mask (MaskSums::id, 0: none) and δ it was made for:
+       kept, so that a solve allocates no image (a fresh 1080p one is 2000 page faults). */
+    Mat invDenominator;
+    uint64 invertedMask = 0;
+    double invertedDelta = 0;
     Mat aggregateFactors, aggregateValues[3];  // AggregateCorrection's storage
     // What aggregateFactors were factored for: MaskSums::id (0: nothing kept) and the regulariser's block.
     uint64 factoredMask = 0;
@@ -388,21 +393,19 @@ public:
        gives each of its runs of rows its own @p pending, and starts them at an aggregate row. */
     template <typename RowOf> void restrictRow(int j, const RowOf& rowOf, F* pending, Values into)
     {
-        startRestriction(j, pending);
+        const bool first = startsAggregateRow(j);
         for (int t = 0; t < T_; t++) {
             const F* r = rowOf(t);
             F* acc = pending + (size_t)t * W_;
             for (int c = 0; c < W_; c++)
-                acc[c] += r[c];
+                acc[c] = first ? r[c] : acc[c] + r[c];
         }
         finishRestriction(j, pending, into);
     }
-    //! restrictRow() in two halves, for a caller that adds row @p j into @p pending itself in between.
-    void startRestriction(int j, F* pending) const
-    {
-        if (j % kSide == 0)
-            std::fill(pending, pending + (size_t)T_ * W_, F(0));
-    }
+    /* restrictRow() in two halves, for a caller that puts row @p j into @p pending itself in between:
+       it stores the row where startsAggregateRow(j), and adds it otherwise (a store instead of
+       zeroing the T·W values every fourth row and adding). */
+    static bool startsAggregateRow(int j) { return j % kSide == 0; }
     void finishRestriction(int j, const F* pending, Values into)
     {
         if (j % kSide == kSide - 1 || j == H_ - 1)
@@ -592,7 +595,8 @@ public:
                        const detail::MaskSums& sums, Workspace& work, Volume& x)
         : y_(coded), m_(mask), T_(mask.frames()), size_(mask.size()), open_(sums.open), squares_(sums.squares), w_((F)params.temporalWeight),
           laplacianSquared_(params.regularizer == CLSSolver::REGULARIZER_LAPLACIAN), x_(x), r_(work.r), p_(work.p),
-          Ap_(work.Ap), halo_(work.halo.get<F>()), coarse_(work.aggregateFactors, work.aggregateValues)
+          Ap_(work.Ap), invDenominator_(work.invDenominator), halo_(work.halo.get<F>()),
+          coarse_(work.aggregateFactors, work.aggregateValues)
     {
         const int depth = coded.depth();
         const double lambda = params.lambda;
@@ -605,8 +609,15 @@ public:
            Only λ = 0 needs a floor, to keep P invertible; its size then only affects the rate. */
         const Mat& gram = sums.squares;
         delta_ = lambda > 0 ? lambda * diagonal : 1e-3 * std::max(mean(gram)[0], 1e-12);
-        gram.convertTo(invDenominator_, CV_MAKETYPE(depth, 1));
-        invDenominator_ = 1.0 / (invDenominator_ + delta_);
+        // Kept with the mask, as the aggregates' factors are: a camera's coded images share one.
+        if (!(sums.id != 0 && work.invertedMask == sums.id && work.invertedDelta == delta_ &&
+              invDenominator_.depth() == depth)) {
+            gram.convertTo(invDenominator_, CV_MAKETYPE(depth, 1));
+            add(invDenominator_, delta_, invDenominator_);
+            divide(1.0, invDenominator_, invDenominator_);
+            work.invertedMask = sums.id;
+            work.invertedDelta = delta_;
+        }
         x_.create(T_, size_, depth);
         const bool half = std::is_same<F, float>::value && params.workDepth == CV_16F;
         for (WorkVolume* v : {&r_, &p_, &Ap_})
@@ -695,6 +706,10 @@ public:
     }
 
 private:
+    /* What a row kernel does with its output for the aggregates' restriction: nothing, start an
+       aggregate row's sum with it, or add it in. */
+    enum Restriction { kNoRestriction, kRestrictionStart, kRestrictionAdd };
+
     /* What one operator pass sums, over its rows in row order. */
     struct PassSums
     {
@@ -779,7 +794,7 @@ private:
         std::vector<F> pRing(4 * block), lRing(lapSq ? 3 * block : 0), lap(block), still(W), scratch(W), mOut(W);
         std::vector<F> mr(advance ? W : 0), codedX(advance ? W : 0);
         // Rows converted from float16 work vectors.
-        std::vector<F> srcRows(block), oldRows(block), rows16(advance && r_.half() ? 3 * block : 0);
+        std::vector<F> srcRows(r_.half() ? block : 0), oldRows(p_.half() ? block : 0), rows16(advance && r_.half() ? 3 * block : 0);
         std::vector<F> apRows(!advance && Ap_.half() ? block : 0);
         std::vector<const F*> srcRow(T), apRow(T);
         std::vector<F*> rRow(T);
@@ -835,7 +850,7 @@ private:
                 }
             } else {
                 for (int t = 0; t < T; t++) {
-                    srcRow[t] = r_.load(t, j, srcRows.data() + (size_t)t * W);
+                    srcRow[t] = r_.load(t, j, r_.half() ? srcRows.data() + (size_t)t * W : nullptr);
                     if (readOld)  // the old Ap, for the next recurrence, as in an advancing pass
                         apRow[t] = own ? Ap_.load(t, j, Ap_.half() ? apRows.data() + (size_t)t * W : nullptr)
                                        : savedRow(2, j) + (size_t)t * W;
@@ -928,15 +943,19 @@ private:
             for (int c = 0; c < W; c++)
                 still[c] *= stillDiscount_;
         }
-        if (pending)
-            coarse_.startRestriction(r, pending);
+        const Restriction restriction = !pending                                    ? kNoRestriction
+                                        : AggregateCorrection<F>::startsAggregateRow(r) ? kRestrictionStart
+                                                                                        : kRestrictionAdd;
         std::fill(mOut, mOut + W, F(0));
         Vec2d sums;
         for (int t = 0; t < T_; t++) {
-            sums += pending ? outputFrameRow<true>(W, m_.row(t, r), coded, lap + (size_t)t * W, still, mu_,
-                                                   p + (size_t)t * W, row, mOut, pending + (size_t)t * W)
-                            : outputFrameRow<false>(W, m_.row(t, r), coded, lap + (size_t)t * W, still, mu_,
-                                                    p + (size_t)t * W, row, mOut, nullptr);
+            F* pt = pending ? pending + (size_t)t * W : nullptr;
+            const F* lt = lap + (size_t)t * W;
+            const F* pr = p + (size_t)t * W;
+            const float* mt = m_.row(t, r);
+            sums += restriction == kRestrictionStart ? outputFrameRow<kRestrictionStart>(W, mt, coded, lt, still, mu_, pr, row, mOut, pt)
+                    : restriction == kRestrictionAdd ? outputFrameRow<kRestrictionAdd>(W, mt, coded, lt, still, mu_, pr, row, mOut, pt)
+                                                     : outputFrameRow<kNoRestriction>(W, mt, coded, lt, still, mu_, pr, row, mOut, pt);
             out.store(t, r, row);
         }
         if (pending)
@@ -948,9 +967,9 @@ private:
         return Vec2d(sums[0], (sums[1] - detail::sumLanes(lane)) / delta_);
     }
 
-    /* row = m·coded + μ(lap − still), in one loop; adds m·row into @p mOut and row into @p pending,
-       and returns <p, row> and <row, row>. In explicit vectors, as directionRow(). */
-    template <bool Restrict>
+    /* row = m·coded + μ(lap − still), in one loop; adds m·row into @p mOut, puts row into @p pending
+       as @p R says, and returns <p, row> and <row, row>. In explicit vectors, as directionRow(). */
+    template <Restriction R>
     static Vec2d outputFrameRow(int W, const float* __restrict m, const F* __restrict coded, const F* __restrict lap,
                                 const F* __restrict still, F mu, const F* __restrict p, F* __restrict row,
                                 F* __restrict mOut, F* __restrict pending)
@@ -972,7 +991,9 @@ private:
             dot += pc * v;
             squares += v * v;
             L::addTo(mOut + c, mc * v);
-            if (Restrict)
+            if (R == kRestrictionStart)
+                L::store(pending + c, v);
+            else if (R == kRestrictionAdd)
                 L::addTo(pending + c, v);
         }
         Vec2d sums(L::sum(dot), L::sum(squares));
@@ -982,7 +1003,9 @@ private:
             sums[0] += p[c] * v;
             sums[1] += v * v;
             mOut[c] += m[c] * v;
-            if (Restrict)
+            if (R == kRestrictionStart)
+                pending[c] = v;
+            else if (R == kRestrictionAdd)
                 pending[c] += v;
         }
         return sums;
@@ -1251,7 +1274,7 @@ private:
     /* One frame's share of a row of update(): x += αp, r −= α·Ap, and the sums over t that the
        row needs. Pointers that GCC is told do not alias (through the solver's members it must
        assume they might, and then it does not vectorise). */
-    template <bool Restrict>
+    template <Restriction R>
     static void updateFrameRow(int W, F alpha, F* __restrict x, F* __restrict r, const F* __restrict p,
                                const F* __restrict ap, const float* __restrict m, F* __restrict coded,
                                F* __restrict mr, F* __restrict pp, F* __restrict xx, F* __restrict pending)
@@ -1268,7 +1291,9 @@ private:
                 r[c + k] = rc;
                 coded[c + k] += m[c + k] * xc;
                 mr[c + k] += m[c + k] * rc;
-                if (Restrict)
+                if (R == kRestrictionStart)
+                    pending[c + k] = rc;
+                else if (R == kRestrictionAdd)
                     pending[c + k] += rc;
                 ppLane[k] += p[c + k] * p[c + k];
                 xxLane[k] += xc * xc;
@@ -1280,7 +1305,9 @@ private:
             r[c] = rc;
             coded[c] += m[c] * xc;
             mr[c] += m[c] * rc;
-            if (Restrict)
+            if (R == kRestrictionStart)
+                pending[c] = rc;
+            else if (R == kRestrictionAdd)
                 pending[c] += rc;
             ppLane[0] += p[c] * p[c];
             xxLane[0] += xc * xc;
@@ -1303,8 +1330,7 @@ private:
         const F invDelta = (F)(1.0 / delta_);
         const bool half = r_.half();
         const bool restricting = coarse_.active();
-        if (restricting)
-            coarse_.startRestriction(r, pending);
+        const bool startsAggregate = AggregateCorrection<F>::startsAggregateRow(r);
         std::fill(coded, coded + W, F(0));
         std::fill(mr, mr + W, F(0));
         F pp[8] = {0, 0, 0, 0, 0, 0, 0, 0}, xx[8] = {0, 0, 0, 0, 0, 0, 0, 0};
@@ -1316,12 +1342,14 @@ private:
                 r_.load(t, r, rt);
             const F* pt = p_.load(t, r, buffer(1, t));
             const F* apt = Ap_.load(t, r, buffer(2, t));
-            if (restricting)
-                updateFrameRow<true>(W, alpha, x_.row<F>(t, r), rt, pt, apt, m_.row(t, r), coded, mr, pp, xx,
-                                     pending + (size_t)t * W);
+            F* xt = x_.row<F>(t, r);
+            const float* mt = m_.row(t, r);
+            if (restricting && startsAggregate)
+                updateFrameRow<kRestrictionStart>(W, alpha, xt, rt, pt, apt, mt, coded, mr, pp, xx, pending + (size_t)t * W);
+            else if (restricting)
+                updateFrameRow<kRestrictionAdd>(W, alpha, xt, rt, pt, apt, mt, coded, mr, pp, xx, pending + (size_t)t * W);
             else
-                updateFrameRow<false>(W, alpha, x_.row<F>(t, r), rt, pt, apt, m_.row(t, r), coded, mr, pp, xx,
-                                      nullptr);
+                updateFrameRow<kNoRestriction>(W, alpha, xt, rt, pt, apt, mt, coded, mr, pp, xx, nullptr);
             if (half)
                 r_.store(t, r, rt);
             rRow[t] = rt;
@@ -1358,9 +1386,9 @@ private:
     F stillDiscount_;  // (1 − stillWeight) / T
     double delta_;
     double yNorm_;
-    Mat invDenominator_;
     Volume& x_;  // the caller's estimate
     WorkVolume &r_, &p_, &Ap_;
+    Mat& invDenominator_;  // P's 1 / (Σ_t m_t² + δ) per pixel
     std::vector<F>& halo_;
     AggregateCorrection<F> coarse_;
 };
