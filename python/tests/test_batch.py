@@ -134,11 +134,11 @@ def test_a_worker_killed_mid_run_loses_and_duplicates_nothing(scene, tmp_path):
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
             Client(cluster) as client:
         pids = client.run(os.getpid)
-        killed = {}
+        killed, finished = {}, threading.Event()
 
         def kill_a_busy_worker():
             # As soon as a worker is in the middle of a solve, it dies without a word.
-            while not killed:
+            while not killed and not finished.is_set():
                 for address, keys in client.processing().items():
                     if keys:
                         killed["address"], killed["keys"] = address, list(keys)
@@ -148,9 +148,12 @@ def test_a_worker_killed_mid_run_loses_and_duplicates_nothing(scene, tmp_path):
 
         killer = threading.Thread(target=kill_a_busy_worker)
         killer.start()
-        records = batch.run(source, output, client, spec, log=lambda line: None,
-                            on_result=lambda record: written.append(record["k"]), in_flight=K)
-        killer.join()
+        try:
+            records = batch.run(source, output, client, spec, log=lambda line: None,
+                                on_result=lambda record: written.append(record["k"]), in_flight=K)
+        finally:
+            finished.set()
+            killer.join()
         assert killed, "no worker was ever seen solving"
         # The scheduler forgets the dead worker once it notices the lost connection; the run may
         # have finished first, when the worker died just after its last result.
@@ -168,15 +171,30 @@ def test_every_worker_killed_at_once_loses_nothing(scene, tmp_path):
     written, lines = [], []
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
             Client(cluster) as client:
+        pids = client.run(os.getpid)
+        finished, killed = threading.Event(), []
 
-        def kill_every_worker(record):
-            written.append(record["k"])
-            if len(written) == 1:
-                for pid in client.run(os.getpid).values():
-                    os.kill(pid, signal.SIGKILL)
+        def kill_every_worker_mid_solve():
+            # Once a result is in and a solve is still running. Not from on_result: a client slowed
+            # by a loaded machine may see the first result only after the workers have finished
+            # every solve, and killing them then loses nothing.
+            while not finished.is_set():
+                if written and any(client.processing().values()):
+                    for pid in pids.values():
+                        os.kill(pid, signal.SIGKILL)
+                    killed.append(True)
+                    return
+                time.sleep(0.001)
 
-        records = batch.run(source, output, client, spec, log=lines.append, on_result=kill_every_worker,
-                            in_flight=K)
+        killer = threading.Thread(target=kill_every_worker_mid_solve)
+        killer.start()
+        try:
+            records = batch.run(source, output, client, spec, log=lines.append,
+                                on_result=lambda record: written.append(record["k"]), in_flight=K)
+        finally:
+            finished.set()
+            killer.join()
+    assert killed, "no solve was running after the first result"
     assert [line for line in lines if line.endswith("sent again")], "no solve was lost with the masks"
     assert_delivered_once(expected, written, records, output)
 
