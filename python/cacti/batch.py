@@ -199,13 +199,9 @@ class RecordingInput:
                 "size": list(self.size)}
 
 
-_OPENCV_ERROR = re.compile(r"error: \(-?\d+:[^)]*\) (.*?)(?: in function '[^']*')?\s*$", re.DOTALL)
-
-
 def _library_message(error):
     """The library's own sentence from a cacti.error, without OpenCV's version, file and line."""
-    match = _OPENCV_ERROR.search(str(error))
-    return match.group(1).strip() if match else str(error).strip()
+    return (getattr(error, "err", "") or str(error)).strip()
 
 
 # ---- the task ----------------------------------------------------------------------------------

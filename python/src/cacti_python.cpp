@@ -177,7 +177,9 @@ PYBIND11_MODULE(_cacti, m)
 {
     m.doc() = "cv::cacti: coded-aperture compressive temporal imaging (compressive high-speed video)";
 
-    // cacti.error, like cv2.error; the handle lives as long as the module.
+    /* cacti.error, like cv2.error: str() is OpenCV's whole message, and the instance carries its
+       parts as cv2.error's do (err: the library's own sentence; code, func, file, line), so that a
+       caller need not parse the message. The handle lives as long as the module. */
     static PyObject* error = PyErr_NewException("cacti.error", PyExc_RuntimeError, nullptr);
     m.add_object("error", py::handle(error));
     py::register_exception_translator([](std::exception_ptr p) {
@@ -185,7 +187,13 @@ PYBIND11_MODULE(_cacti, m)
             if (p)
                 std::rethrow_exception(p);
         } catch (const cv::Exception& e) {
-            PyErr_SetString(error, e.what());
+            py::object instance = py::reinterpret_borrow<py::object>(error)(e.what());
+            instance.attr("err") = e.err;
+            instance.attr("code") = e.code;
+            instance.attr("func") = e.func;
+            instance.attr("file") = e.file;
+            instance.attr("line") = e.line;
+            PyErr_SetObject(error, instance.ptr());
         }
     });
 

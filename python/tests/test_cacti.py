@@ -187,6 +187,18 @@ def test_bad_arguments_raise_with_the_library_message():
     assert issubclass(cacti.error, RuntimeError)
 
 
+def test_an_error_carries_the_parts_of_the_library_exception():
+    # As cv2.error does: the bare sentence, and where it was raised, besides the whole message.
+    with pytest.raises(cacti.error) as raised:
+        cacti.Solver.create("gaptv").setParameters("tv_weight=abc")
+    e = raised.value
+    assert "tv_weight=abc: not a number" in e.err
+    assert "OpenCV" not in e.err and "error:" not in e.err
+    assert e.err in str(e) and str(e) != e.err
+    assert isinstance(e.code, int) and e.code != 0
+    assert e.file.endswith(".cpp") and e.line > 0 and e.func
+
+
 def test_scene_folders_and_mat_scenes(tmp_path):
     frames, mask = moving_bar()
     scene = cacti.Scene.fromFrames(frames, mask, "bar")
