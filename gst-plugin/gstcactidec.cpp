@@ -179,7 +179,7 @@ struct _GstCactiDec
     cv::cacti::Mask* mask;       // the mask in use, of the negotiated size
     cv::cacti::Mask* reversed;   // mask->reversed(), made on the first back sweep; NULL until then
     gint explicit_bit_depth;     // input-bit-depth as of the caps; 0: the capture meta's, or the format's
-    double coded_scale;          // gst_cacti_coded_full_scale(*mask)
+    double coded_scale;          // mask->codedFullScale()
     double input_full_scale;     // the coded value that stands for coded_scale: 2^input-bit-depth - 1
     cv::Ptr<cv::cacti::Solver>* solver_impl;
     GstVideoInfo in_info;
@@ -394,7 +394,7 @@ static gboolean gst_cacti_dec_set_caps(GstBaseTransform* trans, GstCaps* incaps,
     delete self->reversed;
     self->reversed = NULL;
     self->explicit_bit_depth = depth;
-    self->coded_scale = gst_cacti_coded_full_scale(m);
+    self->coded_scale = m.codedFullScale();
     self->input_full_scale = depth > 0 ? (double)((1u << depth) - 1) : gst_cacti_format_full_scale(&self->in_info);
     clear_pending(self);
     return TRUE;

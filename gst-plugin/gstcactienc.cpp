@@ -87,7 +87,7 @@ struct _GstCactiEnc
     cv::cacti::Simulation* described;         // the simulation of description; NULL without one
     cv::cacti::Simulation* simulation;        // the one in use, for the negotiated size; NULL: no effects
     cv::cacti::Mask* mask;                    // the designed mask, for the negotiated size
-    double coded_scale;                       // gst_cacti_coded_full_scale(*mask)
+    double coded_scale;                       // mask->codedFullScale()
     GstVideoInfo in_info;
     GstVideoInfo out_info;
     std::vector<cv::Mat>* group;              // the sub-frames of the exposure so far, CV_32F in 0..frame_peak()
@@ -307,7 +307,7 @@ static gboolean gst_cacti_enc_set_caps(GstBaseTransform* trans, GstCaps* incaps,
     self->simulation = sim;
     delete self->mask;
     self->mask = new cv::cacti::Mask(mask);
-    self->coded_scale = gst_cacti_coded_full_scale(mask);
+    self->coded_scale = mask.codedFullScale();
     reset_group(self);
     // Without a framerate there is no duration to hold: the latency is then upstream's alone.
     const gint fps_n = GST_VIDEO_INFO_FPS_N(&self->in_info), fps_d = GST_VIDEO_INFO_FPS_D(&self->in_info);

@@ -109,10 +109,3 @@ gboolean gst_cacti_mask_for_size(GstElement* element, const cv::cacti::Mask* fil
     mask = *file_mask;
     return TRUE;
 }
-
-double gst_cacti_coded_full_scale(const cv::cacti::Mask& mask)
-{
-    // A mask shut everywhere codes nothing; 1 keeps the scale finite.
-    const double most = mask.maxOpenFrames();
-    return most > 0 ? most : 1.0;
-}

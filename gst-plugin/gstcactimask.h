@@ -31,9 +31,4 @@ gboolean gst_cacti_read_mask_file(GstElement* element, const gchar* location, cv
 gboolean gst_cacti_mask_for_size(GstElement* element, const cv::cacti::Mask* file_mask, cv::Size size,
                                  int frames, cv::cacti::Mask& mask, gboolean* error_posted);
 
-/* What the full scale of a coded frame stands for, in units of a sub-frame's full scale: the
-   largest number of sub-frames any pixel is open for, max over pixels of sum_t M_t. A scene at its
-   peak seen through the most open pixel then just reaches the coded format's full scale. */
-double gst_cacti_coded_full_scale(const cv::cacti::Mask& mask);
-
 #endif

@@ -114,7 +114,7 @@ class RecordingInput:
     use without one).
 
     Coded values are read as cactidec reads them: the full scale of the log's bit depth stands for
-    the most open pixel's number of open sub-frames (Mask.maxOpenFrames), so the frames come out in
+    the most open pixel's number of open sub-frames (Mask.codedFullScale), so the frames come out in
     units of a sub-frame's full scale, peak 1, and are written with 65535 standing for it.
     """
 
@@ -161,8 +161,7 @@ class RecordingInput:
         if mask.size() != self.size or mask.frames() != self.frames:
             raise BatchError(f"{what} is {mask.size()[0]}x{mask.size()[1]} with T = {mask.frames()}, but the "
                              f"recording is {self.size[0]}x{self.size[1]} with T = {self.frames}")
-        most_open = mask.maxOpenFrames()
-        self.coded_scale = most_open if most_open > 0 else 1.0
+        self.coded_scale = mask.codedFullScale()
         self.peak = 1.0
         self.has_truth = False
         # A sweep back sees the masks in the other order.

@@ -259,6 +259,7 @@ PYBIND11_MODULE(_cacti, m)
         .def("data", [](const Mask& self) { return fromMat(self.data()); })
         .def("density", &Mask::density)
         .def("maxOpenFrames", &Mask::maxOpenFrames)
+        .def("codedFullScale", &Mask::codedFullScale)
         /* Pickled as the library's own mask record, in binary (base64) so that every transmission
            comes back bit for bit: dask and multiprocessing send masks to worker processes so. */
         .def(py::pickle(

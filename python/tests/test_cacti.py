@@ -116,6 +116,9 @@ def test_masks_of_every_design_and_their_files(tmp_path):
     normalized = cacti.Mask.shiftedNormalized(SIZE, T, 2, 7)
     # Each pixel open in exactly P = 2 of the T sub-frames.
     np.testing.assert_array_equal(sum(normalized.patterns()), np.full((SIZE[1], SIZE[0]), 2, np.float32))
+    assert normalized.maxOpenFrames() == 2 and normalized.codedFullScale() == 2
+    shut = cacti.Mask.fromPatterns([np.zeros((SIZE[1], SIZE[0]), np.float32)] * T)
+    assert shut.maxOpenFrames() == 0 and shut.codedFullScale() == 1  # codes nothing, a finite scale
     stack = cacti.Mask.fromPatterns(normalized.patterns())
     assert stack.isShifted()  # a translated stack is stored as its one native pattern
     np.testing.assert_array_equal(stack.pattern(3), normalized.pattern(3))

@@ -424,6 +424,12 @@ double Mask::maxOpenFrames() const
     return most;
 }
 
+double Mask::codedFullScale() const
+{
+    const double most = maxOpenFrames();
+    return most > 0 ? most : 1.0;
+}
+
 void write(FileStorage& fs, const String& name, const Mask& mask)
 {
     // startWriteStruct, not `fs << name`: `fs << "key" << mask` has already consumed the name.

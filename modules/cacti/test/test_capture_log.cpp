@@ -136,9 +136,11 @@ TEST(CactiMask, maxOpenFramesIsTheMostOpenPixelsCount)
     patterns[0].at<float>(1, 2) = 1;
     patterns[3].at<float>(1, 2) = 1;
     EXPECT_DOUBLE_EQ(Mask::fromPatterns(patterns).maxOpenFrames(), 3.5);
+    EXPECT_DOUBLE_EQ(Mask::fromPatterns(patterns).codedFullScale(), 3.5);
     for (Mat& p : patterns)
         p.setTo(0);
     EXPECT_EQ(Mask::fromPatterns(patterns).maxOpenFrames(), 0.0);
+    EXPECT_EQ(Mask::fromPatterns(patterns).codedFullScale(), 1.0);  // codes nothing, and stays finite
     // A normalized design opens every pixel for exactly P of the T sub-frames.
     EXPECT_DOUBLE_EQ(Mask::shiftedNormalized(Size(40, 30), 10, 4, 3).maxOpenFrames(), 4.0);
 }

@@ -125,6 +125,11 @@ public:
     reaches it. */
     CV_WRAP double maxOpenFrames() const;
 
+    /** @brief What a coded image's full scale stands for, in sub-frames of a scene at its peak:
+    maxOpenFrames(), or 1 for a mask shut everywhere, which codes nothing (the scale stays finite).
+    `cactienc`, `cactidec` and cacti.batch code and decode with it. */
+    CV_WRAP double codedFullScale() const;
+
 private:
     static Mask asShiftedIfTranslated(const Mask& stack);
 
