@@ -69,9 +69,16 @@ void writeImage(const String& filename, const Mat& image)
 
 void checkStorableString(const String& text, const String& key)
 {
-    if (!text.empty() && text.back() == ' ')
+    if (text.empty())
+        return;
+    if (text.back() == ' ')
         CV_Error_(Error::StsParseError,
                   ("%s ends in a space, which a YAML file cannot keep: \"%s\"", key.c_str(), text.c_str()));
+    const char first = text.front();
+    if ((first == '"' || first == '\'') && text.back() == first)
+        CV_Error_(Error::StsParseError, ("%s begins and ends with %c, which a YAML file would take for its own "
+                                         "quotes and drop: %s",
+                                         key.c_str(), first, text.c_str()));
 }
 
 }  // namespace detail

@@ -24,9 +24,11 @@ Mat readImage(const String& filename, const char* what);
 //! imwrite that throws cv::Exception naming the file when it cannot be written.
 void writeImage(const String& filename, const Mat& image);
 
-/* Throws unless @p text can be saved and read back unchanged. FileStorage writes a string that
-   ends in a space without quotes, and its reader then drops the space, so a file holding one would
-   mean something else once written again. @p key is how the error names the value, e.g.
+/* Throws unless @p text can be saved and read back unchanged, so that a file read and written
+   again means what it meant. OpenCV 4.6's FileStorage writes a string that ends in a space without
+   quotes, and its reader then drops the space; it writes a string that begins and ends with the
+   same quote (", ') as it stands, and its reader then takes those quotes for the file's own, or
+   fails on the quotes inside. @p key is how the error names the value, e.g.
    "simulation description: 'source.path'". */
 void checkStorableString(const String& text, const String& key);
 

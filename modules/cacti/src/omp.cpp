@@ -4,6 +4,7 @@
 
 #include "precomp.hpp"
 
+#include "io.hpp"
 #include "iteration_monitor.hpp"
 #include "kernels.hpp"
 #include "parameters.hpp"
@@ -28,6 +29,7 @@ void OMPSolver::Params::read(const FileNode& node)
         node["stride"] >> stride;
     const FileNode d = node["dictionary"];
     if (d.isString()) {
+        detail::checkStorableString((String)d, "solver omp: 'dictionary'");
         dictionaryFile = (String)d;
         dictionary = dictionaryFile.empty() ? PatchDictionary() : PatchDictionary::load(dictionaryFile);
     } else if (!d.empty()) {

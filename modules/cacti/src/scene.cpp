@@ -107,6 +107,8 @@ Scene Scene::load(const String& directory)
     Scene s;
     s.name = root["name"].empty() ? String() : (String)root["name"];
     s.source = root["source"].empty() ? String() : (String)root["source"];
+    detail::checkStorableString(s.name, format("scene manifest '%s': 'name'", manifest.c_str()));
+    detail::checkStorableString(s.source, format("scene manifest '%s': 'source'", manifest.c_str()));
     const int rows = requiredKey<int>(root, "rows", manifest);
     const int cols = requiredKey<int>(root, "cols", manifest);
     const int T = requiredKey<int>(root, "frames_per_measurement", manifest);

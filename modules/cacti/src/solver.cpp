@@ -12,6 +12,7 @@
 #include <locale>
 #include <sstream>
 
+#include "io.hpp"
 #include "iteration_monitor.hpp"
 #include "parameters.hpp"
 
@@ -396,6 +397,7 @@ void checkScalar(const std::string& key, const FileNode& value, const FileNode& 
     } else if (current.isString()) {
         if (!value.isString())
             badValue(key, text, "expected a word");
+        detail::checkStorableString(value.string(), "solver parameters: '" + key + "'");
     }
 }
 

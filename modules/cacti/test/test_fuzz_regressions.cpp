@@ -188,6 +188,53 @@ TEST(CactiFuzzRegressions, stringsThatEndInASpaceAreRejected)
     EXPECT_NE(written.find("a b.avi"), std::string::npos) << written;
 }
 
+// FileStorage writes a text that begins and ends with the same quote as it stands, taking the
+// quotes for its own: '"a"b"' came back as a parse error, '"x"' would come back as x. The readers
+// refuse such text; a quote anywhere else survives the round trip.
+TEST(CactiFuzzRegressions, stringsWrappedInQuotesAreRejected)
+{
+    auto calibration = [](const std::string& message) {
+        std::string text = kCalibration;
+        text.replace(text.find("ORIGIN"), 6, "[ 0, 0 ]");
+        text.replace(text.find("\"}fit\""), 6, message);
+        FileStorage fs(text, FileStorage::READ | FileStorage::MEMORY);
+        MaskCalibration c;
+        c.read(fs["cacti_calibration"]);
+        return c;
+    };
+    EXPECT_TRUE(throwsWith([&] { calibration("'\"a\"b\"'"); }, "key 'fit.message' begins and ends with \""));
+    EXPECT_TRUE(throwsWith([&] { calibration("\"'fit'\""); }, "key 'fit.message' begins and ends with '"));
+    EXPECT_TRUE(throwsWith([&] { calibration("'\"'"); }, "key 'fit.message' begins and ends with \""));
+    EXPECT_TRUE(throwsWith([] { Simulation::parse("name: '\"card\"'\n"); },
+                           "simulation description: 'name' begins and ends with \""));
+    const Ptr<Solver> cls = Solver::create("cls");
+    FileStorage params("%YAML:1.0\n---\nregularizer: \"'tv'\"\n", FileStorage::READ | FileStorage::MEMORY);
+    EXPECT_TRUE(throwsWith([&] { cls->read(params.root()); }, "solver parameters: 'regularizer' begins and ends with '"));
+    const Ptr<Solver> omp = Solver::create("omp");
+    FileStorage ompParams("%YAML:1.0\n---\ndictionary: '\"atoms.yml\"'\n", FileStorage::READ | FileStorage::MEMORY);
+    EXPECT_TRUE(throwsWith([&] { omp->read(ompParams.root()); }, "solver omp: 'dictionary' begins and ends with \""));
+
+    const std::string dir = scratchDir("fuzz_regression_scene_quoted_name");
+    utils::fs::createDirectories(dir);
+    writeText(utils::fs::join(dir, "scene.yml"), "%YAML:1.0\n---\nname: '\"drop\"'\nrows: 3\n");
+    EXPECT_TRUE(throwsWith([&] { Scene::load(dir); }, "'name' begins and ends with \""));
+    utils::fs::remove_all(dir);
+
+    // Quotes at one end only, or inside, are written escaped and read back as they were.
+    for (const char* message : {"'\"fit\" converged'", "'it''s done'", "'\"half'", "\"'x' and 'y\""}) {
+        const MaskCalibration c = calibration(message);
+        FileStorage out(".yml", FileStorage::WRITE | FileStorage::MEMORY);
+        out << "cacti_calibration" << "{";
+        c.write(out);
+        out << "}";
+        FileStorage in(out.releaseAndGetString(), FileStorage::READ | FileStorage::MEMORY);
+        MaskCalibration back;
+        ASSERT_NO_THROW(back.read(in["cacti_calibration"])) << message;
+        EXPECT_EQ(back.fit.message, c.fit.message) << message;
+        EXPECT_NE(c.fit.message.find_first_of("'\""), std::string::npos) << message;
+    }
+}
+
 TEST(CactiFuzzRegressions, sceneWithHugeTFailsAtTheFirstMissingMask)
 {
     // T comes from the manifest: nothing T-sized may be allocated before the files are there.
@@ -203,9 +250,8 @@ TEST(CactiFuzzRegressions, sceneWithHugeTFailsAtTheFirstMissingMask)
     utils::fs::remove_all(dir);
 }
 
-// setSolverParameters() writes string values with `fs << value`, which takes a leading '}' for the
-// end of a structure and corrupts OpenCV's writer (a crash in FileStorage's destructor). Enable
-// once solver.cpp writes them with cv::write(fs, key, value).
+// setSolverParameters() once wrote string values with `fs << value`, which takes a leading '}' for
+// the end of a structure and corrupted OpenCV's writer (a crash in FileStorage's destructor).
 TEST(CactiFuzzRegressions, solverStringValueWithBrace)
 {
     const Ptr<Solver> cls = Solver::create("cls");
