@@ -127,6 +127,20 @@ def assert_delivered_once(expected, written, records, output):
         assert np.array_equal(a, b), f"frame {i} differs from the undisturbed run"
 
 
+def run_beside(kill, source, output, client, spec, written, log=lambda line: None):
+    """batch.run() with kill(finished) in a thread beside it, recording each result's k in @p written.
+    finished is set when the run ends, so that a killer that never struck stops too."""
+    finished = threading.Event()
+    killer = threading.Thread(target=kill, args=(finished,))
+    killer.start()
+    try:
+        return batch.run(source, output, client, spec, log=log,
+                         on_result=lambda record: written.append(record["k"]), in_flight=K)
+    finally:
+        finished.set()
+        killer.join()
+
+
 def test_a_worker_killed_mid_run_loses_and_duplicates_nothing(scene, tmp_path):
     expected = reference_run(scene, str(tmp_path / "undisturbed"), SLOW)
     source, spec, output = slow_run_setup(scene, str(tmp_path / "killed"))
@@ -134,11 +148,11 @@ def test_a_worker_killed_mid_run_loses_and_duplicates_nothing(scene, tmp_path):
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
             Client(cluster) as client:
         pids = client.run(os.getpid)
-        killed, finished = {}, threading.Event()
+        killed = {}
 
-        def kill_a_busy_worker():
+        def kill_a_busy_worker(finished):
             # As soon as a worker is in the middle of a solve, it dies without a word.
-            while not killed and not finished.is_set():
+            while not finished.is_set():
                 for address, keys in client.processing().items():
                     if keys:
                         killed["address"], killed["keys"] = address, list(keys)
@@ -146,14 +160,7 @@ def test_a_worker_killed_mid_run_loses_and_duplicates_nothing(scene, tmp_path):
                         return
                 time.sleep(0.001)
 
-        killer = threading.Thread(target=kill_a_busy_worker)
-        killer.start()
-        try:
-            records = batch.run(source, output, client, spec, log=lambda line: None,
-                                on_result=lambda record: written.append(record["k"]), in_flight=K)
-        finally:
-            finished.set()
-            killer.join()
+        records = run_beside(kill_a_busy_worker, source, output, client, spec, written)
         assert killed, "no worker was ever seen solving"
         # The scheduler forgets the dead worker once it notices the lost connection; the run may
         # have finished first, when the worker died just after its last result.
@@ -172,9 +179,9 @@ def test_every_worker_killed_at_once_loses_nothing(scene, tmp_path):
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
             Client(cluster) as client:
         pids = client.run(os.getpid)
-        finished, killed = threading.Event(), []
+        killed = []
 
-        def kill_every_worker_mid_solve():
+        def kill_every_worker_mid_solve(finished):
             # Once a result is in and a solve is still running. Not from on_result: a client slowed
             # by a loaded machine may see the first result only after the workers have finished
             # every solve, and killing them then loses nothing.
@@ -186,14 +193,7 @@ def test_every_worker_killed_at_once_loses_nothing(scene, tmp_path):
                     return
                 time.sleep(0.001)
 
-        killer = threading.Thread(target=kill_every_worker_mid_solve)
-        killer.start()
-        try:
-            records = batch.run(source, output, client, spec, log=lines.append,
-                                on_result=lambda record: written.append(record["k"]), in_flight=K)
-        finally:
-            finished.set()
-            killer.join()
+        records = run_beside(kill_every_worker_mid_solve, source, output, client, spec, written, log=lines.append)
     assert killed, "no solve was running after the first result"
     assert [line for line in lines if line.endswith("sent again")], "no solve was lost with the masks"
     assert_delivered_once(expected, written, records, output)

@@ -710,6 +710,14 @@ private:
        aggregate row's sum with it, or add it in. */
     enum Restriction { kNoRestriction, kRestrictionStart, kRestrictionAdd };
 
+    //! What row @p r of a pass does for the restriction, when the pass restricts at all.
+    static Restriction restrictionFor(bool restricting, int r)
+    {
+        return !restricting                                   ? kNoRestriction
+               : AggregateCorrection<F>::startsAggregateRow(r) ? kRestrictionStart
+                                                               : kRestrictionAdd;
+    }
+
     /* What one operator pass sums, over its rows in row order. */
     struct PassSums
     {
@@ -943,9 +951,7 @@ private:
             for (int c = 0; c < W; c++)
                 still[c] *= stillDiscount_;
         }
-        const Restriction restriction = !pending                                    ? kNoRestriction
-                                        : AggregateCorrection<F>::startsAggregateRow(r) ? kRestrictionStart
-                                                                                        : kRestrictionAdd;
+        const Restriction restriction = restrictionFor(pending != nullptr, r);
         std::fill(mOut, mOut + W, F(0));
         Vec2d sums;
         for (int t = 0; t < T_; t++) {
@@ -953,6 +959,7 @@ private:
             const F* lt = lap + (size_t)t * W;
             const F* pr = p + (size_t)t * W;
             const float* mt = m_.row(t, r);
+            // Explicit calls: through a generic lambda's dispatch GCC 12 made this pass 1.6x slower.
             sums += restriction == kRestrictionStart ? outputFrameRow<kRestrictionStart>(W, mt, coded, lt, still, mu_, pr, row, mOut, pt)
                     : restriction == kRestrictionAdd ? outputFrameRow<kRestrictionAdd>(W, mt, coded, lt, still, mu_, pr, row, mOut, pt)
                                                      : outputFrameRow<kNoRestriction>(W, mt, coded, lt, still, mu_, pr, row, mOut, pt);
@@ -1330,7 +1337,7 @@ private:
         const F invDelta = (F)(1.0 / delta_);
         const bool half = r_.half();
         const bool restricting = coarse_.active();
-        const bool startsAggregate = AggregateCorrection<F>::startsAggregateRow(r);
+        const Restriction restriction = restrictionFor(restricting, r);
         std::fill(coded, coded + W, F(0));
         std::fill(mr, mr + W, F(0));
         F pp[8] = {0, 0, 0, 0, 0, 0, 0, 0}, xx[8] = {0, 0, 0, 0, 0, 0, 0, 0};
@@ -1344,10 +1351,11 @@ private:
             const F* apt = Ap_.load(t, r, buffer(2, t));
             F* xt = x_.row<F>(t, r);
             const float* mt = m_.row(t, r);
-            if (restricting && startsAggregate)
-                updateFrameRow<kRestrictionStart>(W, alpha, xt, rt, pt, apt, mt, coded, mr, pp, xx, pending + (size_t)t * W);
-            else if (restricting)
-                updateFrameRow<kRestrictionAdd>(W, alpha, xt, rt, pt, apt, mt, coded, mr, pp, xx, pending + (size_t)t * W);
+            F* pendingRow = restricting ? pending + (size_t)t * W : nullptr;
+            if (restriction == kRestrictionStart)
+                updateFrameRow<kRestrictionStart>(W, alpha, xt, rt, pt, apt, mt, coded, mr, pp, xx, pendingRow);
+            else if (restriction == kRestrictionAdd)
+                updateFrameRow<kRestrictionAdd>(W, alpha, xt, rt, pt, apt, mt, coded, mr, pp, xx, pendingRow);
             else
                 updateFrameRow<kNoRestriction>(W, alpha, xt, rt, pt, apt, mt, coded, mr, pp, xx, nullptr);
             if (half)
