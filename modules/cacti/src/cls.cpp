@@ -209,6 +209,16 @@ public:
         CV_DbgAssert(!half_);
         return data_.row<F>(t, j);
     }
+    /* Row @p j of frame @p t, where a kernel can write it directly with Lanes::stream() (float32,
+       16-byte aligned), else nullptr: the kernel then writes scratch and store() converts or copies
+       it. */
+    template <typename F> F* streamTarget(int t, int j)
+    {
+        if (half_)
+            return nullptr;
+        F* row = data_.row<F>(t, j);
+        return ((uintptr_t)row & 15) == 0 ? row : nullptr;
+    }
     //! Row @p j of frame @p t = @p values (W of them), with stores that bypass the cache.
     template <typename F> void store(int t, int j, const F* values)
     {
@@ -959,11 +969,15 @@ private:
             const F* lt = lap + (size_t)t * W;
             const F* pr = p + (size_t)t * W;
             const float* mt = m_.row(t, r);
+            // Straight into the output where it can stream there, saving a copy through the cache.
+            F* direct = out.template streamTarget<F>(t, r);
+            F* o = direct ? direct : row;
             // Explicit calls: through a generic lambda's dispatch GCC 12 made this pass 1.6x slower.
-            sums += restriction == kRestrictionStart ? outputFrameRow<kRestrictionStart>(W, mt, coded, lt, still, mu_, pr, row, mOut, pt)
-                    : restriction == kRestrictionAdd ? outputFrameRow<kRestrictionAdd>(W, mt, coded, lt, still, mu_, pr, row, mOut, pt)
-                                                     : outputFrameRow<kNoRestriction>(W, mt, coded, lt, still, mu_, pr, row, mOut, pt);
-            out.store(t, r, row);
+            sums += restriction == kRestrictionStart ? outputFrameRow<kRestrictionStart>(W, mt, coded, lt, still, mu_, pr, o, mOut, pt, direct)
+                    : restriction == kRestrictionAdd ? outputFrameRow<kRestrictionAdd>(W, mt, coded, lt, still, mu_, pr, o, mOut, pt, direct)
+                                                     : outputFrameRow<kNoRestriction>(W, mt, coded, lt, still, mu_, pr, o, mOut, pt, direct);
+            if (!direct)
+                out.store(t, r, row);
         }
         if (pending)
             coarse_.finishRestriction(r, pending, AggregateCorrection<F>::kProduct);
@@ -975,11 +989,13 @@ private:
     }
 
     /* row = m·coded + μ(lap − still), in one loop; adds m·row into @p mOut, puts row into @p pending
-       as @p R says, and returns <p, row> and <row, row>. In explicit vectors, as directionRow(). */
+       as @p R says, and returns <p, row> and <row, row>. With @p stream, @p row is a volume's row,
+       16-byte aligned, written with stores that bypass the cache. In explicit vectors, as
+       directionRow(). */
     template <Restriction R>
     static Vec2d outputFrameRow(int W, const float* __restrict m, const F* __restrict coded, const F* __restrict lap,
                                 const F* __restrict still, F mu, const F* __restrict p, F* __restrict row,
-                                F* __restrict mOut, F* __restrict pending)
+                                F* __restrict mOut, F* __restrict pending, bool stream)
     {
         using L = detail::Lanes<F>;
         typedef typename L::Vector V;
@@ -994,7 +1010,10 @@ private:
             L::load(still + c, sc);
             L::load(p + c, pc);
             const V v = mc * cc + muV * (lc - sc);
-            L::store(row + c, v);
+            if (stream)
+                L::stream(row + c, v);
+            else
+                L::store(row + c, v);
             dot += pc * v;
             squares += v * v;
             L::addTo(mOut + c, mc * v);

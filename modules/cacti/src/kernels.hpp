@@ -105,6 +105,20 @@ template <typename F> struct Lanes
     // By reference: a 32-byte vector passed or returned by value has no fixed ABI without AVX.
     static void load(const F* p, Vector& v) { std::memcpy(&v, p, sizeof v); }
     static void store(F* p, const Vector& v) { std::memcpy(p, &v, sizeof v); }
+    /* store() that bypasses the cache (see streamRow()); @p p 16-byte aligned. In SSE halves, which
+       every clone of a row kernel can compile. */
+    static void stream(F* p, const Vector& v)
+    {
+#if defined(__SSE2__)
+        __m128 lo, hi;
+        std::memcpy(&lo, &v, sizeof lo);
+        std::memcpy(&hi, reinterpret_cast<const char*>(&v) + sizeof lo, sizeof hi);
+        _mm_stream_ps(reinterpret_cast<float*>(p), lo);
+        _mm_stream_ps(reinterpret_cast<float*>(p) + 4, hi);
+#else
+        store(p, v);
+#endif
+    }
     //! p[0, count) += v.
     static void addTo(F* p, const Vector& v)
     {
