@@ -489,11 +489,22 @@ private:
         }
     }
 
-    // row[c] = v[the aggregate of column c].
+    /* row[c] = v[the aggregate of column c]. By aggregate, four equal stores each, which GCC makes
+       one vector store; per column, the index arithmetic left it a scalar loop. */
     void spreadAcross(const F* v, F* row) const
     {
-        for (int c = 0; c < W_; c++)
-            row[c] = v[c / kSide];
+        static_assert(kSide == 4, "the full aggregates are spread as four columns");
+        const int full = W_ / kSide;
+        for (int k = 0; k < full; k++) {
+            const F value = v[k];
+            F* rk = row + kSide * k;
+            rk[0] = value;
+            rk[1] = value;
+            rk[2] = value;
+            rk[3] = value;
+        }
+        for (int c = kSide * full; c < W_; c++)
+            row[c] = v[full];
     }
 
     /* Row i of aggregates: D into G (double), then its Cholesky factor, stored with the reciprocal
@@ -815,7 +826,7 @@ private:
         std::vector<F> srcRows(r_.half() ? block : 0), oldRows(p_.half() ? block : 0), rows16(advance && r_.half() ? 3 * block : 0);
         std::vector<F> apRows(!advance && Ap_.half() ? block : 0);
         std::vector<const F*> srcRow(T), apRow(T);
-        std::vector<F*> rRow(T);
+        std::vector<F*> rRow(T), pOut(T);
         std::vector<F> spread(restricting ? block : 0);  // the coarse correction, spread
         std::vector<F> pendingR(restricting && advance ? block : 0), pendingAp(restricting ? block : 0);
         int spreadRow = -1;
@@ -874,18 +885,22 @@ private:
                                        : savedRow(2, j) + (size_t)t * W;
                 }
             }
+            // An own row of the direction goes out in the kernel's loop where it can stream there.
+            for (int t = 0; t < T; t++)
+                pOut[t] = own ? p_.template streamTarget<F>(t, j) : nullptr;
             const Vec2d fused = preconditionRow(
                 j, [&](int t) { return srcRow[t]; }, [&](int t) { return pj + (size_t)t * W; }, scratch.data(),
                 C(j), restricting ? coarse_.spreadFor(j, spread.data(), spreadRow) : nullptr, old, beta, scaledMr,
                 /* A neighbour's row too, its sums unused: GCC fuses a multiply into an add only where
                    the product has no other use, so the loop that also sums would round z differently. */
-                advance || readOld ? apRow.data() : nullptr);
+                advance || readOld ? apRow.data() : nullptr, pOut.data());
             if (own) {
                 rowSums[j][1] = fused[0];
                 if (advance)
                     rowSums[j][3] = fused[1];
                 for (int t = 0; t < T; t++)
-                    p_.store(t, j, pj + (size_t)t * W);
+                    if (!pOut[t])
+                        p_.store(t, j, pj + (size_t)t * W);
             }
         };
         int pNext = std::max(rows.start - (lapSq ? 2 : 1), 0), lNext = std::max(rows.start - 1, 0);
@@ -1040,11 +1055,13 @@ private:
     /* Row r of z = P⁻¹ v, plus @p coarse (T·W values) and β·@p old where given, with vRow(t) /
        zRow(t) giving row r of frame t, and Φz into @p coded (W values). @p scaledMr, where given, is
        g·mᵀv for the row (update() has it at hand). With @p apOld (T rows), returns <apOld, z> over
-       the row, z before β·old, and <v, P⁻¹v>. */
+       the row, z before β·old, and <v, P⁻¹v>. With @p streamTo (T rows, each nullptr or a row that
+       Lanes::stream() can write, which may be @p old's), z is also written there. */
     template <typename VRow, typename ZRow>
     CACTI_ROW_KERNEL Vec2d preconditionRow(int r, const VRow& vRow, const ZRow& zRow, F* scratch, F* coded,
                                            const F* coarse = nullptr, const F* old = nullptr, F beta = 0,
-                                           const F* scaledMr = nullptr, const F* const* apOld = nullptr) const
+                                           const F* scaledMr = nullptr, const F* const* apOld = nullptr,
+                                           F* const* streamTo = nullptr) const
     {
         const int W = size_.width;
         const F invDelta = (F)(1.0 / delta_);
@@ -1066,28 +1083,31 @@ private:
             const F* ct = coarse ? coarse + at : nullptr;
             const F* ot = old ? old + at : nullptr;
             const F* apt = apOld ? apOld[t] : nullptr;
+            F* st = streamTo ? streamTo[t] : nullptr;
             // Spelled out here rather than in a helper, so that each loop is built for this clone's ISA.
             switch ((coarse ? 4 : 0) + (old ? 2 : 0) + (apOld ? 1 : 0)) {
-            case 0: directionRow<false, false, false>(W, invDelta, vt, mt, s, ct, ot, beta, apt, zt, coded); break;
-            case 1: dot += directionRow<false, false, true>(W, invDelta, vt, mt, s, ct, ot, beta, apt, zt, coded); break;
-            case 2: directionRow<false, true, false>(W, invDelta, vt, mt, s, ct, ot, beta, apt, zt, coded); break;
-            case 3: dot += directionRow<false, true, true>(W, invDelta, vt, mt, s, ct, ot, beta, apt, zt, coded); break;
-            case 4: directionRow<true, false, false>(W, invDelta, vt, mt, s, ct, ot, beta, apt, zt, coded); break;
-            case 5: dot += directionRow<true, false, true>(W, invDelta, vt, mt, s, ct, ot, beta, apt, zt, coded); break;
-            case 6: directionRow<true, true, false>(W, invDelta, vt, mt, s, ct, ot, beta, apt, zt, coded); break;
-            default: dot += directionRow<true, true, true>(W, invDelta, vt, mt, s, ct, ot, beta, apt, zt, coded); break;
+            case 0: directionRow<false, false, false>(W, invDelta, vt, mt, s, ct, ot, beta, apt, zt, coded, st); break;
+            case 1: dot += directionRow<false, false, true>(W, invDelta, vt, mt, s, ct, ot, beta, apt, zt, coded, st); break;
+            case 2: directionRow<false, true, false>(W, invDelta, vt, mt, s, ct, ot, beta, apt, zt, coded, st); break;
+            case 3: dot += directionRow<false, true, true>(W, invDelta, vt, mt, s, ct, ot, beta, apt, zt, coded, st); break;
+            case 4: directionRow<true, false, false>(W, invDelta, vt, mt, s, ct, ot, beta, apt, zt, coded, st); break;
+            case 5: dot += directionRow<true, false, true>(W, invDelta, vt, mt, s, ct, ot, beta, apt, zt, coded, st); break;
+            case 6: directionRow<true, true, false>(W, invDelta, vt, mt, s, ct, ot, beta, apt, zt, coded, st); break;
+            default: dot += directionRow<true, true, true>(W, invDelta, vt, mt, s, ct, ot, beta, apt, zt, coded, st); break;
             }
         }
         return dot;
     }
 
     /* z = (v − m·s)·invDelta (+ coarse) (+ β·old), in one loop over the row, adding m·z into
-       @p coded. With Fused, also returns <ap, z> with z taken before β·old, and <v, P⁻¹v>. In
-       explicit vectors: with two sums in lanes of eight scalars, GCC 12 shuffles every value. */
+       @p coded, and streaming z into @p stream where given. With Fused, also returns <ap, z> with z
+       taken before β·old, and <v, P⁻¹v>. In explicit vectors: with two sums in lanes of eight
+       scalars, GCC 12 shuffles every value. @p old and @p stream may be one row (the direction
+       updated in place), so neither is __restrict. */
     template <bool Coarse, bool Old, bool Fused>
     static Vec2d directionRow(int W, F invDelta, const F* __restrict v, const float* __restrict m,
-                              const F* __restrict s, const F* __restrict coarse, const F* __restrict old, F beta,
-                              const F* __restrict ap, F* __restrict z, F* __restrict coded)
+                              const F* __restrict s, const F* __restrict coarse, const F* old, F beta,
+                              const F* __restrict ap, F* __restrict z, F* __restrict coded, F* stream)
     {
         using L = detail::Lanes<F>;
         typedef typename L::Vector V;
@@ -1118,6 +1138,8 @@ private:
                 zc += betaV * o;
             }
             L::store(z + c, zc);
+            if (stream)
+                L::stream(stream + c, zc);
             L::addTo(coded + c, mc * zc);
         }
         Vec2d sums = Fused ? Vec2d(L::sum(cross), L::sum(fine)) : Vec2d();
@@ -1133,6 +1155,8 @@ private:
             if (Old)
                 zc += beta * old[c];
             z[c] = zc;
+            if (stream)
+                stream[c] = zc;
             coded[c] += m[c] * zc;
         }
         return sums;
