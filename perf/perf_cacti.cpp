@@ -41,29 +41,47 @@ double secondsSince(int64 start)
 /* Sustained bandwidth, bytes/s, of a parallel triad a = b + s·c over buffers far larger than any
    cache, counting 3 streams (the reads of b and c and the write of a; not the write-allocate read
    of a, which the solvers' stores pay too and the traffic model below does not count either). */
-double triadBandwidth(size_t floats, int repeats)
+class Triad
 {
-    std::vector<float> a(floats), b(floats, 1.f), c(floats, 2.f);
-    const int chunks = 64;
-    auto triad = [&]() {
+public:
+    explicit Triad(size_t floats) : a_(floats), b_(floats, 1.f), c_(floats, 2.f)
+    {
+        run();  // the thread pool's start-up is not bandwidth
+    }
+    //! The median of @p repeats runs.
+    double bandwidth(int repeats)
+    {
+        std::vector<double> rates;
+        for (int r = 0; r < repeats; r++) {
+            const int64 t0 = getTickCount();
+            run();
+            rates.push_back(3.0 * a_.size() * sizeof(float) / secondsSince(t0));
+        }
+        return median(rates);
+    }
+
+private:
+    void run()
+    {
+        const int chunks = 64;
+        const size_t n = a_.size(), chunk = n / chunks;
+        float* a = a_.data();
+        const float *b = b_.data(), *c = c_.data();
         parallel_for_(Range(0, chunks), [&](const Range& r) {
-            const size_t chunk = floats / chunks;
             for (int k = r.start; k < r.end; k++)
                 for (size_t i = k * chunk; i < (k + 1) * chunk; i++)
                     a[i] = b[i] + 1.5f * c[i];
         });
-    };
-    triad();  // the thread pool's start-up is not bandwidth
-    std::vector<double> rates;
-    for (int r = 0; r < repeats; r++) {
-        const int64 t0 = getTickCount();
-        triad();
-        rates.push_back(3.0 * floats * sizeof(float) / secondsSince(t0));
     }
-    return median(rates);
-}
+    std::vector<float> a_, b_, c_;
+};
 
-double gBandwidth = 0;  // bytes/s, set once in main() before any case runs
+// 256 MB per buffer, far beyond any cache; kept for the whole run.
+Triad& triad()
+{
+    static Triad t(64u << 20);
+    return t;
+}
 
 struct Shape
 {
@@ -293,8 +311,13 @@ void setCounters(benchmark::State& state, const Shape& shape, double seconds, co
 {
     state.counters["voxels/s"] = shape.voxels() / seconds;
     if (t.modelled) {
+        /* Against a triad run just after the case, not the one at start-up: on a shared machine the
+           bandwidth moves between cases (on the development machine, 47 and 76 GB/s minutes apart),
+           and the fraction should compare the case with the memory it ran on. */
+        const double bandwidth = triad().bandwidth(5);
         state.counters["bytes/iter"] = bytes / iterations;
-        state.counters["bw_fraction"] = bytes / seconds / gBandwidth;
+        state.counters["bw_fraction"] = bytes / seconds / bandwidth;
+        state.counters["triad_GBps"] = bandwidth / 1e9;
     }
 }
 
@@ -499,13 +522,12 @@ int main(int argc, char** argv)
     if (benchmark::ReportUnrecognizedArguments(argc, argv))
         return 1;
     registerCases();
-    // 256 MB per buffer, far beyond any cache; the median of 7 runs.
-    gBandwidth = triadBandwidth(64u << 20, 7);
-    std::printf("threads: %d, triad bandwidth: %.2f GB/s (median of 7, 3 streams of 256 MB)\n",
-                getNumThreads(), gBandwidth / 1e9);
+    const double bandwidth = triad().bandwidth(7);
+    std::printf("threads: %d, triad bandwidth at start-up: %.2f GB/s (median of 7, 3 streams of 256 MB)\n",
+                getNumThreads(), bandwidth / 1e9);
     std::fflush(stdout);
     benchmark::AddCustomContext("cacti_threads", std::to_string(getNumThreads()));
-    benchmark::AddCustomContext("cacti_triad_bandwidth_GBps", format("%.2f", gBandwidth / 1e9));
+    benchmark::AddCustomContext("cacti_triad_bandwidth_GBps", format("%.2f", bandwidth / 1e9));
     benchmark::RunSpecifiedBenchmarks();
     benchmark::Shutdown();
     return 0;
