@@ -915,21 +915,33 @@ private:
                     stencil(P, lNext, t, L(lNext) + (size_t)t * W);
             }
         };
+        // Without the still-scene discount, which needs the whole row's stencil first (and for W ≥ 2,
+        // where detail::laplacianRow has its general form).
+        const bool stencilInOutput = stillDiscount_ == 0 && W >= 2;
         for (int r = rows.start; r < rows.end; r++) {
             if (lapSq)
                 ensureL(r + 1);
             else
                 ensureP(r + 1);
             const F* pr = P(r);
-            for (int t = 0; t < T; t++) {
-                F* lt = lap.data() + (size_t)t * W;
-                if (lapSq)
-                    stencil(L, r, t, lt);
-                else
-                    stencil(P, r, t, lt);
+            Vec2d s;
+            if (stencilInOutput) {
+                // The last stencil in the output's loop: its rows never go through memory.
+                const F* rows3[3] = {lapSq ? L(r) : P(r), lapSq ? L(clampRow(r - 1)) : P(clampRow(r - 1)),
+                                     lapSq ? L(clampRow(r + 1)) : P(clampRow(r + 1))};
+                s = outputRow(r, pr, C(r), nullptr, still.data(), scratch.data(), mOut.data(), Ap_,
+                              restricting ? pendingAp.data() : nullptr, rows3);
+            } else {
+                for (int t = 0; t < T; t++) {
+                    F* lt = lap.data() + (size_t)t * W;
+                    if (lapSq)
+                        stencil(L, r, t, lt);
+                    else
+                        stencil(P, r, t, lt);
+                }
+                s = outputRow(r, pr, C(r), lap.data(), still.data(), scratch.data(), mOut.data(), Ap_,
+                              restricting ? pendingAp.data() : nullptr);
             }
-            const Vec2d s = outputRow(r, pr, C(r), lap.data(), still.data(), scratch.data(), mOut.data(), Ap_,
-                                      restricting ? pendingAp.data() : nullptr);
             rowSums[r][0] = s[0];
             rowSums[r][2] = s[1];
         }
@@ -961,9 +973,11 @@ private:
        of the direction (@p p), of Φ applied to it (@p coded) and of the regulariser's stencil
        (@p lap). Returns <p, out> and <out, P⁻¹out> over the row, and adds the row into @p pending
        (T·W values, where given) for the aggregates. @p still, @p row and @p mOut are W floats of
-       scratch. */
+       scratch. With @p stencil (the rows r, r − 1 and r + 1 of the vector the regulariser's last
+       stencil applies to, T·W values each), that stencil is taken inside the output's loop and
+       @p lap is not read; only without the still-scene discount. */
     CACTI_ROW_KERNEL Vec2d outputRow(int r, const F* p, const F* coded, const F* lap, F* still, F* row, F* mOut,
-                                     WorkVolume& out, F* pending)
+                                     WorkVolume& out, F* pending, const F* const* stencil = nullptr)
     {
         const int W = size_.width;
         std::fill(still, still + W, F(0));
@@ -979,18 +993,33 @@ private:
         const Restriction restriction = restrictionFor(pending != nullptr, r);
         std::fill(mOut, mOut + W, F(0));
         Vec2d sums;
+        CV_DbgAssert(!stencil || stillDiscount_ == 0);
         for (int t = 0; t < T_; t++) {
             F* pt = pending ? pending + (size_t)t * W : nullptr;
-            const F* lt = lap + (size_t)t * W;
+            const F* lt = lap ? lap + (size_t)t * W : nullptr;
             const F* pr = p + (size_t)t * W;
             const float* mt = m_.row(t, r);
+            FrameStencil st;
+            if (stencil) {
+                st.centre = stencil[0] + (size_t)t * W;
+                st.up = stencil[1] + (size_t)t * W;
+                st.down = stencil[2] + (size_t)t * W;
+                st.prev = stencil[0] + (size_t)std::max(t - 1, 0) * W;
+                st.next = stencil[0] + (size_t)std::min(t + 1, T_ - 1) * W;
+                st.w = w_;
+            }
             // Straight into the output where it can stream there, saving a copy through the cache.
             F* direct = out.template streamTarget<F>(t, r);
             F* o = direct ? direct : row;
             // Explicit calls: through a generic lambda's dispatch GCC 12 made this pass 1.6x slower.
-            sums += restriction == kRestrictionStart ? outputFrameRow<kRestrictionStart>(W, mt, coded, lt, still, mu_, pr, o, mOut, pt, direct)
-                    : restriction == kRestrictionAdd ? outputFrameRow<kRestrictionAdd>(W, mt, coded, lt, still, mu_, pr, o, mOut, pt, direct)
-                                                     : outputFrameRow<kNoRestriction>(W, mt, coded, lt, still, mu_, pr, o, mOut, pt, direct);
+            if (stencil)
+                sums += restriction == kRestrictionStart ? outputFrameRow<kRestrictionStart, true>(W, mt, coded, lt, st, still, mu_, pr, o, mOut, pt, direct)
+                        : restriction == kRestrictionAdd ? outputFrameRow<kRestrictionAdd, true>(W, mt, coded, lt, st, still, mu_, pr, o, mOut, pt, direct)
+                                                         : outputFrameRow<kNoRestriction, true>(W, mt, coded, lt, st, still, mu_, pr, o, mOut, pt, direct);
+            else
+                sums += restriction == kRestrictionStart ? outputFrameRow<kRestrictionStart, false>(W, mt, coded, lt, st, still, mu_, pr, o, mOut, pt, direct)
+                        : restriction == kRestrictionAdd ? outputFrameRow<kRestrictionAdd, false>(W, mt, coded, lt, st, still, mu_, pr, o, mOut, pt, direct)
+                                                         : outputFrameRow<kNoRestriction, false>(W, mt, coded, lt, st, still, mu_, pr, o, mOut, pt, direct);
             if (!direct)
                 out.store(t, r, row);
         }
@@ -1003,14 +1032,67 @@ private:
         return Vec2d(sums[0], (sums[1] - detail::sumLanes(lane)) / delta_);
     }
 
+    /* One frame's row of the regulariser's stencil input, for detail::laplacianRow() taken inside
+       outputFrameRow(): the row, its neighbours in space and in time, and the temporal weight. */
+    struct FrameStencil
+    {
+        const F* centre = nullptr;
+        const F* up = nullptr;
+        const F* down = nullptr;
+        const F* prev = nullptr;
+        const F* next = nullptr;
+        F w = 0;
+    };
+
+    /* detail::laplacianRow() at columns [c, c + count), in the same operations in the same order, so
+       that it rounds as that kernel's loop does (in a row's last W mod 8 columns, taken by
+       stencilAt(), results may differ from it by rounding); the ends reflect as there. Into @p out,
+       by reference as in detail::Lanes. */
+    static void stencilLanes(const FrameStencil& s, int c, int W, typename detail::Lanes<F>::Vector& out)
+    {
+        using L = detail::Lanes<F>;
+        typedef typename L::Vector V;
+        V left, right, centre, up, down, prev, next;
+        if (c == 0) {
+            F shifted[L::count];
+            shifted[0] = s.centre[0];
+            std::copy(s.centre, s.centre + L::count - 1, shifted + 1);
+            L::load(shifted, left);
+        } else {
+            L::load(s.centre + c - 1, left);
+        }
+        if (c + L::count == W) {
+            F shifted[L::count];
+            std::copy(s.centre + c + 1, s.centre + W, shifted);
+            shifted[L::count - 1] = s.centre[W - 1];
+            L::load(shifted, right);
+        } else {
+            L::load(s.centre + c + 1, right);
+        }
+        L::load(s.centre + c, centre);
+        L::load(s.up + c, up);
+        L::load(s.down + c, down);
+        L::load(s.prev + c, prev);
+        L::load(s.next + c, next);
+        const V centreWeight = V{} + (4 + 2 * s.w), w = V{} + s.w;
+        out = left + right + up + down - centreWeight * centre + w * (prev + next);
+    }
+    static F stencilAt(const FrameStencil& s, int x, int W)
+    {
+        const F* c = s.centre;
+        const F left = c[x > 0 ? x - 1 : 0], right = c[x < W - 1 ? x + 1 : W - 1];
+        return left + right + s.up[x] + s.down[x] - (4 + 2 * s.w) * c[x] + s.w * (s.prev[x] + s.next[x]);
+    }
+
     /* row = m·coded + μ(lap − still), in one loop; adds m·row into @p mOut, puts row into @p pending
-       as @p R says, and returns <p, row> and <row, row>. With @p stream, @p row is a volume's row,
-       16-byte aligned, written with stores that bypass the cache. In explicit vectors, as
+       as @p R says, and returns <p, row> and <row, row>. With @p Stencil, lap is taken from @p st
+       here and still is 0 (@p lap and @p still are not read). With @p stream, @p row is a volume's
+       row, 16-byte aligned, written with stores that bypass the cache. In explicit vectors, as
        directionRow(). */
-    template <Restriction R>
+    template <Restriction R, bool Stencil>
     static Vec2d outputFrameRow(int W, const float* __restrict m, const F* __restrict coded, const F* __restrict lap,
-                                const F* __restrict still, F mu, const F* __restrict p, F* __restrict row,
-                                F* __restrict mOut, F* __restrict pending, bool stream)
+                                const FrameStencil& st, const F* __restrict still, F mu, const F* __restrict p,
+                                F* __restrict row, F* __restrict mOut, F* __restrict pending, bool stream)
     {
         using L = detail::Lanes<F>;
         typedef typename L::Vector V;
@@ -1021,10 +1103,16 @@ private:
             V mc, cc, lc, sc, pc;
             detail::loadMaskLanes(m + c, mc);
             L::load(coded + c, cc);
-            L::load(lap + c, lc);
-            L::load(still + c, sc);
             L::load(p + c, pc);
-            const V v = mc * cc + muV * (lc - sc);
+            V v;
+            if (Stencil) {
+                stencilLanes(st, c, W, lc);
+                v = mc * cc + muV * lc;
+            } else {
+                L::load(lap + c, lc);
+                L::load(still + c, sc);
+                v = mc * cc + muV * (lc - sc);
+            }
             if (stream)
                 L::stream(row + c, v);
             else
@@ -1039,7 +1127,7 @@ private:
         }
         Vec2d sums(L::sum(dot), L::sum(squares));
         for (; c < W; c++) {
-            const F v = m[c] * coded[c] + mu * (lap[c] - still[c]);
+            const F v = Stencil ? m[c] * coded[c] + mu * stencilAt(st, c, W) : m[c] * coded[c] + mu * (lap[c] - still[c]);
             row[c] = v;
             sums[0] += p[c] * v;
             sums[1] += v * v;
