@@ -820,7 +820,12 @@ private:
         const int W = size_.width, H = size_.height, T = T_;
         const size_t block = (size_t)T * W;
         const bool lapSq = laplacianSquared_;
-        std::vector<F> pRing(4 * block), lRing(lapSq ? 3 * block : 0), lap(block), still(W), scratch(W), mOut(W);
+        /* The last stencil is taken in the output's loop, except with the still-scene discount, which
+           needs the whole row's stencil first (and for W < 2, where detail::laplacianRow has a form
+           of its own); only then does it go through lap. */
+        const bool stencilInOutput = stillDiscount_ == 0 && W >= 2;
+        std::vector<F> pRing(4 * block), lRing(lapSq ? 3 * block : 0), lap(stencilInOutput ? 0 : block), still(W),
+            scratch(W), mOut(W);
         std::vector<F> mr(advance ? W : 0), codedX(advance ? W : 0);
         // Rows converted from float16 work vectors.
         std::vector<F> srcRows(r_.half() ? block : 0), oldRows(p_.half() ? block : 0), rows16(advance && r_.half() ? 3 * block : 0);
@@ -915,9 +920,6 @@ private:
                     stencil(P, lNext, t, L(lNext) + (size_t)t * W);
             }
         };
-        // Without the still-scene discount, which needs the whole row's stencil first (and for W ≥ 2,
-        // where detail::laplacianRow has its general form).
-        const bool stencilInOutput = stillDiscount_ == 0 && W >= 2;
         for (int r = rows.start; r < rows.end; r++) {
             if (lapSq)
                 ensureL(r + 1);
