@@ -982,7 +982,8 @@ private:
                                      WorkVolume& out, F* pending, const F* const* stencil = nullptr)
     {
         const int W = size_.width;
-        std::fill(still, still + W, F(0));
+        if (!stencil)  // with the stencil in the loop there is no discount, and still is not read
+            std::fill(still, still + W, F(0));
         if (stillDiscount_ != 0) {  // stillWeight < 1
             for (int t = 0; t < T_; t++) {
                 const F* lt = lap + (size_t)t * W;

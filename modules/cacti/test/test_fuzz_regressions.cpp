@@ -118,10 +118,12 @@ const char* const kCalibration =
     "   fit: { final_cost: 0., rms_px: 0., inliers: 0, outliers: 0, usable: 0,\n"
     "          message: \"}fit\", residuals_px: [], inlier_mask: [] }\n";
 
-MaskCalibration calibrationFromText(const std::string& origin)
+// kCalibration with its origin, and optionally its message (as YAML text), replaced.
+MaskCalibration calibrationFromText(const std::string& origin, const std::string& message = "\"}fit\"")
 {
     std::string text = kCalibration;
     text.replace(text.find("ORIGIN"), 6, origin);
+    text.replace(text.find("\"}fit\""), 6, message);
     FileStorage fs(text, FileStorage::READ | FileStorage::MEMORY);
     MaskCalibration c;
     c.read(fs["cacti_calibration"]);
@@ -170,12 +172,7 @@ TEST(CactiFuzzRegressions, stringsThatEndInASpaceAreRejected)
         [] { Simulation::parse("source: { type: scene_folder, path: \"scene \", first_frame: 2 }\n"); },
         "simulation description: 'source.path' ends in a space"));
     EXPECT_TRUE(throwsWith([] { Simulation::parse("name: \"card \"\n"); }, "simulation description: 'name' ends in a space"));
-    std::string text = kCalibration;
-    text.replace(text.find("ORIGIN"), 6, "[ 0, 0 ]");
-    text.replace(text.find("\"}fit\""), 6, "\"fit \"");
-    FileStorage fs(text, FileStorage::READ | FileStorage::MEMORY);
-    MaskCalibration c;
-    EXPECT_TRUE(throwsWith([&] { c.read(fs["cacti_calibration"]); }, "key 'fit.message' ends in a space"));
+    EXPECT_TRUE(throwsWith([] { calibrationFromText("[ 0, 0 ]", "\"fit \""); }, "key 'fit.message' ends in a space"));
 
     // A space inside a value, or before it, survives the round trip and stays allowed.
     const Simulation s = Simulation::parse("name: \" my card\"\nsource: { type: video, path: \"a b.avi\" }\n");
@@ -193,15 +190,7 @@ TEST(CactiFuzzRegressions, stringsThatEndInASpaceAreRejected)
 // refuse such text; a quote anywhere else survives the round trip.
 TEST(CactiFuzzRegressions, stringsWrappedInQuotesAreRejected)
 {
-    auto calibration = [](const std::string& message) {
-        std::string text = kCalibration;
-        text.replace(text.find("ORIGIN"), 6, "[ 0, 0 ]");
-        text.replace(text.find("\"}fit\""), 6, message);
-        FileStorage fs(text, FileStorage::READ | FileStorage::MEMORY);
-        MaskCalibration c;
-        c.read(fs["cacti_calibration"]);
-        return c;
-    };
+    auto calibration = [](const std::string& message) { return calibrationFromText("[ 0, 0 ]", message); };
     EXPECT_TRUE(throwsWith([&] { calibration("'\"a\"b\"'"); }, "key 'fit.message' begins and ends with \""));
     EXPECT_TRUE(throwsWith([&] { calibration("\"'fit'\""); }, "key 'fit.message' begins and ends with '"));
     EXPECT_TRUE(throwsWith([&] { calibration("'\"'"); }, "key 'fit.message' begins and ends with \""));
