@@ -88,9 +88,14 @@ private:
         dual.setTo(0);
         for (int iteration = 0;; iteration++) {
             project<F>(admm, theta, dual, x, iteration > 0);
-            const Vec2d p = denoise<F>(admm, x, dual, theta, weight);
-            if (!monitor.next(p[0], p[1], theta))
+            // As in GAP-TV: where only the report needs the progress, it is taken once, at the end.
+            const bool measure = monitor.wantsProgressOfNext();
+            const Vec2d p = denoise<F>(admm, x, dual, theta, weight, measure);
+            if (!monitor.next(p[0], p[1], theta)) {
+                if (!measure)
+                    monitor.setLastResidual(admm.residual(theta));
                 return;
+            }
         }
     }
 
@@ -123,18 +128,19 @@ private:
     }
 
     /* θ = denoiseTV(x − b) in place, x − b made row by row in the TV sweep's input ring, and the
-       progress of θ against its last value taken from each row before it is overwritten. */
+       progress of θ against its last value taken from each row before it is overwritten; without
+       @p measure the progress is not taken, and is returned as 0. */
     template <typename F>
     Vec2d denoise(const detail::MeasurementProjection<F>& admm, const detail::Volume& x, const detail::Volume& dual,
-                  detail::Volume& theta, double weight)
+                  detail::Volume& theta, double weight, bool measure)
     {
-        return params_.temporalWeight > 0 ? denoiseT<F, true>(admm, x, dual, theta, weight)
-                                          : denoiseT<F, false>(admm, x, dual, theta, weight);
+        return params_.temporalWeight > 0 ? denoiseT<F, true>(admm, x, dual, theta, weight, measure)
+                                          : denoiseT<F, false>(admm, x, dual, theta, weight, measure);
     }
 
     template <typename F, bool Temporal>
     Vec2d denoiseT(const detail::MeasurementProjection<F>& admm, const detail::Volume& x, const detail::Volume& dual,
-                   detail::Volume& theta, double weight)
+                   detail::Volume& theta, double weight, bool measure)
     {
         const int T = theta.frames, H = theta.size.height;
         const size_t block = (size_t)T * theta.size.width;
@@ -151,9 +157,12 @@ private:
             [&](int w, int, int t) { return work[w].output.data() + (size_t)t * theta.size.width; },
             [&](int w, int r) {
                 const F* row = work[w].output.data();
-                partial[r] = admm.rowProgress(r, row, theta, work[w].scratch.data());
+                if (measure)
+                    partial[r] = admm.rowProgress(r, row, theta, work[w].scratch.data());
                 std::copy(row, row + block, theta.row<F>(0, r));
             });
+        if (!measure)
+            return Vec2d();
         Vec3d total;
         for (const Vec3d& p : partial)
             total += p;
