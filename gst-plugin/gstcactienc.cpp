@@ -90,7 +90,12 @@ struct _GstCactiEnc
     double coded_scale;                       // mask->codedFullScale()
     GstVideoInfo in_info;
     GstVideoInfo out_info;
-    std::vector<cv::Mat>* group;              // the sub-frames of the exposure so far, CV_32F in 0..frame_peak()
+    /* The first group_frames are the sub-frames of the exposure so far, CV_32F in 0..frame_peak().
+       The images stay between exposures, so that each sub-frame is converted into memory already
+       paged in rather than into a fresh image. */
+    std::vector<cv::Mat>* group;
+    int group_frames;
+    cv::Mat* exposure;                        // the coded image before its conversion, kept likewise
     GstClockTime group_pts;
     GstClockTime group_end;
     guint64 group_offset;
@@ -131,12 +136,12 @@ static gint enc_frames(GstCactiEnc* self)
 
 static void reset_group(GstCactiEnc* self)
 {
-    if (!self->group->empty()) {
-        GST_INFO_OBJECT(self, "dropping the %d frames of an incomplete exposure", (int)self->group->size());
+    if (self->group_frames > 0) {
+        GST_INFO_OBJECT(self, "dropping the %d frames of an incomplete exposure", self->group_frames);
         // The coded stream now has a hole where this exposure would have been.
         self->group_discont = TRUE;
     }
-    self->group->clear();
+    self->group_frames = 0;
     self->group_pts = self->group_end = GST_CLOCK_TIME_NONE;
     self->group_offset = GST_BUFFER_OFFSET_NONE;
 }
@@ -273,6 +278,8 @@ static gboolean gst_cacti_enc_stop(GstBaseTransform* trans)
 {
     GstCactiEnc* self = GST_CACTI_ENC(trans);
     self->group->clear();
+    self->group_frames = 0;
+    self->exposure->release();
     gst_clear_buffer(&self->coded);
     delete self->file_mask;
     self->file_mask = NULL;
@@ -329,7 +336,9 @@ static gboolean gst_cacti_enc_set_caps(GstBaseTransform* trans, GstCaps* incaps,
 // Codes the complete group into self->coded, a buffer from the output pool.
 static GstFlowReturn code_group(GstCactiEnc* self)
 {
-    cv::Mat coded;
+    cv::Mat& coded = *self->exposure;
+    // The images kept for a larger T before a renegotiation are not part of this exposure.
+    self->group->resize(self->group_frames);
     try {
         const int k = (int)(self->exposures % G_MAXINT);
         if (!self->simulation) {
@@ -380,7 +389,7 @@ static GstFlowReturn code_group(GstCactiEnc* self)
     self->exposures++;
     gst_clear_buffer(&self->coded);
     self->coded = out;
-    self->group->clear();
+    self->group_frames = 0;
     return GST_FLOW_OK;
 }
 
@@ -406,7 +415,7 @@ static GstFlowReturn gst_cacti_enc_submit_input_buffer(GstBaseTransform* trans, 
        o·T .. o·T + T - 1 and a decoder gives its sub-frames their own offsets back. After a seek to
        another frame, the frames before the next multiple of T are dropped. */
     const guint64 frames = (guint64)self->mask->frames();
-    if (self->group->empty() && GST_BUFFER_OFFSET_IS_VALID(in) && GST_BUFFER_OFFSET(in) % frames != 0) {
+    if (self->group_frames == 0 && GST_BUFFER_OFFSET_IS_VALID(in) && GST_BUFFER_OFFSET(in) % frames != 0) {
         GST_DEBUG_OBJECT(self, "frame %" G_GUINT64_FORMAT " does not start an exposure of %" G_GUINT64_FORMAT
                                ": dropped", GST_BUFFER_OFFSET(in), frames);
         gst_buffer_unref(in);
@@ -417,19 +426,22 @@ static GstFlowReturn gst_cacti_enc_submit_input_buffer(GstBaseTransform* trans, 
         gst_buffer_unref(in);
         return GST_FLOW_ERROR;
     }
-    cv::Mat x;
-    gst_cacti_frame_mat(&frame).convertTo(x, CV_32F, frame_peak(self) / gst_cacti_format_full_scale(&self->in_info));
+    if ((int)self->group->size() <= self->group_frames)
+        self->group->emplace_back();
+    // Into the image this slot held in the last exposure, where it has this size and type.
+    gst_cacti_frame_mat(&frame).convertTo((*self->group)[self->group_frames], CV_32F,
+                                          frame_peak(self) / gst_cacti_format_full_scale(&self->in_info));
     gst_video_frame_unmap(&frame);
-    if (self->group->empty()) {
+    if (self->group_frames == 0) {
         self->group_pts = GST_BUFFER_PTS(in);
         self->group_offset = GST_BUFFER_OFFSET(in);
     }
     self->group_end = GST_BUFFER_PTS_IS_VALID(in) && GST_BUFFER_DURATION_IS_VALID(in)
                           ? GST_BUFFER_PTS(in) + GST_BUFFER_DURATION(in)
                           : GST_CLOCK_TIME_NONE;
-    self->group->push_back(x);
+    self->group_frames++;
     gst_buffer_unref(in);
-    if ((int)self->group->size() == self->mask->frames())
+    if (self->group_frames == self->mask->frames())
         return code_group(self);
     return GST_FLOW_OK;
 }
@@ -445,9 +457,9 @@ static GstFlowReturn gst_cacti_enc_generate_output(GstBaseTransform* trans, GstB
 static gboolean gst_cacti_enc_sink_event(GstBaseTransform* trans, GstEvent* event)
 {
     GstCactiEnc* self = GST_CACTI_ENC(trans);
-    if (GST_EVENT_TYPE(event) == GST_EVENT_EOS && !self->group->empty() && self->mask) {
+    if (GST_EVENT_TYPE(event) == GST_EVENT_EOS && self->group_frames > 0 && self->mask) {
         // Frames lost silently look like a bug in the pipeline; say how many and why.
-        const int n = (int)self->group->size(), t = self->mask->frames();
+        const int n = self->group_frames, t = self->mask->frames();
         const bool one = n == 1;
         GST_ELEMENT_WARNING(self, STREAM, ENCODE,
                             ("%d %s at the end of the stream %s not fill an exposure of %d and %s dropped.", n,
@@ -543,6 +555,7 @@ static void gst_cacti_enc_finalize(GObject* object)
     GstCactiEnc* self = GST_CACTI_ENC(object);
     gst_clear_buffer(&self->coded);
     delete self->group;
+    delete self->exposure;
     delete self->file_mask;
     delete self->described;
     delete self->simulation;
@@ -626,6 +639,8 @@ static void gst_cacti_enc_init(GstCactiEnc* self)
     self->mask = NULL;
     self->coded_scale = 1.0;
     self->group = new std::vector<cv::Mat>();
+    self->group_frames = 0;
+    self->exposure = new cv::Mat();
     self->group_pts = self->group_end = GST_CLOCK_TIME_NONE;
     self->group_offset = GST_BUFFER_OFFSET_NONE;
     self->group_discont = TRUE;

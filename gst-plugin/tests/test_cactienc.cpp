@@ -117,6 +117,8 @@ static int seek_phase()
 /* With no effects the coded frame is cv::cacti::sense of the frames with the built-in design,
    scaled so that the largest mask sum is the full scale, to the rounding of the output format.
    With a sensor effect the simulator codes with the same design: only the effect is added. */
+/* Two exposures, the second coded into the images the first used, each against sense() of its
+   own frames. */
 static int coded_like_sense(const char* launch, double tolerance)
 {
     const int T = 6;
@@ -124,11 +126,9 @@ static int coded_like_sense(const char* launch, double tolerance)
     GstHarness* h = gst_harness_new_parse(launch);
     gst_harness_set_sink_caps_str(h, caps_text("GRAY16_LE", size, 50).c_str());
     gst_harness_set_src_caps_str(h, caps_text("GRAY8", size, 300).c_str());
-    const std::vector<cv::Mat> frames = scene("falling_balls", size, T, T, 20);
+    const std::vector<cv::Mat> frames = scene("falling_balls", size, 2 * T, T, 20);
     std::vector<GstBuffer*> out = encode(h, frames);
-    CHECK(out.size() == 1u);
-    const cv::Mat coded = buffer_image(out[0], size.height, size.width, CV_16U);
-    gst_buffer_unref(out[0]);
+    CHECK(out.size() == 2u);
     gst_harness_teardown(h);
 
     // The built-in design: MaskDesign's default print for this sensor, its part on the sensor, P = round(0.4·6).
@@ -136,22 +136,27 @@ static int coded_like_sense(const char* launch, double tolerance)
     design.frames = T;
     design.open = 2;
     const cv::cacti::Mask mask = design.sensorMask();
-    std::vector<cv::Mat> x;
-    for (const cv::Mat& f : frames) {
-        cv::Mat v;
-        f.convertTo(v, CV_32F);
-        x.push_back(v);
+    for (int k = 0; k < 2; k++) {
+        const cv::Mat coded = buffer_image(out[k], size.height, size.width, CV_16U);
+        gst_buffer_unref(out[k]);
+        std::vector<cv::Mat> x;
+        for (int t = 0; t < T; t++) {
+            cv::Mat v;
+            frames[k * T + t].convertTo(v, CV_32F);
+            x.push_back(v);
+        }
+        cv::Mat y, expected;
+        cv::cacti::sense(x, mask, y);
+        y.convertTo(expected, CV_16U, 65535.0 / (2 * 255.0));
+        double worst = 0;
+        cv::Mat diff;
+        cv::absdiff(coded, expected, diff);
+        cv::minMaxLoc(diff, nullptr, &worst);
+        std::printf("exposure %d: largest difference from sense(): %g LSB (coded mean %.1f)\n", k, worst,
+                    cv::mean(coded)[0]);
+        CHECK(worst <= tolerance);
+        CHECK(cv::mean(coded)[0] > 1000);
     }
-    cv::Mat y, expected;
-    cv::cacti::sense(x, mask, y);
-    y.convertTo(expected, CV_16U, 65535.0 / (2 * 255.0));
-    double worst = 0;
-    cv::Mat diff;
-    cv::absdiff(coded, expected, diff);
-    cv::minMaxLoc(diff, nullptr, &worst);
-    std::printf("largest difference from sense(): %g LSB (coded mean %.1f)\n", worst, cv::mean(coded)[0]);
-    CHECK(worst <= tolerance);
-    CHECK(cv::mean(coded)[0] > 1000);
     return 0;
 }
 

@@ -62,39 +62,71 @@ double checkCoded(const Mat& coded, const Mask& mask)
     return largest;
 }
 
-void toVolume(InputArrayOfArrays frames, const Mask& mask, int depth, Volume& v)
+namespace {
+
+/* The T frames of @p frames, checked against the mask (single-channel, the mask's size); with
+   @p floatDepth also CV_32F or CV_64F, all of one depth. Headers only: no pixel is copied. */
+std::vector<Mat> checkedFrames(InputArrayOfArrays frames, const Mask& mask, bool floatDepth)
 {
     checkMask(mask);
     CV_Check(frames.kind(), frames.isMatVector() || frames.isUMatVector() || frames.isVector(),
              "frames must be given as an array of images (std::vector<cv::Mat>)");
     CV_CheckEQ((int)frames.total(), mask.frames(), "the number of frames must equal the mask's T");
-    const int T = mask.frames();
-    const bool keepDepth = depth < 0;
-    if (keepDepth)
-        depth = frames.getMat(0).depth();
-    v.create(T, mask.size(), depth);
-    for (int t = 0; t < T; t++) {
+    std::vector<Mat> out(mask.frames());
+    for (int t = 0; t < mask.frames(); t++) {
         const Mat f = frames.getMat(t);
         CV_CheckEQ(f.channels(), 1, "frames must be single-channel");
         CV_CheckEQ(f.size(), mask.size(), "every frame must have the mask's size");
-        if (keepDepth) {
+        if (floatDepth) {
             CV_Check(f.type(), f.depth() == CV_32F || f.depth() == CV_64F,
                      "frames must be CV_32FC1 (or CV_64FC1 for a float64 reference)");
-            CV_CheckEQ(f.depth(), depth, "all frames must have the same depth");
+            CV_CheckEQ(f.depth(), out[0].empty() ? f.depth() : out[0].depth(), "all frames must have the same depth");
         }
-        f.convertTo(v.frame(t), v.depth());
+        out[t] = f;
     }
+    return out;
+}
+
+//! @p frames made T continuous images of @p size and @p type (their buffers reused where they fit).
+std::vector<Mat> createFrames(OutputArrayOfArrays frames, int T, Size size, int type)
+{
+    frames.create(T, 1, type);
+    std::vector<Mat> out(T);
+    for (int t = 0; t < T; t++) {
+        frames.create(size, type, t);
+        out[t] = frames.getMat(t);
+    }
+    return out;
+}
+
+//! Whether any byte of @p a's allocation is also one of @p b's.
+bool sharesMemory(const Mat& a, const Mat& b)
+{
+    return !a.empty() && !b.empty() && a.datastart < b.dataend && b.datastart < a.dataend;
+}
+
+bool sharesMemory(const Mat& a, const std::vector<Mat>& frames)
+{
+    for (const Mat& f : frames)
+        if (sharesMemory(a, f))
+            return true;
+    return false;
+}
+
+}  // namespace
+
+void toVolume(InputArrayOfArrays frames, const Mask& mask, int depth, Volume& v)
+{
+    const std::vector<Mat> f = checkedFrames(frames, mask, depth < 0);
+    v.create(mask.frames(), mask.size(), depth < 0 ? f[0].depth() : depth);
+    for (int t = 0; t < mask.frames(); t++)
+        f[t].convertTo(v.frame(t), v.depth());
 }
 
 void fromVolume(const Volume& v, OutputArrayOfArrays frames, double scale)
 {
     // Copied out, so that callers get ordinary continuous frames rather than interleaved views.
-    frames.create(v.frames, 1, v.data.type());
-    std::vector<Mat> out(v.frames);
-    for (int t = 0; t < v.frames; t++) {
-        frames.create(v.size, v.data.type(), t);
-        out[t] = frames.getMat(t);
-    }
+    std::vector<Mat> out = createFrames(frames, v.frames, v.size, v.data.type());
     /* In row stripes: at 1080p the copy is a whole volume's traffic, too much for one thread. Row
        by row rather than by cv::Mat calls per stripe and frame, whose overhead at 256×256 was as
        much as the copy. */
@@ -119,25 +151,34 @@ void fromVolume(const Volume& v, OutputArrayOfArrays frames, double scale)
 
 namespace {
 
-template <typename F> void forwardT(const Volume& x, const MaskRows& m, Mat& y)
+/* T frames held as separate images, with Volume's row(t, y): the public functions read and write
+   their callers' frames in place instead of through a volume of their own. */
+struct FrameList
 {
-    const int W = x.size.width;
-    forEachStripe(x.size.height, [&](int, const Range& rows) {
+    std::vector<Mat> frames;
+    template <typename F> F* row(int t, int y) { return frames[t].ptr<F>(y); }
+    template <typename F> const F* row(int t, int y) const { return frames[t].ptr<F>(y); }
+};
+
+// The kernels below take the frames as a Volume or a FrameList (X), T of them of @p size.
+template <typename F, typename X> void forwardT(const X& x, int T, Size size, const MaskRows& m, Mat& y)
+{
+    forEachStripe(size.height, [&](int, const Range& rows) {
         for (int r = rows.start; r < rows.end; r++)
             codedRow<F>(
-                m, x.frames, r, W, [&](int t) { return x.row<F>(t, r); }, y.ptr<F>(r));
+                m, T, r, size.width, [&](int t) { return x.template row<F>(t, r); }, y.ptr<F>(r));
     });
 }
 
-template <typename F> void adjointT(const Mat& y, const MaskRows& m, Volume& x)
+template <typename F, typename X> void adjointT(const Mat& y, const MaskRows& m, int T, X& x)
 {
-    const int W = x.size.width;
-    forEachStripe(x.size.height, [&](int, const Range& rows) {
+    const int W = y.cols;
+    forEachStripe(y.rows, [&](int, const Range& rows) {
         for (int r = rows.start; r < rows.end; r++) {
             const F* in = y.ptr<F>(r);
-            for (int t = 0; t < x.frames; t++) {
+            for (int t = 0; t < T; t++) {
                 const float* mt = m.row(t, r);
-                F* xt = x.row<F>(t, r);
+                F* xt = x.template row<F>(t, r);
                 for (int c = 0; c < W; c++)
                     xt[c] = mt[c] * in[c];
             }
@@ -145,24 +186,24 @@ template <typename F> void adjointT(const Mat& y, const MaskRows& m, Volume& x)
     });
 }
 
-template <typename F> void normalizedAdjointT(const Mat& y, const MaskRows& m, Volume& x)
+template <typename F, typename X> void normalizedAdjointT(const Mat& y, const MaskRows& m, int T, X& x)
 {
-    const int W = x.size.width;
-    forEachStripe(x.size.height, [&](int, const Range& rows) {
+    const int W = y.cols;
+    forEachStripe(y.rows, [&](int, const Range& rows) {
         std::vector<F> scale(W);
         for (int r = rows.start; r < rows.end; r++) {
             const F* in = y.ptr<F>(r);
             std::fill(scale.begin(), scale.end(), F(0));
-            for (int t = 0; t < x.frames; t++) {
+            for (int t = 0; t < T; t++) {
                 const float* mt = m.row(t, r);
                 for (int c = 0; c < W; c++)
                     scale[c] += mt[c] * mt[c];
             }
             for (int c = 0; c < W; c++)
                 scale[c] = scale[c] > 0 ? in[c] / scale[c] : F(0);
-            for (int t = 0; t < x.frames; t++) {
+            for (int t = 0; t < T; t++) {
                 const float* mt = m.row(t, r);
-                F* xt = x.row<F>(t, r);
+                F* xt = x.template row<F>(t, r);
                 for (int c = 0; c < W; c++)
                     xt[c] = mt[c] * scale[c];
             }
@@ -205,56 +246,78 @@ void forward(const Volume& x, const MaskRows& m, Mat& y)
 {
     y.create(x.size, x.data.type());
     if (x.depth() == CV_64F)
-        forwardT<double>(x, m, y);
+        forwardT<double>(x, x.frames, x.size, m, y);
     else
-        forwardT<float>(x, m, y);
+        forwardT<float>(x, x.frames, x.size, m, y);
 }
 
 void adjoint(const Mat& y, const MaskRows& m, Volume& x)
 {
     x.create((int)m.patterns.size(), y.size(), y.depth());
     if (y.depth() == CV_64F)
-        adjointT<double>(y, m, x);
+        adjointT<double>(y, m, x.frames, x);
     else
-        adjointT<float>(y, m, x);
+        adjointT<float>(y, m, x.frames, x);
 }
 
 void normalizedAdjoint(const Mat& y, const MaskRows& m, Volume& x)
 {
     x.create((int)m.patterns.size(), y.size(), y.depth());
     if (y.depth() == CV_64F)
-        normalizedAdjointT<double>(y, m, x);
+        normalizedAdjointT<double>(y, m, x.frames, x);
     else
-        normalizedAdjointT<float>(y, m, x);
+        normalizedAdjointT<float>(y, m, x.frames, x);
 }
 
 }  // namespace detail
 
 void sense(InputArrayOfArrays frames, const Mask& mask, OutputArray coded)
 {
-    detail::Volume x;
-    detail::toVolume(frames, mask, -1, x);
-    coded.create(x.size, x.data.type());
+    // Straight from the caller's frames: a volume of them would be a copy of every frame.
+    detail::FrameList x{detail::checkedFrames(frames, mask, true)};
+    const int type = x.frames[0].type(), T = mask.frames();
+    coded.create(mask.size(), type);
     Mat y = coded.getMat();
-    detail::forward(x, detail::MaskRows(mask), y);
+    // Into an image of its own where the output is one of the frames that the sum still reads.
+    Mat sum = detail::sharesMemory(y, x.frames) ? Mat(mask.size(), type) : y;
+    const detail::MaskRows m(mask);
+    if (type == CV_64FC1)
+        detail::forwardT<double>(x, T, mask.size(), m, sum);
+    else
+        detail::forwardT<float>(x, T, mask.size(), m, sum);
+    if (sum.data != y.data)
+        sum.copyTo(y);
 }
+
+namespace {
+
+// x = Φᵀy or its normalised form, written straight into the caller's frames.
+template <bool Normalized> void adjointInto(InputArray coded, const Mask& mask, OutputArrayOfArrays frames)
+{
+    Mat y = coded.getMat();
+    detail::checkCoded(y, mask);
+    const int T = mask.frames();
+    detail::FrameList x{detail::createFrames(frames, T, mask.size(), y.type())};
+    // A frame written may be the coded image still being read.
+    if (detail::sharesMemory(y, x.frames))
+        y = y.clone();
+    const detail::MaskRows m(mask);
+    if (y.depth() == CV_64F)
+        Normalized ? detail::normalizedAdjointT<double>(y, m, T, x) : detail::adjointT<double>(y, m, T, x);
+    else
+        Normalized ? detail::normalizedAdjointT<float>(y, m, T, x) : detail::adjointT<float>(y, m, T, x);
+}
+
+}  // namespace
 
 void senseAdjoint(InputArray coded, const Mask& mask, OutputArrayOfArrays frames)
 {
-    const Mat y = coded.getMat();
-    detail::checkCoded(y, mask);
-    detail::Volume x;
-    detail::adjoint(y, detail::MaskRows(mask), x);
-    detail::fromVolume(x, frames);
+    adjointInto<false>(coded, mask, frames);
 }
 
 void normalizedAdjoint(InputArray coded, const Mask& mask, OutputArrayOfArrays frames)
 {
-    const Mat y = coded.getMat();
-    detail::checkCoded(y, mask);
-    detail::Volume x;
-    detail::normalizedAdjoint(y, detail::MaskRows(mask), x);
-    detail::fromVolume(x, frames);
+    adjointInto<true>(coded, mask, frames);
 }
 
 void sensingGramDiagonal(const Mask& mask, OutputArray diagonal)

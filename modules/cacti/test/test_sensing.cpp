@@ -93,6 +93,31 @@ TEST(CactiSensing, gram_diagonal_and_normalized_adjoint)
     EXPECT_EQ(norm(x[0], NORM_INF), 0.0);
 }
 
+/* The operators read and write the caller's frames in place, so an output that is one of the
+   inputs must still give what a fresh output gets. */
+TEST(CactiSensing, outputs_sharing_memory_with_the_input_give_the_same_result)
+{
+    const Mask m = Mask::shiftedNormalized(Size(21, 13), 5, 2, 4);
+    std::vector<Mat> x = randomFrames(Size(21, 13), 5, 8);
+    Mat expected;
+    sense(x, m, expected);
+    const Mat written = x[2];  // the same pixels as x[2]
+    sense(x, m, written);
+    EXPECT_EQ(norm(written, expected, NORM_INF), 0.0);
+
+    Mat y(m.size(), CV_32F);
+    RNG(11).fill(y, RNG::UNIFORM, -5, 5);
+    for (bool normalized : {false, true}) {
+        std::vector<Mat> fresh, shared = {Mat(), y.clone(), Mat(), Mat(), Mat()};
+        const Mat coded = shared[1];  // the coded image is what frame 1 will be written into
+        normalized ? normalizedAdjoint(y, m, fresh) : senseAdjoint(y, m, fresh);
+        normalized ? normalizedAdjoint(coded, m, shared) : senseAdjoint(coded, m, shared);
+        ASSERT_EQ(shared.size(), 5u);
+        for (int t = 0; t < 5; t++)
+            EXPECT_EQ(norm(shared[t], fresh[t], NORM_INF), 0.0) << "frame " << t << (normalized ? ", normalised" : "");
+    }
+}
+
 TEST(CactiSensing, bad_input_names_the_problem)
 {
     const Mask m = Mask::shiftedNormalized(Size(16, 12), 4, 2, 1);
@@ -103,6 +128,9 @@ TEST(CactiSensing, bad_input_names_the_problem)
     EXPECT_TRUE(throwsWith([&] { sense(randomFrames(Size(16, 12), 3, 1), m, y); }, "equal the mask's T"));
     EXPECT_TRUE(throwsWith([&] { sense(randomFrames(Size(16, 12), 4, 1, CV_8U), m, y); }, "CV_32FC1"));
     EXPECT_TRUE(throwsWith([&] { sense(x, Mask(), y); }, "mask is empty"));
+    std::vector<Mat> mixed = x;
+    mixed[3].convertTo(mixed[3], CV_64F);
+    EXPECT_TRUE(throwsWith([&] { sense(mixed, m, y); }, "same depth"));
     EXPECT_TRUE(throwsWith([&] { senseAdjoint(Mat(12, 15, CV_32F, Scalar(0)), m, out); }, "mask's size"));
     EXPECT_TRUE(throwsWith([&] { senseAdjoint(Mat(12, 16, CV_8U, Scalar(0)), m, out); }, "CV_32FC1"));
     EXPECT_TRUE(
