@@ -80,7 +80,8 @@ std::vector<Mat> checkedFrames(InputArrayOfArrays frames, const Mask& mask, bool
         if (floatDepth) {
             CV_Check(f.type(), f.depth() == CV_32F || f.depth() == CV_64F,
                      "frames must be CV_32FC1 (or CV_64FC1 for a float64 reference)");
-            CV_CheckEQ(f.depth(), out[0].empty() ? f.depth() : out[0].depth(), "all frames must have the same depth");
+            if (t > 0)
+                CV_CheckEQ(f.depth(), out[0].depth(), "all frames must have the same depth");
         }
         out[t] = f;
     }
