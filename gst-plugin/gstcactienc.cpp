@@ -96,6 +96,7 @@ struct _GstCactiEnc
     std::vector<cv::Mat>* group;
     int group_frames;
     cv::Mat* exposure;                        // the coded image before its conversion, kept likewise
+    cv::Mat* noiseless;                       // with location and effects: the image before the read-out, kept likewise
     GstClockTime group_pts;
     GstClockTime group_end;
     guint64 group_offset;
@@ -280,6 +281,7 @@ static gboolean gst_cacti_enc_stop(GstBaseTransform* trans)
     self->group->clear();
     self->group_frames = 0;
     self->exposure->release();
+    self->noiseless->release();
     gst_clear_buffer(&self->coded);
     delete self->file_mask;
     self->file_mask = NULL;
@@ -344,9 +346,8 @@ static GstFlowReturn code_group(GstCactiEnc* self)
         if (!self->simulation) {
             cv::cacti::sense(*self->group, *self->mask, coded);
         } else if (self->file_mask) {
-            cv::Mat noiseless;
-            cv::cacti::sense(*self->group, *self->mask, noiseless);
-            self->simulation->readOut(noiseless, k, coded);
+            cv::cacti::sense(*self->group, *self->mask, *self->noiseless);
+            self->simulation->readOut(*self->noiseless, k, coded);
         } else {
             self->simulation->capture(*self->group, k, coded);
         }
@@ -556,6 +557,7 @@ static void gst_cacti_enc_finalize(GObject* object)
     gst_clear_buffer(&self->coded);
     delete self->group;
     delete self->exposure;
+    delete self->noiseless;
     delete self->file_mask;
     delete self->described;
     delete self->simulation;
@@ -641,6 +643,7 @@ static void gst_cacti_enc_init(GstCactiEnc* self)
     self->group = new std::vector<cv::Mat>();
     self->group_frames = 0;
     self->exposure = new cv::Mat();
+    self->noiseless = new cv::Mat();
     self->group_pts = self->group_end = GST_CLOCK_TIME_NONE;
     self->group_offset = GST_BUFFER_OFFSET_NONE;
     self->group_discont = TRUE;

@@ -209,6 +209,28 @@ static int effects()
     std::printf("mean coded value: ideal %.1f, noisy %.1f\n", a, b);
     CHECK(std::abs(a - b) < 0.02 * a);
 
+    /* With a mask file the read-out effects code every exposure: the dark offset is a fixed
+       pattern, so it adds the same positive image to both (to within the rounding of each). */
+    gchar* mask_path = g_build_filename(g_get_tmp_dir(), "cactienc-readout-mask.yml", NULL);
+    cv::cacti::Mask::shiftedNormalized(size, 4, 2, 3).save(mask_path);
+    const std::string with_mask = std::string("cactienc frames-per-exposure=4 location=") + mask_path;
+    const std::vector<cv::Mat> plain = encode_with(with_mask.c_str(), size, frames);
+    const std::vector<cv::Mat> offset = encode_with((with_mask + " effects=dark_offset").c_str(), size, frames);
+    g_remove(mask_path);
+    g_free(mask_path);
+    CHECK(plain.size() == 2u && offset.size() == 2u);
+    cv::Mat bias[2];
+    for (int k = 0; k < 2; k++) {
+        CHECK(cv::countNonZero(offset[k] == 65535) == 0);
+        cv::subtract(offset[k], plain[k], bias[k], cv::noArray(), CV_32F);
+    }
+    double smallest = 0;
+    cv::minMaxLoc(bias[0], &smallest);
+    std::printf("dark offset with a mask file: mean %.1f, smallest %.1f, largest change between exposures %.1f\n",
+                cv::mean(bias[0])[0], smallest, cv::norm(bias[0], bias[1], cv::NORM_INF));
+    CHECK(smallest > 0);
+    CHECK(cv::norm(bias[0], bias[1], cv::NORM_INF) <= 1.0);
+
     struct
     {
         const char* effects;
