@@ -684,6 +684,7 @@ public:
             double rzNext = 0;
             Vec4d s;
             F betaNext = 0;
+            bool measured = true;  // whether s[3] holds ||y − Φx||²
             if (monitor.nextIsLastByLimit()) {
                 s = finalStep(alpha);
                 monitor.next(yNorm_ > 0 ? std::sqrt(s[3]) / yNorm_ : 0.0, s[2] > 0 ? std::sqrt(s[1] / s[2]) : 0.0, x_);
@@ -703,16 +704,22 @@ public:
                 if (coarse_.active())
                     coarse_.combine(alpha);
                 previousPAp = pass.pAp;
-                pass = applyNormal(betaNext, alpha, true);
+                /* Φx is only for the residual, which a tolerance does not compare: where neither the
+                   callback nor the report asks for it, the pass skips it. */
+                measured = monitor.wantsResidualOfNext();
+                pass = applyNormal(betaNext, alpha, true, measured);
                 s = pass.advanced;
                 rzNext = s[0];
             }
             const double change = s[2] > 0 ? std::sqrt(s[1] / s[2]) : 0.0;
-            const double residual = yNorm_ > 0 ? std::sqrt(s[3]) / yNorm_ : 0.0;
-            if (!monitor.next(residual, change, x_))
-                return;
-            if (!(rzNext > 0) || !std::isfinite(rzNext)) {
-                monitor.converged();
+            const double residual = measured && yNorm_ > 0 ? std::sqrt(s[3]) / yNorm_ : 0.0;
+            const bool goOn = monitor.next(residual, change, x_);
+            const bool exhausted = !(rzNext > 0) || !std::isfinite(rzNext);
+            if (!goOn || exhausted) {
+                if (!measured)
+                    monitor.setLastResidual(misfit());
+                if (goOn)
+                    monitor.converged();
                 return;
             }
             if (last) {
@@ -755,7 +762,8 @@ private:
        and its operator pass become one, which moves 8 volumes instead of 10. β must then be known
        before <r, M⁻¹r> is; solve() takes it from the recurrence
        <r', M⁻¹r'> = <r, M⁻¹r> − 2α<M⁻¹r, Ap> + α²<Ap, M⁻¹Ap>, whose terms this pass sums for the
-       next one, and the sum of the fresh r that this pass also makes replaces it for α.
+       next one, and the sum of the fresh r that this pass also makes replaces it for α. Without
+       @p measure, the step leaves ||y − Φx||² at 0.
 
        One pass over the volume, in one share of rows per thread: each share keeps its last rows of
        p, and of L·p, in small rings, recomputing the two halo rows it shares with each neighbour.
@@ -764,7 +772,7 @@ private:
        with @p advance the old r and Ap) are copied aside first. Shares start at whole aggregate
        rows, so that each aggregate is restricted by one thread; the sums are kept per row and added
        in row order, the same whatever the split. */
-    PassSums applyNormal(F beta, F alpha, bool advance)
+    PassSums applyNormal(F beta, F alpha, bool advance, bool measure = true)
     {
         const int W = size_.width, H = size_.height, T = T_;
         const size_t block = (size_t)T * W;  // one row of all T frames
@@ -793,7 +801,7 @@ private:
             [&](const Range& range) {
                 for (int share = range.start; share < range.end; share++)
                     applyNormalShare(share, Range(shareStart(share), shareStart(share + 1)), beta, alpha, advance,
-                                     readOld, restricting, rowSums);
+                                     measure, readOld, restricting, rowSums);
             },
             shares);
         Vec<double, 7> total;
@@ -814,8 +822,8 @@ private:
         return sums;
     }
 
-    void applyNormalShare(int share, const Range& rows, F beta, F alpha, bool advance, bool readOld,
-                          bool restricting, std::vector<Vec<double, 7>>& rowSums)
+    void applyNormalShare(int share, const Range& rows, F beta, F alpha, bool advance, bool measure,
+                          bool readOld, bool restricting, std::vector<Vec<double, 7>>& rowSums)
     {
         const int W = size_.width, H = size_.height, T = T_;
         const size_t block = (size_t)T * W;
@@ -867,7 +875,7 @@ private:
             if (advance && own) {
                 // x and r step on in place, and the step's sums are this row's share of update()'s.
                 const Vec4d s = updateRow(j, alpha, codedX.data(), mr.data(), rows16.data(), rRow.data(),
-                                          pendingR.data(), apRow.data(), false);
+                                          pendingR.data(), apRow.data(), false, measure);
                 for (int k = 1; k < 4; k++)  // <r, P⁻¹r> comes from the direction's loop below
                     rowSums[j][3 + k] = s[k];
                 for (int t = 0; t < T; t++)
@@ -1381,6 +1389,22 @@ private:
         return sums;
     }
 
+    //! ||y − Φx|| / ||y|| in one pass over x, for the report of a solve whose last pass skipped it.
+    double misfit() const
+    {
+        const double ee = detail::sumOverStripes<1>(size_.height, [&](const Range& rows) {
+            const int W = size_.width;
+            std::vector<F> coded(W);
+            double acc = 0;
+            for (int r = rows.start; r < rows.end; r++) {
+                detail::codedRow<F>(m_, T_, r, W, [&](int t) { return x_.row<F>(t, r); }, coded.data());
+                acc += detail::distanceAndNormRow<F>(y_.ptr<F>(r), coded.data(), W)[0];
+            }
+            return Vec<double, 1>(acc);
+        })[0];
+        return yNorm_ > 0 ? std::sqrt(ee) / yNorm_ : 0.0;
+    }
+
     // x += αp over a frame row, adding m·x into @p coded; returns ||p||² and ||x||² (explicit vectors).
     static Vec2d finalStepFrameRow(int W, F alpha, F* __restrict x, const F* __restrict p, const float* __restrict m,
                                    F* __restrict coded)
@@ -1412,59 +1436,67 @@ private:
         return sums;
     }
 
-    /* One frame's share of a row of update(): x += αp, r −= α·Ap, and the sums over t that the
-       row needs. Pointers that GCC is told do not alias (through the solver's members it must
-       assume they might, and then it does not vectorise). */
-    template <Restriction R>
-    static void updateFrameRow(int W, F alpha, F* __restrict x, F* __restrict r, const F* __restrict p,
-                               const F* __restrict ap, const float* __restrict m, F* __restrict coded,
-                               F* __restrict mr, F* __restrict pp, F* __restrict xx, F* __restrict pending)
+    /* One frame's share of a row of update(): x += αp, r −= α·Ap, mᵀr into @p mr, Φx into
+       @p coded where Measure, and the restriction's share; returns ||p||² and ||x||². In explicit
+       vectors, as finalStepFrameRow() is: left to GCC 12, the loop without Φx comes out slower
+       than the one with it. */
+    template <Restriction R, bool Measure>
+    static Vec2d updateFrameRow(int W, F alpha, F* __restrict x, F* __restrict r, const F* __restrict p,
+                                const F* __restrict ap, const float* __restrict m, F* __restrict coded,
+                                F* __restrict mr, F* __restrict pending)
     {
-        // forEachInLanes() written out, with lanes of its own: through a lambda's captures, or
-        // through the caller's arrays, GCC 12 leaves this loop scalar.
-        F ppLane[8] = {0, 0, 0, 0, 0, 0, 0, 0}, xxLane[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+        using L = detail::Lanes<F>;
+        typedef typename L::Vector V;
+        const V alphaV = V{} + alpha;
+        V pp = {}, xx = {};
         int c = 0;
-        for (; c + 8 <= W; c += 8)
-            for (int k = 0; k < 8; k++) {
-                const F xc = x[c + k] + alpha * p[c + k];
-                const F rc = r[c + k] - alpha * ap[c + k];
-                x[c + k] = xc;
-                r[c + k] = rc;
-                coded[c + k] += m[c + k] * xc;
-                mr[c + k] += m[c + k] * rc;
-                if (R == kRestrictionStart)
-                    pending[c + k] = rc;
-                else if (R == kRestrictionAdd)
-                    pending[c + k] += rc;
-                ppLane[k] += p[c + k] * p[c + k];
-                xxLane[k] += xc * xc;
-            }
+        for (; c + L::count <= W; c += L::count) {
+            V xc, rc, pc, ac, mc;
+            L::load(x + c, xc);
+            L::load(r + c, rc);
+            L::load(p + c, pc);
+            L::load(ap + c, ac);
+            detail::loadMaskLanes(m + c, mc);
+            xc += alphaV * pc;
+            rc -= alphaV * ac;
+            L::store(x + c, xc);
+            L::store(r + c, rc);
+            if (Measure)
+                L::addTo(coded + c, mc * xc);
+            L::addTo(mr + c, mc * rc);
+            if (R == kRestrictionStart)
+                L::store(pending + c, rc);
+            else if (R == kRestrictionAdd)
+                L::addTo(pending + c, rc);
+            pp += pc * pc;
+            xx += xc * xc;
+        }
+        Vec2d sums(L::sum(pp), L::sum(xx));
         for (; c < W; c++) {
             const F xc = x[c] + alpha * p[c];
             const F rc = r[c] - alpha * ap[c];
             x[c] = xc;
             r[c] = rc;
-            coded[c] += m[c] * xc;
+            if (Measure)
+                coded[c] += m[c] * xc;
             mr[c] += m[c] * rc;
             if (R == kRestrictionStart)
                 pending[c] = rc;
             else if (R == kRestrictionAdd)
                 pending[c] += rc;
-            ppLane[0] += p[c] * p[c];
-            xxLane[0] += xc * xc;
+            sums[0] += p[c] * p[c];
+            sums[1] += xc * xc;
         }
-        for (int k = 0; k < 8; k++) {
-            pp[k] += ppLane[k];
-            xx[k] += xxLane[k];
-        }
+        return sums;
     }
 
     /* Row r of update(); @p coded and @p mr are W floats of scratch, @p rows16 3·T·W for the rows of
        float16 work vectors, @p pending T·W for the restriction. Leaves in @p rRow and @p apRow the T
        rows of the new r and of Ap, and in @p mr g·mᵀr for the new r. Without @p sumRz, the first
-       sum (<r, P⁻¹r>) is left at 0 for a caller that takes it from its own loop over r. */
+       sum (<r, P⁻¹r>) is left at 0 for a caller that takes it from its own loop over r; without
+       @p measure, the last (||y − Φx||²), and @p coded is not used. */
     CACTI_ROW_KERNEL Vec4d updateRow(int r, F alpha, F* coded, F* mr, F* rows16, F** rRow, F* pending,
-                                     const F** apRow, bool sumRz = true)
+                                     const F** apRow, bool sumRz = true, bool measure = true)
     {
         const int W = size_.width;
         const size_t block = (size_t)T_ * W;
@@ -1472,9 +1504,10 @@ private:
         const bool half = r_.half();
         const bool restricting = coarse_.active();
         const Restriction restriction = restrictionFor(restricting, r);
-        std::fill(coded, coded + W, F(0));
+        if (measure)
+            std::fill(coded, coded + W, F(0));
         std::fill(mr, mr + W, F(0));
-        F pp[8] = {0, 0, 0, 0, 0, 0, 0, 0}, xx[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+        Vec2d ppxx;  // ||p||², ||x||²
         // rows16 is empty for float32 work vectors, which load() returns in place.
         auto buffer = [&](int k, int t) { return half ? rows16 + k * block + (size_t)t * W : nullptr; };
         for (int t = 0; t < T_; t++) {
@@ -1486,12 +1519,33 @@ private:
             F* xt = x_.row<F>(t, r);
             const float* mt = m_.row(t, r);
             F* pendingRow = restricting ? pending + (size_t)t * W : nullptr;
-            if (restriction == kRestrictionStart)
-                updateFrameRow<kRestrictionStart>(W, alpha, xt, rt, pt, apt, mt, coded, mr, pp, xx, pendingRow);
-            else if (restriction == kRestrictionAdd)
-                updateFrameRow<kRestrictionAdd>(W, alpha, xt, rt, pt, apt, mt, coded, mr, pp, xx, pendingRow);
-            else
-                updateFrameRow<kNoRestriction>(W, alpha, xt, rt, pt, apt, mt, coded, mr, pp, xx, nullptr);
+            // Spelled out, like preconditionRow()'s, so that each loop is built for this clone's ISA.
+            switch (restriction * 2 + (measure ? 1 : 0)) {
+            case kNoRestriction * 2:
+                ppxx += updateFrameRow<kNoRestriction, false>(W, alpha, xt, rt, pt, apt, mt, coded, mr,
+                                                              pendingRow);
+                break;
+            case kNoRestriction * 2 + 1:
+                ppxx += updateFrameRow<kNoRestriction, true>(W, alpha, xt, rt, pt, apt, mt, coded, mr,
+                                                             pendingRow);
+                break;
+            case kRestrictionStart * 2:
+                ppxx += updateFrameRow<kRestrictionStart, false>(W, alpha, xt, rt, pt, apt, mt, coded, mr,
+                                                                 pendingRow);
+                break;
+            case kRestrictionStart * 2 + 1:
+                ppxx += updateFrameRow<kRestrictionStart, true>(W, alpha, xt, rt, pt, apt, mt, coded, mr,
+                                                                pendingRow);
+                break;
+            case kRestrictionAdd * 2:
+                ppxx += updateFrameRow<kRestrictionAdd, false>(W, alpha, xt, rt, pt, apt, mt, coded, mr,
+                                                               pendingRow);
+                break;
+            default:
+                ppxx += updateFrameRow<kRestrictionAdd, true>(W, alpha, xt, rt, pt, apt, mt, coded, mr,
+                                                              pendingRow);
+                break;
+            }
             if (half)
                 r_.store(t, r, rt);
             rRow[t] = rt;
@@ -1502,18 +1556,20 @@ private:
         const F* yr = y_.ptr<F>(r);
         const F* g = invDenominator_.ptr<F>(r);
         F ee[8] = {0, 0, 0, 0, 0, 0, 0, 0}, rz[8] = {0, 0, 0, 0, 0, 0, 0, 0};
-        detail::forEachInLanes(W, [&](int c, int k) {
-            const F e = yr[c] - coded[c];
-            ee[k] += e * e;
-            mr[c] *= g[c];
-        });
+        if (measure)
+            detail::forEachInLanes(W, [&](int c, int k) {
+                const F e = yr[c] - coded[c];
+                ee[k] += e * e;
+                mr[c] *= g[c];
+            });
+        else
+            detail::forEachInLanes(W, [&](int c, int) { mr[c] *= g[c]; });
         for (int t = 0; sumRz && t < T_; t++) {
             const F* rt = rRow[t];
             const float* mt = m_.row(t, r);
             detail::forEachInLanes(W, [&](int c, int k) { rz[k] += rt[c] * (rt[c] - mt[c] * mr[c]) * invDelta; });
         }
-        return Vec4d(detail::sumLanes(rz), (double)alpha * alpha * detail::sumLanes(pp), detail::sumLanes(xx),
-                     detail::sumLanes(ee));
+        return Vec4d(detail::sumLanes(rz), (double)alpha * alpha * ppxx[0], ppxx[1], detail::sumLanes(ee));
     }
 
     const Mat y_;

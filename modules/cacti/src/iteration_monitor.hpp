@@ -37,6 +37,10 @@ public:
        last one would cross). Where this says no, a solver may give next() 0 for both and, should
        next() say stop after all, the residual alone (setLastResidual()). */
     bool wantsProgressOfNext() const;
+    /* Whether next() may need the coming iteration's residual: for the callback, or for the
+       report where the coming iteration is likely the last. A tolerance compares the change
+       alone. Where this says no, the same holds as for wantsProgressOfNext(). */
+    bool wantsResidualOfNext() const;
     /* Whether the coming iteration is likely the last: the iteration limit, or a time budget that
        an iteration as long as the last one would cross. A tolerance or the callback may still stop
        earlier. */

@@ -87,6 +87,11 @@ bool IterationMonitor::wantsProgressOfNext() const
     return callback_ || stop_.tolerance > 0 || nextIsLikelyLast();
 }
 
+bool IterationMonitor::wantsResidualOfNext() const
+{
+    return callback_ || nextIsLikelyLast();
+}
+
 bool IterationMonitor::nextIsLikelyLast() const
 {
     return nextIsLastByLimit() || (stop_.timeBudget > 0 && elapsed() + lastDuration_ >= stop_.timeBudget);

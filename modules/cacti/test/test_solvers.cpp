@@ -106,6 +106,38 @@ TEST_P(CactiAllSolvers, time_budget_stops_within_one_iteration_of_the_budget)
     EXPECT_TRUE(allFinite(x));
 }
 
+/* Without a callback GAP-TV, ADMM-TV and CLS measure their misfit only in the iteration they
+   expect to be the last (CLS also under a tolerance, which compares the change alone), or after it
+   when the solve ended unforeseen: by a tolerance, or by an iteration that crossed the time budget.
+   The report must give the misfit of the frames handed out, whichever way the solve ended. (The
+   budgets are small enough that some solves end both ways on any machine; which ones does not
+   matter.) */
+TEST(CactiSolverReport, the_reported_residual_is_that_of_the_returned_frames)
+{
+    const CodedScene c = cardScene(Size(256, 256), 8, 8.0, Mask::shiftedNormalized(Size(256, 256), 8, 3, 2));
+    const double yNorm = norm(c.coded);
+    std::vector<StopCriteria> stops = {StopCriteria(6), StopCriteria(1), StopCriteria(500, 1e-2),
+                                       StopCriteria(500, 1e-3)};
+    for (double budget : {1e-9, 2e-4, 5e-4, 1e-3, 1.5e-3, 2e-3, 3e-3, 5e-3, 1e-2})
+        stops.push_back(StopCriteria(0, 0.0, budget));
+    for (const char* name : {"gaptv", "admmtv", "cls"}) {
+        Ptr<Solver> solver = Solver::create(name);
+        // Warm after its first solve, so that the budgets fall among its iterations.
+        std::vector<Mat> x;
+        solver->reconstruct(c.coded, c.mask, x);
+        for (const StopCriteria& stop : stops) {
+            solver->setStopCriteria(stop);
+            solver->reconstruct(c.coded, c.mask, x);
+            Mat again;
+            sense(x, c.mask, again);
+            const double misfit = norm(c.coded, again) / yNorm;
+            EXPECT_NEAR(solver->getLastReport().residual, misfit, 1e-4 * misfit)
+                << name << ": " << solver->getLastReport().iterations << " iterations, stopped by "
+                << solver->getLastReport().stopReason << ", budget " << stop.timeBudget;
+        }
+    }
+}
+
 // Finite output on degenerate input, scale and float32 against float64 are in the stability suite
 // (test/stability/test_stability.cpp).
 

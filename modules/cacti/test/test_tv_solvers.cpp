@@ -55,36 +55,6 @@ TEST(CactiGAPTV, momentum_gains_most_in_the_first_iterations_and_loses_nothing_l
     EXPECT_GT(psnrAfter(0.8, 15), psnrAfter(0, 15));
 }
 
-/* Without a callback or a tolerance GAP-TV and ADMM-TV measure their misfit only in the iteration
-   they expect to be the last, or after it when an iteration crossed the time budget unforeseen:
-   the report must give the misfit of the frames handed out, whichever way the solve ended. (The
-   budgets are small enough that some solves end both ways on any machine; which ones does not
-   matter.) */
-TEST(CactiTVSolvers, the_reported_residual_is_that_of_the_returned_frames)
-{
-    const CodedScene c = cardScene(Size(256, 256), 8, 8.0, Mask::shiftedNormalized(Size(256, 256), 8, 3, 2));
-    const double yNorm = norm(c.coded);
-    std::vector<StopCriteria> stops = {StopCriteria(6), StopCriteria(1)};
-    for (double budget : {1e-9, 2e-4, 5e-4, 1e-3, 1.5e-3, 2e-3, 3e-3, 5e-3, 1e-2})
-        stops.push_back(StopCriteria(0, 0.0, budget));
-    const std::vector<Ptr<Solver>> solvers = {GAPTVSolver::create(), ADMMTVSolver::create()};
-    for (const Ptr<Solver>& solver : solvers) {
-        // Warm after its first solve, so that the budgets fall among its iterations.
-        std::vector<Mat> x;
-        solver->reconstruct(c.coded, c.mask, x);
-        for (const StopCriteria& stop : stops) {
-            solver->setStopCriteria(stop);
-            solver->reconstruct(c.coded, c.mask, x);
-            Mat again;
-            sense(x, c.mask, again);
-            const double misfit = norm(c.coded, again) / yNorm;
-            EXPECT_NEAR(solver->getLastReport().residual, misfit, 1e-4 * misfit)
-                << solver->getDefaultName() << ": " << solver->getLastReport().iterations << " iterations, budget "
-                << stop.timeBudget;
-        }
-    }
-}
-
 TEST(CactiGAPTV, spatio_temporal_tv_helps_on_a_moving_scene)
 {
     const CodedScene c = cardScene(Size(96, 96), 8, 8.0, Mask::shiftedNormalized(Size(96, 96), 8, 3, 2));
