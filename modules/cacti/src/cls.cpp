@@ -717,7 +717,7 @@ public:
             const bool exhausted = !(rzNext > 0) || !std::isfinite(rzNext);
             if (!goOn || exhausted) {
                 if (!measured)
-                    monitor.setLastResidual(misfit());
+                    monitor.setLastResidual(detail::relativeMisfit<F>(y_, m_, x_, yNorm_));
                 if (goOn)
                     monitor.converged();
                 return;
@@ -1387,22 +1387,6 @@ private:
         sums[1] *= (double)alpha * alpha;
         sums[3] = detail::distanceAndNormRow<F>(y_.ptr<F>(r), coded, W)[0];
         return sums;
-    }
-
-    //! ||y − Φx|| / ||y|| in one pass over x, for the report of a solve whose last pass skipped it.
-    double misfit() const
-    {
-        const double ee = detail::sumOverStripes<1>(size_.height, [&](const Range& rows) {
-            const int W = size_.width;
-            std::vector<F> coded(W);
-            double acc = 0;
-            for (int r = rows.start; r < rows.end; r++) {
-                detail::codedRow<F>(m_, T_, r, W, [&](int t) { return x_.row<F>(t, r); }, coded.data());
-                acc += detail::distanceAndNormRow<F>(y_.ptr<F>(r), coded.data(), W)[0];
-            }
-            return Vec<double, 1>(acc);
-        })[0];
-        return yNorm_ > 0 ? std::sqrt(ee) / yNorm_ : 0.0;
     }
 
     // x += αp over a frame row, adding m·x into @p coded; returns ||p||² and ||x||² (explicit vectors).

@@ -189,19 +189,7 @@ public:
     }
 
     //! The misfit ||y − Φx|| / ||y|| alone, in one pass over @p x.
-    double residual(const Volume& x) const
-    {
-        const double misfit = sumOverStripes<1>(size_.height, [&](const Range& rows) {
-            std::vector<F> coded(size_.width);
-            double acc = 0;
-            for (int r = rows.start; r < rows.end; r++) {
-                codedRow<F>(m_, T_, r, size_.width, [&](int t) { return x.row<F>(t, r); }, coded.data());
-                acc += distanceAndNormRow(y_.ptr<F>(r), (const F*)coded.data(), size_.width)[0];
-            }
-            return Vec<double, 1>(acc);
-        })[0];
-        return yNorm_ > 0 ? std::sqrt(misfit) / yNorm_ : 0.0;
-    }
+    double residual(const Volume& x) const { return relativeMisfit<F>(y_, m_, x, yNorm_); }
 
     //! progress() from the three sums of rowProgress().
     Vec2d progressOf(const Vec3d& s) const

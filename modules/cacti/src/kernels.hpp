@@ -203,6 +203,22 @@ CACTI_ROW_KERNEL void codedRow(const MaskRows& m, int T, int r, int W, const Row
     }
 }
 
+/* ||y − Φx|| / @p yNorm (0 where @p yNorm is 0) in one pass over @p x, whose T frames have y's
+   size: for a solver's report where its last pass did not measure it. */
+template <typename F> double relativeMisfit(const Mat& y, const MaskRows& m, const Volume& x, double yNorm)
+{
+    const double misfit = sumOverStripes<1>(y.rows, [&](const Range& rows) {
+        std::vector<F> coded(y.cols);
+        double acc = 0;
+        for (int r = rows.start; r < rows.end; r++) {
+            codedRow<F>(m, x.frames, r, y.cols, [&](int t) { return x.row<F>(t, r); }, coded.data());
+            acc += distanceAndNormRow(y.ptr<F>(r), (const F*)coded.data(), y.cols)[0];
+        }
+        return Vec<double, 1>(acc);
+    })[0];
+    return yNorm > 0 ? std::sqrt(misfit) / yNorm : 0.0;
+}
+
 /* One row of L·s, the spatio-temporal Laplacian
        L s = s(x-1) + s(x+1) + s(y-1) + s(y+1) - 4 s + w (s(t-1) + s(t+1) - 2 s),
    from the row itself and its four neighbour rows (up/down in space, prev/next in time). At a
