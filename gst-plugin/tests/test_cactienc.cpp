@@ -116,9 +116,9 @@ static int seek_phase()
 
 /* With no effects the coded frame is cv::cacti::sense of the frames with the built-in design,
    scaled so that the largest mask sum is the full scale, to the rounding of the output format.
-   With a sensor effect the simulator codes with the same design: only the effect is added. */
-/* Two exposures, the second coded into the images the first used, each against sense() of its
-   own frames. */
+   With a sensor effect the simulator codes with the same design: only the effect is added. Two
+   exposures, the second coded into the images the first used, each against sense() of its own
+   frames. */
 static int coded_like_sense(const char* launch, double tolerance)
 {
     const int T = 6;
