@@ -203,6 +203,12 @@ public:
                 std::copy(row, row + W, out + (size_t)t * W);
         }
     }
+    //! Row @p j of frame @p t as bytes, in values of valueBytes() each (for prefetching).
+    const char* rawRow(int t, int j) const
+    {
+        return data_.data.ptr<char>(j) + (size_t)t * data_.size.width * data_.data.elemSize();
+    }
+    int valueBytes() const { return (int)data_.data.elemSize(); }
     //! A writable row of a volume of the solve's type.
     template <typename F> F* row(int t, int j)
     {
@@ -746,6 +752,15 @@ private:
                                                                : kRestrictionAdd;
     }
 
+    /* One frame's rows of x, r, the old direction and Ap for the next row's step, with the bytes
+       of one value in each: what the output's loop prefetches (see applyNormalShare()). */
+    struct RowsAhead
+    {
+        const char* rows[4];
+        int valueBytes[4];
+    };
+    static constexpr int kLineValues = 64 / sizeof(F);
+
     /* What one operator pass sums, over its rows in row order. */
     struct PassSums
     {
@@ -840,6 +855,7 @@ private:
         std::vector<F> apRows(!advance && Ap_.half() ? block : 0);
         std::vector<const F*> srcRow(T), apRow(T);
         std::vector<F*> rRow(T), pOut(T);
+        std::vector<RowsAhead> ahead(T);
         std::vector<F> spread(restricting ? block : 0);  // the coarse correction, spread
         std::vector<F> pendingR(restricting && advance ? block : 0), pendingAp(restricting ? block : 0);
         int spreadRow = -1;
@@ -934,13 +950,30 @@ private:
             else
                 ensureP(r + 1);
             const F* pr = P(r);
+            /* Where the next row to compute is the share's own, its step reads x, r, the old
+               direction and Ap from memory, and would wait there: the pass is otherwise bound by its
+               arithmetic on rows in cache. The output's loop prefetches them, one frame's in each
+               frame's loop, so that the wait overlaps its arithmetic (1080p: about 15 % off an
+               iteration). A row the step does not read repeats r's. */
+            const bool prefetch = pNext < rows.end;
+            for (int t = 0; prefetch && t < T; t++) {
+                RowsAhead& a = ahead[t];
+                a.rows[1] = r_.rawRow(t, pNext);
+                a.valueBytes[1] = r_.valueBytes();
+                a.rows[0] = advance ? (const char*)x_.template row<F>(t, pNext) : a.rows[1];
+                a.valueBytes[0] = advance ? (int)sizeof(F) : a.valueBytes[1];
+                a.rows[2] = readOld ? p_.rawRow(t, pNext) : a.rows[1];
+                a.valueBytes[2] = p_.valueBytes();
+                a.rows[3] = readOld ? Ap_.rawRow(t, pNext) : a.rows[1];
+                a.valueBytes[3] = Ap_.valueBytes();
+            }
             Vec2d s;
             if (stencilInOutput) {
                 // The last stencil in the output's loop: its rows never go through memory.
                 const F* rows3[3] = {lapSq ? L(r) : P(r), lapSq ? L(clampRow(r - 1)) : P(clampRow(r - 1)),
                                      lapSq ? L(clampRow(r + 1)) : P(clampRow(r + 1))};
                 s = outputRow(r, pr, C(r), nullptr, still.data(), scratch.data(), mOut.data(), Ap_,
-                              restricting ? pendingAp.data() : nullptr, rows3);
+                              restricting ? pendingAp.data() : nullptr, rows3, prefetch ? ahead.data() : nullptr);
             } else {
                 for (int t = 0; t < T; t++) {
                     F* lt = lap.data() + (size_t)t * W;
@@ -950,7 +983,7 @@ private:
                         stencil(P, r, t, lt);
                 }
                 s = outputRow(r, pr, C(r), lap.data(), still.data(), scratch.data(), mOut.data(), Ap_,
-                              restricting ? pendingAp.data() : nullptr);
+                              restricting ? pendingAp.data() : nullptr, nullptr, prefetch ? ahead.data() : nullptr);
             }
             rowSums[r][0] = s[0];
             rowSums[r][2] = s[1];
@@ -985,9 +1018,10 @@ private:
        (T·W values, where given) for the aggregates. @p still, @p row and @p mOut are W floats of
        scratch. With @p stencil (the rows r, r − 1 and r + 1 of the vector the regulariser's last
        stencil applies to, T·W values each), that stencil is taken inside the output's loop and
-       @p lap is not read; only without the still-scene discount. */
+       @p lap is not read; only without the still-scene discount. With @p ahead (T of them), each
+       frame's loop prefetches those rows. */
     CACTI_ROW_KERNEL Vec2d outputRow(int r, const F* p, const F* coded, const F* lap, F* still, F* row, F* mOut,
-                                     WorkVolume& out, F* pending, const F* const* stencil = nullptr)
+                                     WorkVolume& out, F* pending, const F* const* stencil, const RowsAhead* ahead)
     {
         const int W = size_.width;
         if (!stencil)  // with the stencil in the loop there is no discount, and still is not read
@@ -1024,13 +1058,13 @@ private:
             F* o = direct ? direct : row;
             // Explicit calls: through a generic lambda's dispatch GCC 12 made this pass 1.6x slower.
             if (stencil)
-                sums += restriction == kRestrictionStart ? outputFrameRow<kRestrictionStart, true>(W, mt, coded, lt, st, still, mu_, pr, o, mOut, pt, direct)
-                        : restriction == kRestrictionAdd ? outputFrameRow<kRestrictionAdd, true>(W, mt, coded, lt, st, still, mu_, pr, o, mOut, pt, direct)
-                                                         : outputFrameRow<kNoRestriction, true>(W, mt, coded, lt, st, still, mu_, pr, o, mOut, pt, direct);
+                sums += restriction == kRestrictionStart ? outputFrameRow<kRestrictionStart, true>(W, mt, coded, lt, st, still, mu_, pr, o, mOut, pt, direct, ahead ? ahead + t : nullptr)
+                        : restriction == kRestrictionAdd ? outputFrameRow<kRestrictionAdd, true>(W, mt, coded, lt, st, still, mu_, pr, o, mOut, pt, direct, ahead ? ahead + t : nullptr)
+                                                         : outputFrameRow<kNoRestriction, true>(W, mt, coded, lt, st, still, mu_, pr, o, mOut, pt, direct, ahead ? ahead + t : nullptr);
             else
-                sums += restriction == kRestrictionStart ? outputFrameRow<kRestrictionStart, false>(W, mt, coded, lt, st, still, mu_, pr, o, mOut, pt, direct)
-                        : restriction == kRestrictionAdd ? outputFrameRow<kRestrictionAdd, false>(W, mt, coded, lt, st, still, mu_, pr, o, mOut, pt, direct)
-                                                         : outputFrameRow<kNoRestriction, false>(W, mt, coded, lt, st, still, mu_, pr, o, mOut, pt, direct);
+                sums += restriction == kRestrictionStart ? outputFrameRow<kRestrictionStart, false>(W, mt, coded, lt, st, still, mu_, pr, o, mOut, pt, direct, ahead ? ahead + t : nullptr)
+                        : restriction == kRestrictionAdd ? outputFrameRow<kRestrictionAdd, false>(W, mt, coded, lt, st, still, mu_, pr, o, mOut, pt, direct, ahead ? ahead + t : nullptr)
+                                                         : outputFrameRow<kNoRestriction, false>(W, mt, coded, lt, st, still, mu_, pr, o, mOut, pt, direct, ahead ? ahead + t : nullptr);
             if (!direct)
                 out.store(t, r, row);
         }
@@ -1098,12 +1132,14 @@ private:
     /* row = m·coded + μ(lap − still), in one loop; adds m·row into @p mOut, puts row into @p pending
        as @p R says, and returns <p, row> and <row, row>. With @p Stencil, lap is taken from @p st
        here and still is 0 (@p lap and @p still are not read). With @p stream, @p row is a volume's
-       row, 16-byte aligned, written with stores that bypass the cache. In explicit vectors, as
+       row, 16-byte aligned, written with stores that bypass the cache. With @p ahead, the loop
+       prefetches its rows at the same columns, a cache line at a time. In explicit vectors, as
        directionRow(). */
     template <Restriction R, bool Stencil>
     static Vec2d outputFrameRow(int W, const float* __restrict m, const F* __restrict coded, const F* __restrict lap,
                                 const FrameStencil& st, const F* __restrict still, F mu, const F* __restrict p,
-                                F* __restrict row, F* __restrict mOut, F* __restrict pending, bool stream)
+                                F* __restrict row, F* __restrict mOut, F* __restrict pending, bool stream,
+                                const RowsAhead* ahead)
     {
         using L = detail::Lanes<F>;
         typedef typename L::Vector V;
@@ -1111,6 +1147,9 @@ private:
         V dot = {}, squares = {};
         int c = 0;
         for (; c + L::count <= W; c += L::count) {
+            if (ahead && c % kLineValues == 0)
+                for (int k = 0; k < 4; k++)
+                    __builtin_prefetch(ahead->rows[k] + (size_t)c * ahead->valueBytes[k]);
             V mc, cc, lc, sc, pc;
             detail::loadMaskLanes(m + c, mc);
             L::load(coded + c, cc);
