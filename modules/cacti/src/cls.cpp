@@ -1093,7 +1093,8 @@ private:
        that it rounds as that kernel's loop does (in a row's last W mod 8 columns, taken by
        stencilAt(), results may differ from it by rounding); the ends reflect as there. Into @p out,
        by reference as in detail::Lanes. */
-    static void stencilLanes(const FrameStencil& s, int c, int W, typename detail::Lanes<F>::Vector& out)
+    static void stencilLanes(const FrameStencil& s, int c, int W, const typename detail::Lanes<F>::Vector& centreWeight,
+                             const typename detail::Lanes<F>::Vector& w, typename detail::Lanes<F>::Vector& out)
     {
         using L = detail::Lanes<F>;
         typedef typename L::Vector V;
@@ -1119,7 +1120,6 @@ private:
         L::load(s.down + c, down);
         L::load(s.prev + c, prev);
         L::load(s.next + c, next);
-        const V centreWeight = V{} + (4 + 2 * s.w), w = V{} + s.w;
         out = left + right + up + down - centreWeight * centre + w * (prev + next);
     }
     static F stencilAt(const FrameStencil& s, int x, int W)
@@ -1144,6 +1144,8 @@ private:
         using L = detail::Lanes<F>;
         typedef typename L::Vector V;
         const V muV = V{} + mu;
+        // The stencil's weights, as stencilLanes() takes them (broadcast once, not in the loop).
+        const V centreWeight = V{} + (4 + 2 * st.w), w = V{} + st.w;
         V dot = {}, squares = {};
         int c = 0;
         for (; c + L::count <= W; c += L::count) {
@@ -1156,7 +1158,7 @@ private:
             L::load(p + c, pc);
             V v;
             if (Stencil) {
-                stencilLanes(st, c, W, lc);
+                stencilLanes(st, c, W, centreWeight, w, lc);
                 v = mc * cc + muV * lc;
             } else {
                 L::load(lap + c, lc);
