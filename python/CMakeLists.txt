@@ -40,8 +40,11 @@ if(CACTI_BUILD_TESTS)
   # cacti-batch on a real LocalCluster, against cacti_reconstruct's frames, and on a recording that
   # cactienc and cacticapturelog make.
   if(TARGET cacti_reconstruct AND TARGET gstcacti)
+    # A case that outlives faulthandler_timeout prints every thread's stack, so that a hang names
+    # its test before ctest's timeout stops the run without one.
     add_test(NAME python.batch
-             COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_batch.py)
+             COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider -o faulthandler_timeout=240
+                     ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_batch.py)
     set_tests_properties(python.batch PROPERTIES LABELS python TIMEOUT 600
                          ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;CACTI_RECONSTRUCT=$<TARGET_FILE:cacti_reconstruct>;GST_PLUGIN_PATH=${CMAKE_BINARY_DIR}/gst-plugin")
   endif()
