@@ -1402,8 +1402,11 @@ static GstPadProbeReturn arrival_probe(GstPad* pad, GstPadProbeInfo* info, gpoin
    coded-frame period (100 ms) well above the work, so that a loaded machine (measured: the
    sanitizer build with two busy loops beside it, 296 to 300) still keeps up; the 10 % left over
    is for a stall of the shared host, which once made two exposures late in a sanitizer run
-   (282 of 300, the worst 29 ms past a latency of 179 ms). The budget keeps
-   the solve above the source's own frame of latency, which would otherwise hide a missing one.
+   (282 of 300, the worst 29 ms past a latency of 179 ms). With no tolerance and no iteration
+   limit the solve runs to its budget, longer than the source's own frame of latency, which would
+   otherwise hide a missing one (a solve that stops by its tolerance at this size takes a few
+   milliseconds: with the decoder's latency left out, 299 of 300 were then on time; with the
+   solve at its budget, 240).
    The queue after the decoder is what doc/gstreamer.md tells a live user to put there: without it
    the sink holds the streaming thread until the last sub-frame's time, and the next solve starts
    only then, however much latency is reported. */
@@ -1415,7 +1418,7 @@ static int live_latency()
         "videotestsrc is-live=true num-buffers=300 pattern=ball ! "
         "video/x-raw,format=GRAY8,width=160,height=120,framerate=100/1 ! "
         "cactienc frames-per-exposure=10 ! "
-        "cactidec frames-per-exposure=10 solver=gaptv time-budget=0.02 ! "
+        "cactidec frames-per-exposure=10 solver=gaptv time-budget=0.02 iterations=1000000 parameters=stop.tolerance=0 ! "
         "queue max-size-buffers=20 max-size-bytes=0 max-size-time=0 ! "
         "fakesink name=sink sync=true qos=true processing-deadline=0",
         &err);
